@@ -1,0 +1,33 @@
+# libsqdem_core: the library every plugin and the app link against.
+# Each module folder under src/ adds its own sources with target_sources().
+add_library(sqdem_core SHARED)
+configure_file(include/sqdem/version.hpp.in
+  "${PROJECT_BINARY_DIR}/include/sqdem/version.hpp" @ONLY)
+target_include_directories(sqdem_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# Kokkos and yaml-cpp appear in public headers (views, parameter nodes);
+# Tpetra/Belos/MueLu stay private to a few .cpp files (compile cost, ABI).
+target_link_libraries(sqdem_core
+  PUBLIC $<BUILD_INTERFACE:sqdem_kokkos> $<INSTALL_INTERFACE:sqdem_kokkos>
+         yaml-cpp MPI::MPI_CXX ${CMAKE_DL_LIBS}
+  PRIVATE $<BUILD_INTERFACE:sqdem_trilinos> $<BUILD_INTERFACE:sqdem_warnings>
+          HDF5::HDF5)
+target_compile_definitions(sqdem_core PRIVATE SQDEM_BUILDING_CORE)
+set_target_properties(sqdem_core PROPERTIES VERSION ${PROJECT_VERSION}
+  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+
+foreach(module registry deck geometry contact gas io sim)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt")
+    add_subdirectory(src/${module})
+  endif()
+endforeach()
+
+install(TARGETS sqdem_core EXPORT sqdemTargets
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/sqdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.hpp")
+install(FILES "${PROJECT_BINARY_DIR}/include/sqdem/version.hpp"
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sqdem)
