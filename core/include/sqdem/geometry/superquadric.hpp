@@ -5,15 +5,29 @@
 // xy exponent (DESIGN.md conventions). Ellipsoid: n1 = n2 = 2; sphere: also
 // a = b = c. Shapes with n1, n2 >= 2 are convex, which the contact
 // detection assumes.
+//
+// This header also pulls in the per-shape kernel functions (all body frame,
+// KOKKOS_INLINE_FUNCTION, no allocation, never throw):
+//   inside_outside.hpp  f, its gradient and Hessian; the gauge G = (f+1)^(1/n1)
+//   support.hpp         support function h(n), support point, parametric surface
+//   bounds.hpp          bounding radius, oriented-bounding-box half extents
+// Host-side validation and integral properties: shape_properties.hpp.
 #include <sqdem/math/vec3.hpp>
 
 namespace sqdem::geometry {
 
 enum class ShapeKind : int { Sphere = 0, Ellipsoid = 1, SuperQuadric = 2 };
 
+// Supported blockiness range. Below 2 the shape is not smooth-convex (the
+// Hessian of f blows up on the axes); above 20 the edges are so sharp that
+// Newton contact solves and the quadratures lose accuracy. validate_shape()
+// enforces it.
+inline constexpr double kMinBlockiness = 2.0;
+inline constexpr double kMaxBlockiness = 20.0;
+
 struct SuperQuadric {
   double a = 1.0, b = 1.0, c = 1.0;  // semi-axes [m]
-  double n1 = 2.0, n2 = 2.0;          // blockiness exponents [-]
+  double n1 = 2.0, n2 = 2.0;         // blockiness exponents [-]
 
   // The fastest code path this shape may take.
   KOKKOS_INLINE_FUNCTION ShapeKind kind() const {
@@ -23,3 +37,9 @@ struct SuperQuadric {
 };
 
 }  // namespace sqdem::geometry
+
+// After the struct: the function headers include this file first, so either
+// include order sees SuperQuadric defined.
+#include <sqdem/geometry/bounds.hpp>
+#include <sqdem/geometry/inside_outside.hpp>
+#include <sqdem/geometry/support.hpp>

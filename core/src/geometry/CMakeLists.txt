@@ -1,0 +1,4 @@
+# Super-quadric shape geometry: host-side validation and integral properties.
+# The per-shape kernel functions are header-only (include/sqdem/geometry/).
+target_sources(sqdem_core PRIVATE
+  shape_validation.cpp)

@@ -1,0 +1,1 @@
+sqdem_add_test(geometry_kernels SOURCES test_kernels.cpp LABELS geometry)
