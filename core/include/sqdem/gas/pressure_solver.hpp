@@ -1,0 +1,190 @@
+#pragma once
+// Pressure equation of the gas phase: the 7-point finite-volume discretisation
+// of
+//        -div(k grad p) = f     on the box of a StructuredGrid,
+// assembled into a distributed sparse matrix whose graph is built ONCE; later
+// coefficient updates only refresh the values in place. Solved by a Krylov
+// method (CG or GMRES) with an algebraic-multigrid preconditioner whose
+// hierarchy is reused while the coefficients change slowly.
+//
+// Discretisation (rows divided by the cell volume, so the matrix is symmetric
+// and f is a source density):
+//   interior face between cells P and N along axis d:  k_f (p_P - p_N) / h_d^2,
+//     k_f = harmonic mean 2 k_P k_N / (k_P + k_N) of the cell values (or a
+//     face value given directly);
+//   Dirichlet face (p = g on the face, half a cell from the centre):
+//     2 k_P (p_P - g) / h_d^2;
+//   Neumann face with prescribed q = k dp/dn (n the OUTWARD normal, q = 0 is
+//     "no flux"): moves -q / h_d to the left, i.e. adds q / h_d to f.
+// Second order in the max norm for smooth k and p.
+//
+// Singular problems (no Dirichlet face: all faces Neumann or periodic). The
+// constant is the null space. The solver removes the mean of the assembled
+// right-hand side (the part no solution can satisfy; reported in
+// SolveStats::removed_rhs_mean) and returns the solution with ZERO MEAN over
+// the cells: the additive constant is fixed by mean(p) = 0.
+//
+// Arrays are std::vector<double> or Kokkos host views over the OWNED cells in
+// local-index order (StructuredGrid::local_index), num_owned_cells() long.
+//
+// Thread/rank safety: every method is collective over the grid's communicator.
+#include <Kokkos_Core.hpp>
+
+#include <array>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <sqdem/gas/structured_grid.hpp>
+
+namespace sqdem::gas {
+
+enum class BoundaryType { dirichlet, neumann, periodic };
+
+struct BoundaryCondition {
+  BoundaryType type = BoundaryType::neumann;
+  // Dirichlet: the pressure on the face [Pa]. Neumann: q = k dp/dn with n the
+  // outward normal (zero = no flux). Unused for periodic.
+  double value = 0.0;
+
+  static BoundaryCondition dirichlet(double p) { return {BoundaryType::dirichlet, p}; }
+  static BoundaryCondition neumann(double q = 0.0) { return {BoundaryType::neumann, q}; }
+  static BoundaryCondition periodic() { return {BoundaryType::periodic, 0.0}; }
+};
+
+// One condition per box face, indexed by static_cast<int>(BoxFace). Periodic
+// must be set on both faces of a direction. Default: zero-flux Neumann.
+using BoundaryConditions = std::array<BoundaryCondition, kNumBoxFaces>;
+
+enum class KrylovMethod { cg, gmres };
+enum class PreconditionerType { muelu, none };
+enum class HierarchyReuse {
+  // Rebuild the multigrid hierarchy before every solve that follows a
+  // coefficient change (robust, costs a setup per solve).
+  rebuild_on_change,
+  // Keep the hierarchy while the coefficients change; rebuild only when the
+  // iteration count exceeds rebuild_iteration_factor times the count of the
+  // first solve after the last rebuild, or after request_rebuild().
+  reuse_adaptive,
+};
+
+struct PressureSolverOptions {
+  // Krylov method. CG needs the symmetric operator this class assembles; GMRES
+  // is the fallback if a caller ever modifies it to something non-symmetric.
+  KrylovMethod method = KrylovMethod::cg;
+  // Stop when ||b - A x||_2 <= relative_tolerance * ||b||_2 (true residual).
+  double relative_tolerance = 1e-8;
+  // Iteration cap; reaching it without convergence throws SolverError.
+  int max_iterations = 500;
+  // GMRES restart length (Krylov vectors kept); unused by CG.
+  int gmres_restart = 50;
+  PreconditionerType preconditioner = PreconditionerType::muelu;
+  // Coarsest-level solver ("coarse: type"): "relaxation" (a few symmetric
+  // Gauss-Seidel sweeps; default: measured to converge on 1 and 2 ranks, and
+  // it is the only choice that is safe for the singular all-Neumann/periodic
+  // case), "chebyshev", or "klu2" (direct; on this machine's Trilinos 13.2 it
+  // stalled CG on 2 ranks).
+  std::string coarse_solver = "relaxation";
+  // Smoother on every level but the coarsest: "chebyshev" (degree 2,
+  // symmetric, independent of the rank count: default), "symmetric-gauss-seidel"
+  // (Gauss-Seidel inside a rank, Jacobi between ranks), "jacobi".
+  std::string smoother = "chebyshev";
+  // Stop coarsening below this many rows (MueLu "coarse: max size").
+  int coarse_max_size = 1000;
+  HierarchyReuse reuse = HierarchyReuse::reuse_adaptive;
+  // See HierarchyReuse::reuse_adaptive; must be >= 1.
+  double rebuild_iteration_factor = 1.5;
+  // 0: silent; 1: one line per solve on rank 0; 2: also MueLu/Belos summaries.
+  int verbosity = 0;
+
+  // Problems with these options, one sentence each; empty when valid.
+  std::vector<std::string> validate() const;
+};
+
+std::string to_string(KrylovMethod m);
+std::string to_string(PreconditionerType p);
+std::string to_string(HierarchyReuse r);
+
+struct SolveStats {
+  int iterations = 0;              // Krylov iterations of this solve
+  double relative_residual = 0.0;  // true ||b - A x|| / ||b|| after the solve
+  bool converged = false;
+  double setup_seconds = 0.0;  // preconditioner (re)build in this call
+  double solve_seconds = 0.0;  // Krylov iterations
+  bool hierarchy_rebuilt = false;
+  double removed_rhs_mean = 0.0;  // singular problems only: mean of b removed
+};
+
+// A solve that did not reach the tolerance. Carries the numbers.
+class SolverError : public std::runtime_error {
+ public:
+  SolverError(const std::string& what, int iterations, double relative_residual)
+      : std::runtime_error(what), iterations_(iterations), relative_residual_(relative_residual) {}
+  int iterations() const { return iterations_; }
+  double relative_residual() const { return relative_residual_; }
+
+ private:
+  int iterations_;
+  double relative_residual_;
+};
+
+// Face coefficients given directly, for OWNED cells in local order.
+// lower[d][l] is k on the low-side face (normal to axis d) of cell l. The
+// value on an interior face is always read from the cell on its HIGH side;
+// upper[d][l] is read only where cell l touches the box's upper face in a
+// non-periodic direction d (elsewhere it may hold anything).
+struct FaceCoefficients {
+  std::array<std::vector<double>, 3> lower;
+  std::array<std::vector<double>, 3> upper;
+};
+
+class PressureSolver {
+ public:
+  using HostView = Kokkos::View<double*, Kokkos::HostSpace>;
+  using ConstHostView = Kokkos::View<const double*, Kokkos::HostSpace>;
+
+  // Builds the graph and a matrix with k = 1. Throws std::invalid_argument
+  // for invalid options or inconsistent boundary conditions.
+  PressureSolver(const StructuredGrid& grid, const BoundaryConditions& bcs,
+                 const PressureSolverOptions& options = {});
+  ~PressureSolver();
+  PressureSolver(const PressureSolver&) = delete;
+  PressureSolver& operator=(const PressureSolver&) = delete;
+
+  // Cell coefficient k > 0 of the owned cells; face values are harmonic
+  // means (off-rank neighbours fetched by an import). Refreshes the matrix
+  // values only. Throws std::invalid_argument for k <= 0 or non-finite.
+  void set_cell_coefficients(ConstHostView k);
+  void set_cell_coefficients(const std::vector<double>& k);
+  // Face coefficients directly (see FaceCoefficients); same checks.
+  void set_face_coefficients(const FaceCoefficients& faces);
+
+  // Changes the value (not the type) of one face's condition; affects the
+  // right-hand side only.
+  void set_boundary_value(BoxFace face, double value);
+
+  // Rebuild the multigrid hierarchy at the next solve.
+  void request_rebuild();
+
+  // Solves for the owned cells. `solution` is read as the initial guess and
+  // overwritten with the result. Throws SolverError when the tolerance is not
+  // reached within max_iterations.
+  SolveStats solve(ConstHostView rhs, HostView solution);
+  SolveStats solve(const std::vector<double>& rhs, std::vector<double>& solution);
+
+  // y = A x for owned cells with the current coefficients, homogeneous
+  // boundary data (for checks and the gas solver's residuals).
+  void apply(ConstHostView x, HostView y) const;
+
+  bool is_singular() const;
+  const StructuredGrid& grid() const;
+  const PressureSolverOptions& options() const;
+  const BoundaryConditions& boundary_conditions() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sqdem::gas

@@ -1,0 +1,2 @@
+# Gas phase: structured grid and the pressure-equation solver (Tpetra/Belos/MueLu).
+target_sources(sqdem_core PRIVATE structured_grid.cpp pressure_solver.cpp)

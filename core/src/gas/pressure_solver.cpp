@@ -1,0 +1,569 @@
+// Tpetra/Belos/MueLu implementation of the pressure solver (see the header for
+// the discretisation). Trilinos types stay in this file.
+#include <sqdem/gas/pressure_solver.hpp>
+
+#include <BelosLinearProblem.hpp>
+#include <BelosPseudoBlockCGSolMgr.hpp>
+#include <BelosPseudoBlockGmresSolMgr.hpp>
+#include <BelosTpetraAdapter.hpp>
+#include <MueLu_CreateTpetraPreconditioner.hpp>
+#include <Teuchos_DefaultMpiComm.hpp>
+#include <Teuchos_ParameterList.hpp>
+#include <Tpetra_CrsGraph.hpp>
+#include <Tpetra_CrsMatrix.hpp>
+#include <Tpetra_Import.hpp>
+#include <Tpetra_Map.hpp>
+#include <Tpetra_MultiVector.hpp>
+#include <Tpetra_Vector.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace sqdem::gas {
+
+namespace {
+
+using Map = Tpetra::Map<>;
+using LO = Map::local_ordinal_type;
+using GO = Map::global_ordinal_type;
+using NO = Map::node_type;
+using SC = double;
+using Graph = Tpetra::CrsGraph<LO, GO, NO>;
+using Matrix = Tpetra::CrsMatrix<SC, LO, GO, NO>;
+using MV = Tpetra::MultiVector<SC, LO, GO, NO>;
+using Vector = Tpetra::Vector<SC, LO, GO, NO>;
+using OP = Tpetra::Operator<SC, LO, GO, NO>;
+using Import = Tpetra::Import<LO, GO, NO>;
+using Problem = Belos::LinearProblem<SC, MV, OP>;
+using KrylovSolver = Belos::SolverManager<SC, MV, OP>;
+using MueLuOp = MueLu::TpetraOperator<SC, LO, GO, NO>;
+using Teuchos::RCP;
+using Teuchos::rcp;
+
+const char* const kCoarseSolvers[] = {"relaxation", "chebyshev", "klu2"};
+const char* const kSmoothers[] = {"chebyshev", "symmetric-gauss-seidel", "jacobi"};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// Levenshtein distance, for "did you mean" in validate().
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diag = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+template <std::size_t N>
+void check_choice(const std::string& field, const std::string& value, const char* const (&choices)[N],
+                  std::vector<std::string>& problems) {
+  std::string list, nearest;
+  std::size_t best = std::string::npos;
+  for (const char* c : choices) {
+    if (value == c) return;
+    list += (list.empty() ? "" : ", ") + std::string(c);
+    const std::size_t d = edit_distance(value, c);
+    if (d < best) best = d, nearest = c;
+  }
+  problems.push_back(field + " '" + value + "' is not one of {" + list + "}; did you mean '" + nearest +
+                     "'?");
+}
+
+Teuchos::ParameterList muelu_parameters(const PressureSolverOptions& o) {
+  Teuchos::ParameterList p;
+  p.set("verbosity", o.verbosity >= 2 ? "low" : "none");
+  p.set("problem: symmetric", true);
+  p.set("multigrid algorithm", "sa");
+  p.set("coarse: max size", o.coarse_max_size);
+  if (o.smoother == "chebyshev") {
+    p.set("smoother: type", "CHEBYSHEV");
+    p.sublist("smoother: params").set("chebyshev: degree", 2);
+  } else {
+    p.set("smoother: type", "RELAXATION");
+    Teuchos::ParameterList& s = p.sublist("smoother: params");
+    if (o.smoother == "jacobi") {
+      s.set("relaxation: type", "Jacobi");
+      s.set("relaxation: sweeps", 2);
+      s.set("relaxation: damping factor", 0.7);  // smoothing factor of damped Jacobi on the 7-point stencil
+    } else {
+      s.set("relaxation: type", "Symmetric Gauss-Seidel");
+      s.set("relaxation: sweeps", 1);
+    }
+  }
+  if (o.coarse_solver == "relaxation") {
+    p.set("coarse: type", "RELAXATION");
+    Teuchos::ParameterList& c = p.sublist("coarse: params");
+    c.set("relaxation: type", "Symmetric Gauss-Seidel");
+    c.set("relaxation: sweeps", 4);
+  } else if (o.coarse_solver == "chebyshev") {
+    p.set("coarse: type", "CHEBYSHEV");
+    p.sublist("coarse: params").set("chebyshev: degree", 4);
+  } else {
+    p.set("coarse: type", "KLU2");
+  }
+  return p;
+}
+
+}  // namespace
+
+std::string to_string(KrylovMethod m) { return m == KrylovMethod::cg ? "cg" : "gmres"; }
+std::string to_string(PreconditionerType p) { return p == PreconditionerType::muelu ? "muelu" : "none"; }
+std::string to_string(HierarchyReuse r) {
+  return r == HierarchyReuse::reuse_adaptive ? "reuse-adaptive" : "rebuild-on-change";
+}
+
+std::vector<std::string> PressureSolverOptions::validate() const {
+  std::vector<std::string> problems;
+  auto num = [](double v) {
+    std::ostringstream s;
+    s << v;
+    return s.str();
+  };
+  if (!(relative_tolerance > 0.0 && relative_tolerance < 1.0))
+    problems.push_back("relative_tolerance must be in (0, 1), got " + num(relative_tolerance));
+  if (max_iterations < 1) problems.push_back("max_iterations must be >= 1, got " + num(max_iterations));
+  if (gmres_restart < 1) problems.push_back("gmres_restart must be >= 1, got " + num(gmres_restart));
+  if (coarse_max_size < 1) problems.push_back("coarse_max_size must be >= 1, got " + num(coarse_max_size));
+  if (!(rebuild_iteration_factor >= 1.0))
+    problems.push_back("rebuild_iteration_factor must be >= 1, got " + num(rebuild_iteration_factor));
+  if (verbosity < 0 || verbosity > 2)
+    problems.push_back("verbosity must be 0, 1 or 2, got " + num(verbosity));
+  check_choice("coarse_solver", coarse_solver, kCoarseSolvers, problems);
+  check_choice("smoother", smoother, kSmoothers, problems);
+  return problems;
+}
+
+struct PressureSolver::Impl {
+  StructuredGrid grid;
+  BoundaryConditions bcs;
+  PressureSolverOptions options;
+  bool singular = true;
+  std::array<bool, 3> periodic{};
+
+  RCP<const Teuchos::Comm<int>> comm;
+  RCP<const Map> row_map, col_map;
+  RCP<Graph> graph;
+  RCP<Matrix> matrix;
+  RCP<Import> importer;  // owned cells -> owned + neighbour cells (column map)
+
+  // Per owned cell l and face f (index 6 l + f):
+  std::vector<LO> neighbour_col;  // column-map index of the neighbour, -1 at a non-periodic boundary
+  std::vector<int> face_slot;     // position of that neighbour's entry in the matrix row
+  std::vector<double> face_k;     // coefficient on the face
+  std::vector<int> diag_slot;     // position of the diagonal in row l
+  std::vector<std::size_t> row_begin;
+  std::vector<LO> row_cols;    // local column indices, row by row (graph order)
+  std::vector<double> bc_rhs;  // boundary data moved to the right-hand side
+
+  RCP<Vector> x, b, r;
+  RCP<Problem> problem;
+  RCP<MueLuOp> hierarchy;
+  bool coefficients_changed_since_build = true;
+  bool rebuild_requested = true;
+  int baseline_iterations = -1;
+
+  Impl(const StructuredGrid& g, const BoundaryConditions& bc, const PressureSolverOptions& o)
+      : grid(g), bcs(bc), options(o) {}
+
+  std::size_t n_local() const { return static_cast<std::size_t>(grid.num_owned_cells()); }
+
+  void build_graph();
+  void refresh_values();
+  void refresh_bc_rhs();
+  void build_hierarchy();
+  // Runs the Krylov method from the current x; returns iterations and the true relative residual.
+  std::pair<int, double> krylov(double norm_b);
+  void remove_mean(Vector& v) const;
+};
+
+void PressureSolver::Impl::remove_mean(Vector& v) const {
+  const double mean = v.meanValue();
+  auto view = v.getLocalViewHost(Tpetra::Access::ReadWrite);
+  for (std::size_t l = 0; l < view.extent(0); ++l) view(l, 0) -= mean;
+}
+
+void PressureSolver::Impl::build_graph() {
+  const std::size_t n = n_local();
+  comm = rcp(new Teuchos::MpiComm<int>(Teuchos::opaqueWrapper(grid.comm())));
+  // Contiguous map in rank order: exactly the slab decomposition of the grid.
+  row_map = rcp(new Map(static_cast<Tpetra::global_size_t>(grid.num_global_cells()), n, GO(0), comm));
+  graph = rcp(new Graph(row_map, std::size_t(7)));
+  std::vector<GO> cols;
+  for (std::size_t l = 0; l < n; ++l) {
+    const CellIndex c = grid.cell_of_local(static_cast<std::int64_t>(l));
+    cols.assign(1, static_cast<GO>(grid.global_index(c)));
+    for (int f = 0; f < kNumBoxFaces; ++f) {
+      const BoxFace face = static_cast<BoxFace>(f);
+      if (auto nb = grid.neighbour(c, face, periodic[axis_of(face)])) cols.push_back(grid.global_index(*nb));
+    }
+    std::sort(cols.begin(), cols.end());
+    cols.erase(std::unique(cols.begin(), cols.end()), cols.end());  // periodic n <= 2 repeats a neighbour
+    graph->insertGlobalIndices(static_cast<GO>(grid.global_of_local(static_cast<std::int64_t>(l))),
+                               static_cast<LO>(cols.size()), cols.data());
+  }
+  graph->fillComplete();
+  col_map = graph->getColMap();
+  importer = rcp(new Import(row_map, col_map));
+
+  neighbour_col.assign(6 * n, -1);
+  face_slot.assign(6 * n, -1);
+  face_k.assign(6 * n, 1.0);
+  diag_slot.assign(n, -1);
+  row_begin.assign(n + 1, 0);
+  row_cols.clear();
+  for (std::size_t l = 0; l < n; ++l) {
+    Graph::local_inds_host_view_type inds;
+    graph->getLocalRowView(static_cast<LO>(l), inds);
+    row_begin[l] = row_cols.size();
+    for (std::size_t s = 0; s < inds.extent(0); ++s) row_cols.push_back(inds(s));
+    row_begin[l + 1] = row_cols.size();
+    auto slot_of = [&](GO g) {
+      const LO lc = col_map->getLocalElement(g);
+      for (std::size_t s = 0; s < inds.extent(0); ++s)
+        if (inds(s) == lc) return std::make_pair(lc, static_cast<int>(s));
+      return std::make_pair(LO(-1), -1);
+    };
+    const CellIndex c = grid.cell_of_local(static_cast<std::int64_t>(l));
+    diag_slot[l] = slot_of(static_cast<GO>(grid.global_index(c))).second;
+    for (int f = 0; f < kNumBoxFaces; ++f) {
+      const BoxFace face = static_cast<BoxFace>(f);
+      if (auto nb = grid.neighbour(c, face, periodic[axis_of(face)])) {
+        const auto [lc, s] = slot_of(static_cast<GO>(grid.global_index(*nb)));
+        neighbour_col[6 * l + f] = lc;
+        face_slot[6 * l + f] = s;
+      }
+    }
+  }
+  matrix = rcp(new Matrix(graph));
+  x = rcp(new Vector(row_map));
+  b = rcp(new Vector(row_map));
+  r = rcp(new Vector(row_map));
+}
+
+void PressureSolver::Impl::refresh_values() {
+  const std::size_t n = n_local();
+  const double inv_h2[3] = {1.0 / (grid.spacing(0) * grid.spacing(0)),
+                            1.0 / (grid.spacing(1) * grid.spacing(1)),
+                            1.0 / (grid.spacing(2) * grid.spacing(2))};
+  std::vector<double> vals;
+  matrix->resumeFill();
+  for (std::size_t l = 0; l < n; ++l) {
+    const std::size_t nent = row_begin[l + 1] - row_begin[l];
+    vals.assign(nent, 0.0);
+    double diag = 0.0;
+    for (int f = 0; f < kNumBoxFaces; ++f) {
+      const BoxFace face = static_cast<BoxFace>(f);
+      const double w = face_k[6 * l + f] * inv_h2[axis_of(face)];
+      if (neighbour_col[6 * l + f] >= 0) {
+        diag += w;
+        vals[static_cast<std::size_t>(face_slot[6 * l + f])] -= w;
+      } else if (bcs[f].type == BoundaryType::dirichlet) {
+        diag += 2.0 * w;  // boundary value half a cell away
+      }
+    }
+    vals[static_cast<std::size_t>(diag_slot[l])] += diag;
+    matrix->replaceLocalValues(static_cast<LO>(l), static_cast<LO>(nent), vals.data(),
+                               row_cols.data() + row_begin[l]);
+  }
+  matrix->fillComplete();
+  coefficients_changed_since_build = true;
+  refresh_bc_rhs();
+}
+
+void PressureSolver::Impl::refresh_bc_rhs() {
+  const std::size_t n = n_local();
+  bc_rhs.assign(n, 0.0);
+  for (std::size_t l = 0; l < n; ++l) {
+    for (int f = 0; f < kNumBoxFaces; ++f) {
+      if (neighbour_col[6 * l + f] >= 0) continue;
+      const double h = grid.spacing(axis_of(static_cast<BoxFace>(f)));
+      if (bcs[f].type == BoundaryType::dirichlet)
+        bc_rhs[l] += 2.0 * face_k[6 * l + f] * bcs[f].value / (h * h);
+      else if (bcs[f].type == BoundaryType::neumann)
+        bc_rhs[l] += bcs[f].value / h;  // integral of the flux over the face, per cell volume
+    }
+  }
+}
+
+void PressureSolver::Impl::build_hierarchy() {
+  Teuchos::ParameterList params = muelu_parameters(options);
+  RCP<OP> op = matrix;
+  hierarchy = MueLu::CreateTpetraPreconditioner<SC, LO, GO, NO>(op, params);
+  coefficients_changed_since_build = false;
+  rebuild_requested = false;
+  baseline_iterations = -1;
+}
+
+std::pair<int, double> PressureSolver::Impl::krylov(double norm_b) {
+  int total = 0;
+  double rel = 0.0;
+  // Belos stops on its recursively updated residual, which can drift from the
+  // true one; a second short run from the current iterate closes that gap.
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    const int remaining = options.max_iterations - total;
+    if (remaining <= 0) break;
+    auto params = rcp(new Teuchos::ParameterList);
+    params->set("Convergence Tolerance", options.relative_tolerance);
+    params->set("Maximum Iterations", remaining);
+    params->set("Implicit Residual Scaling", "Norm of RHS");
+    int verbosity = Belos::Errors;
+    if (options.verbosity >= 2) verbosity += Belos::Warnings + Belos::FinalSummary;
+    params->set("Verbosity", verbosity);
+    RCP<KrylovSolver> solver;
+    problem = rcp(new Problem(matrix, x, b));
+    if (options.method == KrylovMethod::cg) {
+      if (hierarchy) problem->setLeftPrec(hierarchy);
+      params->set("Assert Positive Definiteness", false);  // singular (semi-definite) problems are allowed
+      solver = rcp(new Belos::PseudoBlockCGSolMgr<SC, MV, OP>(problem, params));
+    } else {
+      if (hierarchy) problem->setRightPrec(hierarchy);
+      params->set("Num Blocks", options.gmres_restart);
+      params->set("Explicit Residual Scaling", "Norm of RHS");
+      solver = rcp(new Belos::PseudoBlockGmresSolMgr<SC, MV, OP>(problem, params));
+    }
+    problem->setProblem();
+    const Belos::ReturnType result = solver->solve();
+    total += solver->getNumIters();
+    if (singular) remove_mean(*x);
+    matrix->apply(*x, *r);
+    r->update(1.0, *b, -1.0);
+    rel = r->norm2() / norm_b;
+    if (rel <= options.relative_tolerance || result != Belos::Converged) break;
+  }
+  return {total, rel};
+}
+
+PressureSolver::PressureSolver(const StructuredGrid& grid, const BoundaryConditions& bcs,
+                               const PressureSolverOptions& options)
+    : impl_(std::make_unique<Impl>(grid, bcs, options)) {
+  std::vector<std::string> problems = options.validate();
+  for (int d = 0; d < 3; ++d) {
+    const bool lo = bcs[2 * d].type == BoundaryType::periodic,
+               hi = bcs[2 * d + 1].type == BoundaryType::periodic;
+    if (lo != hi)
+      problems.push_back("periodic boundary on face " +
+                         to_string(static_cast<BoxFace>(lo ? 2 * d : 2 * d + 1)) +
+                         " needs the opposite face " +
+                         to_string(static_cast<BoxFace>(lo ? 2 * d + 1 : 2 * d)) + " periodic too");
+    impl_->periodic[d] = lo && hi;
+  }
+  for (int f = 0; f < kNumBoxFaces; ++f) {
+    if (!std::isfinite(bcs[f].value))
+      problems.push_back("boundary value on face " + to_string(static_cast<BoxFace>(f)) + " is not finite");
+    if (bcs[f].type == BoundaryType::dirichlet) impl_->singular = false;
+  }
+  if (!problems.empty()) {
+    std::string msg = "PressureSolver: invalid setup:";
+    for (const auto& p : problems) msg += "\n  - " + p;
+    throw std::invalid_argument(msg);
+  }
+  impl_->build_graph();
+  impl_->refresh_values();
+}
+
+PressureSolver::~PressureSolver() = default;
+
+void PressureSolver::set_cell_coefficients(const std::vector<double>& k) {
+  set_cell_coefficients(ConstHostView(k.data(), k.size()));
+}
+
+void PressureSolver::set_cell_coefficients(ConstHostView k) {
+  Impl& m = *impl_;
+  const std::size_t n = m.n_local();
+  if (k.extent(0) != n)
+    throw std::invalid_argument("PressureSolver::set_cell_coefficients: " + std::to_string(k.extent(0)) +
+                                " values for " + std::to_string(n) + " owned cells");
+  Vector owned(m.row_map);
+  std::size_t bad = n;
+  {
+    auto v = owned.getLocalViewHost(Tpetra::Access::OverwriteAll);
+    for (std::size_t l = 0; l < n; ++l) {
+      v(l, 0) = k(l);
+      if (!(k(l) > 0.0 && std::isfinite(k(l))) && bad == n) bad = l;
+    }
+  }
+  if (bad != n) {
+    const CellIndex c = m.grid.cell_of_local(static_cast<std::int64_t>(bad));
+    throw std::invalid_argument("PressureSolver::set_cell_coefficients: k must be finite and > 0, got " +
+                                std::to_string(k(bad)) + " in cell (" + std::to_string(c.i) + "," +
+                                std::to_string(c.j) + "," + std::to_string(c.k) + ")");
+  }
+  Vector with_neighbours(m.col_map);
+  with_neighbours.doImport(owned, *m.importer, Tpetra::INSERT);
+  auto kc = with_neighbours.getLocalViewHost(Tpetra::Access::ReadOnly);
+  for (std::size_t l = 0; l < n; ++l) {
+    for (int f = 0; f < kNumBoxFaces; ++f) {
+      const LO nb = m.neighbour_col[6 * l + f];
+      const double kn = nb >= 0 ? kc(static_cast<std::size_t>(nb), 0) : k(l);
+      m.face_k[6 * l + f] = 2.0 * k(l) * kn / (k(l) + kn);  // harmonic mean: series resistances
+    }
+  }
+  m.refresh_values();
+}
+
+void PressureSolver::set_face_coefficients(const FaceCoefficients& faces) {
+  Impl& m = *impl_;
+  const std::size_t n = m.n_local();
+  for (int d = 0; d < 3; ++d)
+    if (faces.lower[d].size() != n || faces.upper[d].size() != n)
+      throw std::invalid_argument("PressureSolver::set_face_coefficients: arrays for axis " +
+                                  std::to_string(d) + " must have " + std::to_string(n) + " entries");
+  MV lower(m.row_map, 3);
+  {
+    auto v = lower.getLocalViewHost(Tpetra::Access::OverwriteAll);
+    for (int d = 0; d < 3; ++d)
+      for (std::size_t l = 0; l < n; ++l) v(l, static_cast<std::size_t>(d)) = faces.lower[d][l];
+  }
+  MV lower_col(m.col_map, 3);
+  lower_col.doImport(lower, *m.importer, Tpetra::INSERT);
+  auto lc = lower_col.getLocalViewHost(Tpetra::Access::ReadOnly);
+  std::size_t bad = 0;
+  for (std::size_t l = 0; l < n; ++l) {
+    for (int d = 0; d < 3; ++d) {
+      const std::size_t lo = 6 * l + 2 * static_cast<std::size_t>(d), hi = lo + 1;
+      // Low face: the cell's own value (interior faces are read from their high-side cell).
+      m.face_k[lo] = faces.lower[d][l];
+      const LO nb = m.neighbour_col[hi];
+      m.face_k[hi] =
+          nb >= 0 ? lc(static_cast<std::size_t>(nb), static_cast<std::size_t>(d)) : faces.upper[d][l];
+      for (std::size_t s : {lo, hi})
+        if (!(m.face_k[s] > 0.0 && std::isfinite(m.face_k[s]))) ++bad;
+    }
+  }
+  if (bad > 0)
+    throw std::invalid_argument("PressureSolver::set_face_coefficients: " + std::to_string(bad) +
+                                " face coefficients are not finite and > 0");
+  m.refresh_values();
+}
+
+void PressureSolver::set_boundary_value(BoxFace face, double value) {
+  if (!std::isfinite(value))
+    throw std::invalid_argument("PressureSolver::set_boundary_value: value on face " + to_string(face) +
+                                " is not finite");
+  impl_->bcs[static_cast<std::size_t>(face)].value = value;
+  impl_->refresh_bc_rhs();
+}
+
+void PressureSolver::request_rebuild() { impl_->rebuild_requested = true; }
+
+SolveStats PressureSolver::solve(const std::vector<double>& rhs, std::vector<double>& solution) {
+  solution.resize(impl_->n_local(), 0.0);
+  return solve(ConstHostView(rhs.data(), rhs.size()), HostView(solution.data(), solution.size()));
+}
+
+SolveStats PressureSolver::solve(ConstHostView rhs, HostView solution) {
+  Impl& m = *impl_;
+  const std::size_t n = m.n_local();
+  if (rhs.extent(0) != n || solution.extent(0) != n)
+    throw std::invalid_argument("PressureSolver::solve: arrays must have " + std::to_string(n) +
+                                " entries (owned cells)");
+  SolveStats stats;
+  {
+    auto bv = m.b->getLocalViewHost(Tpetra::Access::OverwriteAll);
+    auto xv = m.x->getLocalViewHost(Tpetra::Access::OverwriteAll);
+    for (std::size_t l = 0; l < n; ++l) {
+      bv(l, 0) = rhs(l) + m.bc_rhs[l];
+      xv(l, 0) = solution(l);
+    }
+  }
+  if (m.singular) {
+    // Only the part of b orthogonal to the constants can be matched (A is symmetric).
+    stats.removed_rhs_mean = m.b->meanValue();
+    m.remove_mean(*m.b);
+  }
+  const double norm_b = m.b->norm2();
+  if (norm_b == 0.0) {
+    Kokkos::deep_copy(solution, 0.0);  // the unique (zero-mean) solution
+    stats.converged = true;
+    return stats;
+  }
+
+  const bool use_muelu = m.options.preconditioner == PreconditionerType::muelu;
+  auto rebuild = [&] {
+    const auto t0 = std::chrono::steady_clock::now();
+    m.build_hierarchy();
+    stats.setup_seconds += seconds_since(t0);
+    stats.hierarchy_rebuilt = true;
+  };
+  if (use_muelu) {
+    const bool stale =
+        m.options.reuse == HierarchyReuse::rebuild_on_change && m.coefficients_changed_since_build;
+    if (!m.hierarchy || m.rebuild_requested || stale) rebuild();
+  }
+
+  auto t0 = std::chrono::steady_clock::now();
+  auto [iterations, rel] = m.krylov(norm_b);
+  if (rel > m.options.relative_tolerance && use_muelu && !stats.hierarchy_rebuilt) {
+    // A reused hierarchy may have gone stale: rebuild once and start again from the caller's guess.
+    rebuild();
+    auto xv = m.x->getLocalViewHost(Tpetra::Access::OverwriteAll);
+    for (std::size_t l = 0; l < n; ++l) xv(l, 0) = solution(l);
+    t0 = std::chrono::steady_clock::now();
+    const auto [it2, rel2] = m.krylov(norm_b);
+    iterations += it2;
+    rel = rel2;
+  }
+  stats.solve_seconds = seconds_since(t0);
+  stats.iterations = iterations;
+  stats.relative_residual = rel;
+  stats.converged = rel <= m.options.relative_tolerance;
+  if (m.options.verbosity >= 1 && m.grid.rank() == 0)
+    std::printf("[pressure] %s+%s: %d iterations, relative residual %.3e, setup %.3f s, solve %.3f s%s\n",
+                to_string(m.options.method).c_str(), to_string(m.options.preconditioner).c_str(),
+                stats.iterations, rel, stats.setup_seconds, stats.solve_seconds,
+                stats.hierarchy_rebuilt ? " (hierarchy rebuilt)" : "");
+  if (!stats.converged) {
+    std::ostringstream msg;
+    msg << "PressureSolver: " << to_string(m.options.method) << "+" << to_string(m.options.preconditioner)
+        << " did not reach relative residual " << m.options.relative_tolerance << " in " << iterations
+        << " iterations (achieved " << rel << ", " << m.grid.num_global_cells() << " cells, "
+        << m.grid.num_ranks() << " ranks)";
+    throw SolverError(msg.str(), iterations, rel);
+  }
+  if (use_muelu) {
+    if (stats.hierarchy_rebuilt) {
+      m.baseline_iterations = iterations;
+    } else if (m.options.reuse == HierarchyReuse::reuse_adaptive) {
+      const double limit =
+          std::max(m.options.rebuild_iteration_factor * m.baseline_iterations, m.baseline_iterations + 2.0);
+      if (iterations > limit) m.rebuild_requested = true;  // takes effect at the next solve
+    }
+  }
+  auto xv = m.x->getLocalViewHost(Tpetra::Access::ReadOnly);
+  for (std::size_t l = 0; l < n; ++l) solution(l) = xv(l, 0);
+  return stats;
+}
+
+void PressureSolver::apply(ConstHostView xin, HostView y) const {
+  const Impl& m = *impl_;
+  const std::size_t n = m.n_local();
+  if (xin.extent(0) != n || y.extent(0) != n)
+    throw std::invalid_argument("PressureSolver::apply: arrays must have " + std::to_string(n) + " entries");
+  Vector xv(m.row_map), yv(m.row_map);
+  {
+    auto v = xv.getLocalViewHost(Tpetra::Access::OverwriteAll);
+    for (std::size_t l = 0; l < n; ++l) v(l, 0) = xin(l);
+  }
+  m.matrix->apply(xv, yv);
+  auto v = yv.getLocalViewHost(Tpetra::Access::ReadOnly);
+  for (std::size_t l = 0; l < n; ++l) y(l) = v(l, 0);
+}
+
+bool PressureSolver::is_singular() const { return impl_->singular; }
+const StructuredGrid& PressureSolver::grid() const { return impl_->grid; }
+const PressureSolverOptions& PressureSolver::options() const { return impl_->options; }
+const BoundaryConditions& PressureSolver::boundary_conditions() const { return impl_->bcs; }
+
+}  // namespace sqdem::gas
