@@ -64,7 +64,6 @@ configure_package_config_file(cmake/sqdemConfig.cmake.in
 write_basic_package_version_file("${PROJECT_BINARY_DIR}/sqdemConfigVersion.cmake"
   COMPATIBILITY SameMinorVersion)
 install(FILES "${PROJECT_BINARY_DIR}/sqdemConfig.cmake"
-  "${PROJECT_BINARY_DIR}/sqdemConfigVersion.cmake" cmake/SqdemPlugin.cmake
-  cmake/SqdemTrilinos.cmake DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/sqdem")
+  "${PROJECT_BINARY_DIR}/sqdemConfigVersion.cmake" cmake/SqdemPlugin.cmake DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/sqdem")
 install(EXPORT sqdemTargets NAMESPACE sqdem::
   DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/sqdem")

@@ -10,21 +10,20 @@ target_include_directories(sqdem_core PUBLIC
 # Kokkos and yaml-cpp appear in public headers (views, parameter nodes);
 # Tpetra/Belos/MueLu stay private to a few .cpp files (compile cost, ABI).
 target_link_libraries(sqdem_core
-  PUBLIC $<BUILD_INTERFACE:sqdem_kokkos> $<INSTALL_INTERFACE:sqdem_kokkos>
-         yaml-cpp MPI::MPI_CXX ${CMAKE_DL_LIBS}
+  PUBLIC sqdem_kokkos yaml-cpp MPI::MPI_CXX ${CMAKE_DL_LIBS}
   PRIVATE $<BUILD_INTERFACE:sqdem_trilinos> $<BUILD_INTERFACE:sqdem_warnings>
           HDF5::HDF5)
 target_compile_definitions(sqdem_core PRIVATE SQDEM_BUILDING_CORE)
 set_target_properties(sqdem_core PROPERTIES VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
-foreach(module registry deck geometry contact gas io sim)
+foreach(module registry deck drag geometry contact dem gas coupling io sim)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt")
     add_subdirectory(src/${module})
   endif()
 endforeach()
 
-install(TARGETS sqdem_core EXPORT sqdemTargets
+install(TARGETS sqdem_core sqdem_kokkos EXPORT sqdemTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/sqdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}

@@ -1,0 +1,112 @@
+#pragma once
+// The plugin registry. A model (drag law, contact law, observer) is a
+// shared library `sqdem-<category>-<name>.so` found on the plugin search
+// path; it is dlopen'ed only when a deck or command names it. The library
+// exports one extern "C" function returning a PluginRecord: the ABI it was
+// built against and a function that registers its factory.
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "sqdem/deck.hpp"
+#include "sqdem/model.hpp"
+#include "sqdem/plugin_abi.hpp"
+
+namespace sqdem {
+
+struct RegistryError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct ModelInfo {
+  std::string category;
+  std::string name;
+  Schema schema;
+  std::function<std::unique_ptr<Model>(const Params&)> create;
+  std::string library;  // path of the library that provided it ("" if built in)
+};
+
+// What a plugin's registration function receives.
+class Registrar {
+ public:
+  virtual ~Registrar() = default;
+  virtual void add(ModelInfo info) = 0;
+};
+
+class Registry : public ModelResolver, private Registrar {
+ public:
+  // Search path: SQDEM_PLUGIN_PATH (colon-separated) first, then
+  // <directory of libsqdem_core>/sqdem/plugins, which is the build tree's
+  // lib/sqdem/plugins or the install prefix's.
+  static std::vector<std::filesystem::path> default_search_path();
+  explicit Registry(std::vector<std::filesystem::path> search_path = default_search_path());
+  // The process-wide registry used by the application.
+  static Registry& global();
+
+  const std::vector<std::filesystem::path>& search_path() const { return search_path_; }
+  // Categories known to the core, whether or not a plugin of it is installed.
+  static const std::vector<std::string>& categories();
+  // Names of the models of a category found on the search path (not loaded).
+  std::vector<std::string> available(const std::string& category) const;
+  // Loads (once) and returns a model's entry; throws RegistryError.
+  const ModelInfo& get(const std::string& category, const std::string& name);
+  // Builds a model and checks it implements the interface of its category.
+  template <class Interface>
+  std::unique_ptr<Interface> create(const std::string& category, const Params& params);
+  // Register a model compiled into the executable (tests).
+  void add_builtin(ModelInfo info);
+
+  const Schema* model_schema(const std::string& category, const std::string& name,
+                             std::string& problem) override;
+
+ private:
+  void add(ModelInfo info) override;
+  std::filesystem::path find_library(const std::string& category, const std::string& name) const;
+  std::vector<std::filesystem::path> search_path_;
+  std::map<std::pair<std::string, std::string>, ModelInfo> models_;
+  std::string loading_;  // library being loaded, recorded in ModelInfo::library
+};
+
+template <class Interface>
+std::unique_ptr<Interface> Registry::create(const std::string& category, const Params& params) {
+  const std::string name = params.string("model");
+  const ModelInfo& info = get(category, name);
+  std::unique_ptr<Model> model = info.create(params);
+  auto* typed = dynamic_cast<Interface*>(model.get());
+  if (typed == nullptr)
+    throw RegistryError("model '" + name + "' from " + info.library + " does not implement the " + category +
+                        " interface");
+  model.release();
+  return std::unique_ptr<Interface>(typed);
+}
+
+// Builds the ModelInfo of a class with `static Schema schema()` and a
+// constructor taking `const Params&`.
+template <class T>
+ModelInfo make_model_info(const char* category, const char* name) {
+  ModelInfo info;
+  info.category = category;
+  info.name = name;
+  info.schema = T::schema();
+  info.create = [](const Params& p) -> std::unique_ptr<Model> { return std::make_unique<T>(p); };
+  return info;
+}
+
+}  // namespace sqdem
+
+// One registration line per plugin source file:
+//   SQDEM_PLUGIN(drag, "holzer-sommerfeld", HolzerSommerfeldDrag)
+// The category is a bare word (drag, contact, observer).
+#define SQDEM_PLUGIN(CATEGORY, NAME, CLASS)                                                            \
+  static void sqdem_register_models_(sqdem::Registrar& registrar) {                                    \
+    registrar.add(sqdem::make_model_info<CLASS>(#CATEGORY, NAME));                                      \
+  }                                                                                                    \
+  extern "C" __attribute__((visibility("default"))) const sqdem::PluginRecord* sqdem_plugin_record() { \
+    static const sqdem::PluginRecord record{sqdem::PluginAbi::current(), #CATEGORY, NAME,              \
+                                            &sqdem_register_models_};                                  \
+    return &record;                                                                                    \
+  }

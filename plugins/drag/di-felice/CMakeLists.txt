@@ -1,0 +1,1 @@
+sqdem_add_plugin(di-felice CATEGORY drag SOURCES di_felice.cpp)

@@ -1,0 +1,1 @@
+sqdem_add_plugin(ganser CATEGORY drag SOURCES ganser.cpp)

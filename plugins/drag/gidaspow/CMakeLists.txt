@@ -1,0 +1,1 @@
+sqdem_add_plugin(gidaspow CATEGORY drag SOURCES gidaspow.cpp)
