@@ -87,6 +87,8 @@ Teuchos::ParameterList muelu_parameters(const PressureSolverOptions& o) {
   p.set("problem: symmetric", true);
   p.set("multigrid algorithm", "sa");
   p.set("coarse: max size", o.coarse_max_size);
+  // Keep smoothed P and R so that a coefficient change only recomputes R A P and the smoothers.
+  if (o.reuse == HierarchyReuse::refresh_adaptive) p.set("reuse: type", "RP");
   if (o.smoother == "chebyshev") {
     p.set("smoother: type", "CHEBYSHEV");
     p.sublist("smoother: params").set("chebyshev: degree", 2);
@@ -121,7 +123,14 @@ Teuchos::ParameterList muelu_parameters(const PressureSolverOptions& o) {
 std::string to_string(KrylovMethod m) { return m == KrylovMethod::cg ? "cg" : "gmres"; }
 std::string to_string(PreconditionerType p) { return p == PreconditionerType::muelu ? "muelu" : "none"; }
 std::string to_string(HierarchyReuse r) {
-  return r == HierarchyReuse::reuse_adaptive ? "reuse-adaptive" : "rebuild-on-change";
+  switch (r) {
+    case HierarchyReuse::reuse_adaptive:
+      return "reuse-adaptive";
+    case HierarchyReuse::refresh_adaptive:
+      return "refresh-adaptive";
+    default:
+      return "rebuild-on-change";
+  }
 }
 
 std::vector<std::string> PressureSolverOptions::validate() const {
@@ -183,6 +192,7 @@ struct PressureSolver::Impl {
   void refresh_values();
   void refresh_bc_rhs();
   void build_hierarchy();
+  void refresh_hierarchy();
   // Runs the Krylov method from the current x; returns iterations and the true relative residual.
   std::pair<int, double> krylov(double norm_b);
   void remove_mean(Vector& v) const;
@@ -304,6 +314,11 @@ void PressureSolver::Impl::build_hierarchy() {
   coefficients_changed_since_build = false;
   rebuild_requested = false;
   baseline_iterations = -1;
+}
+
+void PressureSolver::Impl::refresh_hierarchy() {
+  MueLu::ReuseTpetraPreconditioner<SC, LO, GO, NO>(matrix, *hierarchy);
+  coefficients_changed_since_build = false;
 }
 
 std::pair<int, double> PressureSolver::Impl::krylov(double norm_b) {
@@ -500,7 +515,14 @@ SolveStats PressureSolver::solve(ConstHostView rhs, HostView solution) {
   if (use_muelu) {
     const bool stale =
         m.options.reuse == HierarchyReuse::rebuild_on_change && m.coefficients_changed_since_build;
-    if (!m.hierarchy || m.rebuild_requested || stale) rebuild();
+    if (!m.hierarchy || m.rebuild_requested || stale) {
+      rebuild();
+    } else if (m.options.reuse == HierarchyReuse::refresh_adaptive && m.coefficients_changed_since_build) {
+      const auto t0 = std::chrono::steady_clock::now();
+      m.refresh_hierarchy();
+      stats.setup_seconds += seconds_since(t0);
+      stats.hierarchy_refreshed = true;
+    }
   }
 
   auto t0 = std::chrono::steady_clock::now();
@@ -523,7 +545,8 @@ SolveStats PressureSolver::solve(ConstHostView rhs, HostView solution) {
     std::printf("[pressure] %s+%s: %d iterations, relative residual %.3e, setup %.3f s, solve %.3f s%s\n",
                 to_string(m.options.method).c_str(), to_string(m.options.preconditioner).c_str(),
                 stats.iterations, rel, stats.setup_seconds, stats.solve_seconds,
-                stats.hierarchy_rebuilt ? " (hierarchy rebuilt)" : "");
+                stats.hierarchy_rebuilt ? " (hierarchy rebuilt)"
+                                        : (stats.hierarchy_refreshed ? " (hierarchy refreshed)" : ""));
   if (!stats.converged) {
     std::ostringstream msg;
     msg << "PressureSolver: " << to_string(m.options.method) << "+" << to_string(m.options.preconditioner)
@@ -535,7 +558,7 @@ SolveStats PressureSolver::solve(ConstHostView rhs, HostView solution) {
   if (use_muelu) {
     if (stats.hierarchy_rebuilt) {
       m.baseline_iterations = iterations;
-    } else if (m.options.reuse == HierarchyReuse::reuse_adaptive) {
+    } else if (m.options.reuse != HierarchyReuse::rebuild_on_change) {
       const double limit =
           std::max(m.options.rebuild_iteration_factor * m.baseline_iterations, m.baseline_iterations + 2.0);
       if (iterations > limit) m.rebuild_requested = true;  // takes effect at the next solve

@@ -61,13 +61,24 @@ enum class KrylovMethod { cg, gmres };
 enum class PreconditionerType { muelu, none };
 enum class HierarchyReuse {
   // Rebuild the multigrid hierarchy before every solve that follows a
-  // coefficient change (robust, costs a setup per solve).
+  // coefficient change (robust, costs a full setup per solve).
   rebuild_on_change,
-  // Keep the hierarchy while the coefficients change; rebuild only when the
-  // iteration count exceeds rebuild_iteration_factor times the count of the
-  // first solve after the last rebuild, or after request_rebuild().
+  // Keep the whole hierarchy (aggregates, transfer operators, coarse
+  // matrices, smoothers) while the coefficients change; only the fine-level
+  // matrix used by the Krylov method is current. Cheapest setup, but the
+  // preconditioner goes stale.
   reuse_adaptive,
+  // Keep the aggregates and transfer operators; after a coefficient change
+  // recompute only the coarse matrices and smoothers (MueLu "reuse: type" =
+  // "RP", a fraction of a full setup).
+  refresh_adaptive,
 };
+// For both adaptive policies the hierarchy is rebuilt from scratch when a
+// solve needs more than max(rebuild_iteration_factor * n0, n0 + 2)
+// iterations, n0 being the count of the first solve after the last rebuild
+// (the rebuild happens at the NEXT solve), after request_rebuild(), and
+// immediately (with a fresh start of the same solve) when a solve with a
+// reused hierarchy fails to converge.
 
 struct PressureSolverOptions {
   // Krylov method. CG needs the symmetric operator this class assembles; GMRES
@@ -93,7 +104,7 @@ struct PressureSolverOptions {
   // Stop coarsening below this many rows (MueLu "coarse: max size").
   int coarse_max_size = 1000;
   HierarchyReuse reuse = HierarchyReuse::reuse_adaptive;
-  // See HierarchyReuse::reuse_adaptive; must be >= 1.
+  // See HierarchyReuse; must be >= 1.
   double rebuild_iteration_factor = 1.5;
   // 0: silent; 1: one line per solve on rank 0; 2: also MueLu/Belos summaries.
   int verbosity = 0;
@@ -110,10 +121,11 @@ struct SolveStats {
   int iterations = 0;              // Krylov iterations of this solve
   double relative_residual = 0.0;  // true ||b - A x|| / ||b|| after the solve
   bool converged = false;
-  double setup_seconds = 0.0;  // preconditioner (re)build in this call
-  double solve_seconds = 0.0;  // Krylov iterations
-  bool hierarchy_rebuilt = false;
-  double removed_rhs_mean = 0.0;  // singular problems only: mean of b removed
+  double setup_seconds = 0.0;        // preconditioner (re)build in this call
+  double solve_seconds = 0.0;        // Krylov iterations
+  bool hierarchy_rebuilt = false;    // full MueLu setup in this call
+  bool hierarchy_refreshed = false;  // numeric refresh only (refresh_adaptive)
+  double removed_rhs_mean = 0.0;     // singular problems only: mean of b removed
 };
 
 // A solve that did not reach the tolerance. Carries the numbers.
