@@ -251,29 +251,28 @@ struct Validator {
       report(name_node, join(path, "model"), problem);
       return {};
     }
-    YAML::Node params(YAML::NodeType::Map);
-    if (node.IsMap())
-      for (const auto& kv : node)
-        if (kv.first.Scalar() != "model") params[kv.first.Scalar()] = kv.second;
-    YAML::Node resolved = validate(params, *schema, path, node.IsMap() ? node : YAML::Node());
+    // The model validates the map as written (so every key keeps its
+    // location), with `model:` itself set aside.
+    YAML::Node resolved = validate(node.IsMap() ? node : YAML::Node(YAML::NodeType::Map), *schema, path,
+                                   node.IsMap() ? node : name_node, "model");
     YAML::Node out(YAML::NodeType::Map);
     out["model"] = name_node.Scalar();
     for (const auto& kv : resolved) out[kv.first.Scalar()] = kv.second;
     return out;
   }
 
-  // `located` stands in for `input` in messages about missing keys (models
-  // validate a copy of their map, which has no marks of its own).
+  // `located` stands in for `input` in messages about missing keys; the key
+  // `set_aside` is neither checked nor copied (a model's `model:`).
   YAML::Node validate(const YAML::Node& input, const Schema& schema, const std::string& path,
-                      const YAML::Node& located = YAML::Node()) {
-    const YAML::Node& at = located.IsDefined() ? located : input;
+                      const YAML::Node& located = YAML::Node(), const std::string& set_aside = "") {
+    const YAML::Node& at = located.Mark().line >= 0 ? located : input;  // a default Node has no mark
     YAML::Node out(YAML::NodeType::Map);
     std::vector<std::string> keys;
     for (const auto& p : schema.params()) keys.push_back(p.key);
     if (input.IsMap()) {
       for (const auto& kv : input) {
         const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
-        if (schema.find(key)) continue;
+        if (schema.find(key) || key == set_aside) continue;
         std::string message = "unknown key '" + key + "'";
         const std::string near = nearest_match(key, keys);
         if (!near.empty()) message += "; did you mean '" + near + "'?";

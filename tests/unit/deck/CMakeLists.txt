@@ -1,0 +1,2 @@
+sqdem_add_test(deck_validation SOURCES test_deck.cpp)
+add_dependencies(test_deck_validation sqdem_drag_holzer_sommerfeld sqdem_drag_gidaspow)
