@@ -1,0 +1,35 @@
+#pragma once
+// A posed body as the narrow phase sees it: shape, centroid and rotation.
+#include <sqdem/geometry/superquadric.hpp>
+#include <sqdem/math/vec3.hpp>
+
+namespace sqdem::contact {
+
+struct PosedShape {
+  geometry::SuperQuadric shape;
+  Vec3 x;                        // centroid, world
+  Mat3 R;                        // body -> world, M(q) of eq. 10
+  double bounding_radius = 0.0;  // geometry::bounding_radius(shape), precomputed per shape
+
+  KOKKOS_INLINE_FUNCTION Vec3 to_body(const Vec3& w) const { return transpose_times(R, w - x); }
+  KOKKOS_INLINE_FUNCTION Vec3 to_world(const Vec3& b) const { return x + R * b; }
+  // Support function about the centroid, world direction n.
+  KOKKOS_INLINE_FUNCTION double support(const Vec3& n) const {
+    return geometry::support_function(shape, transpose_times(R, n));
+  }
+  // Support point (world) along world direction n.
+  KOKKOS_INLINE_FUNCTION Vec3 support_point(const Vec3& n) const {
+    return x + R * geometry::support_point(shape, transpose_times(R, n));
+  }
+};
+
+KOKKOS_INLINE_FUNCTION PosedShape make_posed(const geometry::SuperQuadric& q, const Vec3& x, const Mat3& R) {
+  PosedShape b;
+  b.shape = q;
+  b.x = x;
+  b.R = R;
+  b.bounding_radius = geometry::bounding_radius(q);
+  return b;
+}
+
+}  // namespace sqdem::contact

@@ -1,0 +1,385 @@
+#pragma once
+// Super-quadric / super-quadric narrow phase: the midway-point (common
+// normal) formulation with the gauge G = (f+1)^(1/n1) of eq. 4.
+//
+// Unknowns X (3) and lambda > 0 solve
+//   grad G_A(X) + lambda grad G_B(X) = 0,   G_A(X) - G_B(X) = 0,
+// the optimality conditions of the convex problem  s* = min_X max(G_A, G_B):
+// X is where copies of A and B scaled by s* about their centroids touch
+// (Perram-Wertheim-like contact function). The solution is unique for
+// convex shapes, symmetric in A and B (lambda -> 1/lambda), and decides
+// contact exactly: s* < 1 iff the bodies share interior points. Gauges are
+// homogeneous of degree 1, so Newton sees near-linear functions whatever the
+// blockiness (f itself grows like |x|^n1). The Jacobian is 4x4 and solved
+// directly.
+//
+// Contact normal n = normalise(grad G_A / |grad G_A| - grad G_B / |grad G_B|),
+// overlap delta = h_A(n) + h_B(-n) - n . (x_B - x_A) (contact_geometry.hpp),
+// contact point: tangentially at X, along n halfway between the support
+// points s_A(n) and s_B(-n). Using X tangentially keeps the point stable on
+// nearly parallel flat faces, where the support points slide fast.
+//
+// Globalisation: backtracking line search on the scaled residual and a step
+// cap of half a particle size. Fallback chain when an attempt fails:
+// warm start -> cold start (exact crossing of the centroid line) ->
+// continuation from spheres (shapes morphed from radius (abc)^(1/3) and
+// exponents 2 to the real ones) -> small-step damped Newton -> flagged
+// kUnresolved (never reported as contact or miss).
+#include <sqdem/contact/body.hpp>
+#include <sqdem/contact/contact_geometry.hpp>
+#include <sqdem/contact/obb.hpp>
+#include <sqdem/contact/sphere_contact.hpp>
+#include <sqdem/geometry/superquadric.hpp>
+
+namespace sqdem::contact {
+
+struct NewtonOptions {
+  double tolerance = 1e-10;  // on |grad G_A + lambda grad G_B| / |grad G_A| and |G_A - G_B|
+  int max_iterations = 30;   // per attempt
+  int morph_steps = 6;       // continuation stages
+  int robust_iterations = 300;
+  bool use_obb = true;  // OBB separating-axis reject before Newton
+  bool use_warm_start = true;
+  double polish_tolerance = 1e-8;  // normal polish: stop when the turn (rad) is below this
+  bool sphere_short_path = true;   // false forces spheres through Newton (tests)
+};
+
+namespace detail {
+
+struct GaugeEval {
+  double G = 0.0;
+  Vec3 g;  // world gradient
+  Mat3 H;  // world Hessian
+};
+
+KOKKOS_INLINE_FUNCTION GaugeEval eval_gauge(const geometry::SuperQuadric& q, const PosedShape& b,
+                                            const Vec3& X) {
+  const geometry::ShapeFunction f = geometry::scaled_inside_outside_full(q, b.to_body(X));
+  GaugeEval e;
+  e.G = f.value + 1.0;
+  e.g = b.R * f.gradient;
+  e.H = b.R * f.hessian * transpose(b.R);
+  return e;
+}
+
+// Solve the 4x4 system M y = r in place (Gaussian elimination, partial
+// pivoting). False if M is numerically singular.
+KOKKOS_INLINE_FUNCTION bool solve4(double M[4][4], double r[4]) {
+  for (int c = 0; c < 4; ++c) {
+    int p = c;
+    for (int i = c + 1; i < 4; ++i)
+      if (std::fabs(M[i][c]) > std::fabs(M[p][c])) p = i;
+    if (!(std::fabs(M[p][c]) > 1e-300)) return false;
+    if (p != c) {
+      for (int j = 0; j < 4; ++j) {
+        const double t = M[c][j];
+        M[c][j] = M[p][j];
+        M[p][j] = t;
+      }
+      const double t = r[c];
+      r[c] = r[p];
+      r[p] = t;
+    }
+    for (int i = c + 1; i < 4; ++i) {
+      const double f = M[i][c] / M[c][c];
+      for (int j = c; j < 4; ++j) M[i][j] -= f * M[c][j];
+      r[i] -= f * r[c];
+    }
+  }
+  for (int c = 3; c >= 0; --c) {
+    double s = r[c];
+    for (int j = c + 1; j < 4; ++j) s -= M[c][j] * r[j];
+    r[c] = s / M[c][c];
+  }
+  return true;
+}
+
+struct MidwayIterate {
+  Vec3 X;
+  double lambda = 1.0;
+};
+
+// Scaled residual: the gradient part times the length scale L, so both parts
+// are dimensionless.
+KOKKOS_INLINE_FUNCTION double midway_merit(const GaugeEval& A, const GaugeEval& B, double lambda, double L) {
+  const Vec3 r = L * (A.g + lambda * B.g);
+  const double r4 = A.G - B.G;
+  return norm2(r) + r4 * r4;
+}
+
+KOKKOS_INLINE_FUNCTION bool midway_converged(const GaugeEval& A, const GaugeEval& B, double lambda,
+                                             double tol) {
+  const double ga = norm(A.g);
+  return norm(A.g + lambda * B.g) <= tol * ga && std::fabs(A.G - B.G) <= tol * (A.G > 1.0 ? A.G : 1.0);
+}
+
+// One Newton attempt from `it`. Returns true on convergence; `it` holds the
+// last iterate either way; iterations are added to `iters`.
+KOKKOS_INLINE_FUNCTION bool midway_newton(const geometry::SuperQuadric& qa, const PosedShape& A,
+                                          const geometry::SuperQuadric& qb, const PosedShape& B,
+                                          MidwayIterate& it, double L, double tol, int max_iter,
+                                          double max_step, int& iters) {
+  GaugeEval ea = eval_gauge(qa, A, it.X), eb = eval_gauge(qb, B, it.X);
+  double merit = midway_merit(ea, eb, it.lambda, L);
+  for (int k = 0; k <= max_iter; ++k) {
+    if (midway_converged(ea, eb, it.lambda, tol)) return true;
+    if (k == max_iter) break;
+    ++iters;
+    double M[4][4];
+    double r[4];
+    const Vec3 rg = L * (ea.g + it.lambda * eb.g);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) M[i][j] = L * (ea.H(i, j) + it.lambda * eb.H(i, j));
+      M[i][3] = L * eb.g[i];
+      M[3][i] = ea.g[i] - eb.g[i];
+      r[i] = -rg[i];
+    }
+    M[3][3] = 0.0;
+    r[3] = -(ea.G - eb.G);
+    if (!solve4(M, r)) return false;
+    Vec3 dX{r[0], r[1], r[2]};
+    double dl = r[3];
+    // Step cap (trust radius) and positivity of the multiplier.
+    double scale = 1.0;
+    const double step = norm(dX);
+    if (step > max_step) scale = max_step / step;
+    if (it.lambda + scale * dl < 0.1 * it.lambda) scale = 0.9 * it.lambda / -dl;
+    double alpha = scale;
+    bool accepted = false;
+    for (int ls = 0; ls < 30; ++ls) {
+      MidwayIterate trial{it.X + alpha * dX, it.lambda + alpha * dl};
+      const GaugeEval ta = eval_gauge(qa, A, trial.X), tb = eval_gauge(qb, B, trial.X);
+      const double m = midway_merit(ta, tb, trial.lambda, L);
+      if (m <= (1.0 - 1e-4 * alpha) * merit) {
+        it = trial;
+        ea = ta;
+        eb = tb;
+        merit = m;
+        accepted = true;
+        break;
+      }
+      alpha *= 0.5;
+    }
+    if (!accepted) return false;
+  }
+  return false;
+}
+
+// Cold start: the point of the centroid line where G_A = G_B, exact because
+// the gauges are homogeneous: G_A(x_A + t d) = t G_A(d), G_B = (1 - t) G_B(-d).
+KOKKOS_INLINE_FUNCTION MidwayIterate midway_cold_start(const geometry::SuperQuadric& qa, const PosedShape& A,
+                                                       const geometry::SuperQuadric& qb,
+                                                       const PosedShape& B) {
+  const Vec3 d = B.x - A.x;
+  const double ga = geometry::gauge(qa, transpose_times(A.R, d));
+  const double gb = geometry::gauge(qb, transpose_times(B.R, -d));
+  const double t = ga + gb > 0.0 ? gb / (ga + gb) : 0.5;
+  MidwayIterate it;
+  it.X = A.x + t * d;
+  const GaugeEval ea = eval_gauge(qa, A, it.X), eb = eval_gauge(qb, B, it.X);
+  const double gb2 = norm2(eb.g);
+  const double proj = -dot(ea.g, eb.g);
+  it.lambda = gb2 > 0.0 && proj > 0.0 ? proj / gb2 : (gb2 > 0.0 ? norm(ea.g) / std::sqrt(gb2) : 1.0);
+  return it;
+}
+
+KOKKOS_INLINE_FUNCTION geometry::SuperQuadric morph(const geometry::SuperQuadric& q, double t) {
+  const double r0 = std::cbrt(q.a * q.b * q.c);
+  geometry::SuperQuadric m;
+  m.a = r0 + t * (q.a - r0);
+  m.b = r0 + t * (q.b - r0);
+  m.c = r0 + t * (q.c - r0);
+  m.n1 = 2.0 + t * (q.n1 - 2.0);
+  m.n2 = 2.0 + t * (q.n2 - 2.0);
+  return m;
+}
+
+// Polish the midway normal to the exact common normal: Newton on the sphere
+// for the width w(n) = h_A(n) + h_B(-n) - n.(x_B - x_A). Its gradient is
+// s_A(n) - s_B(-n) (support points), its tangent-plane Hessian
+// K_A + K_B - w I with K = (T^T Hess G T)^-1 / h at the support point
+// (inverse curvature, from differentiating grad G(x*(n)) = n / h(n)).
+// Written as M^-1 = W_B (W_A + W_B - w W_A W_B)^-1 W_A with W = h T^T Hess G T,
+// no inverse of a flat face's vanishing curvature is formed. A step is kept
+// only if it lowers w, so the result never gets worse than the midway normal.
+struct PolishedNormal {
+  Vec3 n;
+  double width = 0.0;
+  int iterations = 0;
+};
+
+KOKKOS_INLINE_FUNCTION void tangent_frame(const Vec3& n, Vec3& t1, Vec3& t2) {
+  const Vec3 helper = std::fabs(n.x) < 0.6 ? Vec3{1.0, 0.0, 0.0} : Vec3{0.0, 1.0, 0.0};
+  t1 = normalized(cross(n, helper));
+  t2 = cross(n, t1);
+}
+
+// W = h T^T Hess G(x*) T for body b at world direction n (2x2, symmetric).
+KOKKOS_INLINE_FUNCTION void curvature_2x2(const PosedShape& b, const Vec3& n, const Vec3& t1, const Vec3& t2,
+                                          double W[2][2], Vec3& support) {
+  const Vec3 nb = transpose_times(b.R, n);
+  const Vec3 xs = geometry::support_point(b.shape, nb);
+  const double h = dot(nb, xs);
+  support = b.x + b.R * xs;
+  const geometry::ShapeFunction f = geometry::scaled_inside_outside_full(b.shape, xs);
+  const Vec3 u1 = transpose_times(b.R, t1), u2 = transpose_times(b.R, t2);
+  const Vec3 Hu1 = f.hessian * u1, Hu2 = f.hessian * u2;
+  W[0][0] = h * dot(u1, Hu1);
+  W[0][1] = W[1][0] = h * 0.5 * (dot(u1, Hu2) + dot(u2, Hu1));
+  W[1][1] = h * dot(u2, Hu2);
+}
+
+KOKKOS_INLINE_FUNCTION double width_along(const PosedShape& A, const PosedShape& B, const Vec3& n) {
+  return A.support(n) + B.support(-n) - dot(n, B.x - A.x);
+}
+
+KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const PosedShape& B, Vec3 n,
+                                                    double tol, int max_iter) {
+  PolishedNormal out;
+  double w = width_along(A, B, n);
+  for (int k = 0; k < max_iter; ++k) {
+    Vec3 t1, t2, sa, sb;
+    tangent_frame(n, t1, t2);
+    double WA[2][2], WB[2][2];
+    curvature_2x2(A, n, t1, t2, WA, sa);
+    curvature_2x2(B, -n, t1, t2, WB, sb);
+    const Vec3 grad = sa - sb;
+    const double r[2] = {dot(grad, t1), dot(grad, t2)};
+    // S = W_A + W_B - w W_A W_B; step = -W_B S^-1 W_A r.
+    double S[2][2];
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        S[i][j] = WA[i][j] + WB[i][j] - w * (WA[i][0] * WB[0][j] + WA[i][1] * WB[1][j]);
+    const double det = S[0][0] * S[1][1] - S[0][1] * S[1][0];
+    if (!(std::fabs(det) > 0.0)) break;
+    const double v[2] = {WA[0][0] * r[0] + WA[0][1] * r[1], WA[1][0] * r[0] + WA[1][1] * r[1]};
+    const double y[2] = {(S[1][1] * v[0] - S[0][1] * v[1]) / det, (S[0][0] * v[1] - S[1][0] * v[0]) / det};
+    const double step[2] = {-(WB[0][0] * y[0] + WB[0][1] * y[1]), -(WB[1][0] * y[0] + WB[1][1] * y[1])};
+    const double len = std::sqrt(step[0] * step[0] + step[1] * step[1]);
+    if (!(len < 0.2)) break;  // a big turn means the quadratic model is not trusted here
+    ++out.iterations;
+    const Vec3 trial = normalized(n + step[0] * t1 + step[1] * t2);
+    const double wt = width_along(A, B, trial);
+    if (!(wt < w)) break;
+    n = trial;
+    w = wt;
+    if (len <= tol) break;
+  }
+  out.n = n;
+  out.width = w;
+  return out;
+}
+
+// Turn a converged midway point into the contact geometry.
+KOKKOS_INLINE_FUNCTION void midway_to_contact(const PosedShape& A, const PosedShape& B,
+                                              const MidwayIterate& it, double tol, ContactGeometry& g) {
+  const GaugeEval ea = eval_gauge(A.shape, A, it.X), eb = eval_gauge(B.shape, B, it.X);
+  const double s = 0.5 * (ea.G + eb.G);
+  if (!(s < 1.0)) return;  // scaled copies touch at s >= 1: no common interior point
+  const Vec3 n0 = normalized(ea.g / norm(ea.g) - eb.g / norm(eb.g));
+  const PolishedNormal p = polish_normal(A, B, n0, tol, 6);
+  g.iterations += p.iterations;
+  const Vec3 n = p.n;
+  g.in_contact = true;
+  g.overlap = p.width > 0.0 ? p.width : 0.0;
+  g.normal = n;
+  const double mid = 0.5 * (dot(n, A.support_point(n)) + dot(n, B.support_point(-n)));
+  set_contact_point(g, it.X + (mid - dot(n, it.X)) * n, A.x, B.x);
+}
+
+}  // namespace detail
+
+// Full narrow phase for one pair: bounding spheres, OBB (starting from the
+// cached axis), sphere short path, Newton with the fallback chain. `state`
+// is read for the warm start and updated.
+KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A, const PosedShape& B,
+                                                            PairState& state, const NewtonOptions& opt = {}) {
+  ContactGeometry g;
+  const Vec3 d = B.x - A.x;
+  const double reach = A.bounding_radius + B.bounding_radius;
+  if (norm2(d) >= reach * reach) {
+    state.valid = false;
+    return g;
+  }
+  if (opt.sphere_short_path && A.shape.kind() == geometry::ShapeKind::Sphere &&
+      B.shape.kind() == geometry::ShapeKind::Sphere)
+    return sphere_sphere(A.x, A.shape.a, B.x, B.shape.a);
+  if (opt.use_obb) {
+    const Obb oa{A.x, A.R, geometry::obb_half_extents(A.shape)};
+    const Obb ob{B.x, B.R, geometry::obb_half_extents(B.shape)};
+    const int axis = obb_separating_axis(oa, ob, state.separating_axis);
+    if (axis >= 0) {
+      state.separating_axis = axis;
+      state.valid = false;
+      g.status = kRejectedByObb;
+      return g;
+    }
+  }
+  const double L = 0.5 * reach;     // length scale of the residual
+  const double max_step = 0.5 * L;  // trust radius
+  detail::MidwayIterate it;
+  bool ok = false;
+  if (opt.use_warm_start && state.valid) {
+    it.X = 0.5 * (A.to_world(state.midway_in_a) + B.to_world(state.midway_in_b));
+    it.lambda = state.lambda;
+    g.status |= kWarmStarted;
+    ok = detail::midway_newton(A.shape, A, B.shape, B, it, L, opt.tolerance, opt.max_iterations, max_step,
+                               g.iterations);
+    if (!ok) g.status |= kFallbackCold;
+  }
+  if (!ok) {
+    it = detail::midway_cold_start(A.shape, A, B.shape, B);
+    ok = detail::midway_newton(A.shape, A, B.shape, B, it, L, opt.tolerance, opt.max_iterations, max_step,
+                               g.iterations);
+  }
+  if (!ok) {
+    // Continuation: from spheres (where the cold start is exact) to the shapes.
+    g.status |= kFallbackMorph;
+    const geometry::SuperQuadric sa = detail::morph(A.shape, 0.0), sb = detail::morph(B.shape, 0.0);
+    it = detail::midway_cold_start(sa, A, sb, B);
+    ok = true;
+    for (int k = 1; k <= opt.morph_steps && ok; ++k) {
+      const double t = static_cast<double>(k) / opt.morph_steps;
+      ok = detail::midway_newton(detail::morph(A.shape, t), A, detail::morph(B.shape, t), B, it, L,
+                                 opt.tolerance, opt.max_iterations, max_step, g.iterations);
+    }
+  }
+  if (!ok) {
+    g.status |= kFallbackRobust;
+    it = detail::midway_cold_start(A.shape, A, B.shape, B);
+    ok = detail::midway_newton(A.shape, A, B.shape, B, it, L, opt.tolerance, opt.robust_iterations, 0.02 * L,
+                               g.iterations);
+  }
+  if (!ok) {
+    g.status |= kUnresolved;
+    state.valid = false;
+    return g;
+  }
+  state.separating_axis = -1;
+  state.midway_in_a = A.to_body(it.X);
+  state.midway_in_b = B.to_body(it.X);
+  state.lambda = it.lambda;
+  state.valid = true;
+  detail::midway_to_contact(A, B, it, opt.polish_tolerance, g);
+  return g;
+}
+
+// Super-quadric A against the wall half-space {y : (y - p0) . m <= 0}, m the
+// unit normal into the free side. Exact: the deepest point of A is its
+// support point along -m. Normal from A to the wall is -m.
+KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_plane(const PosedShape& A, const Vec3& p0,
+                                                          const Vec3& m) {
+  ContactGeometry g;
+  const double height = dot(A.x - p0, m);
+  if (height >= A.bounding_radius) return g;
+  const double delta = A.support(-m) - height;
+  if (!(delta > 0.0)) return g;
+  g.in_contact = true;
+  g.overlap = delta;
+  g.normal = -m;
+  const Vec3 deepest = A.support_point(-m);
+  set_contact_point(g, deepest + (0.5 * delta) * m, A.x, p0);
+  return g;
+}
+
+}  // namespace sqdem::contact

@@ -1,0 +1,184 @@
+// Cell-list broad phase. Three passes, each a Kokkos kernel: bin particles
+// (counting sort with atomics), count candidates per particle, scan, fill.
+#include <sqdem/contact/broad_phase.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace sqdem::contact {
+
+CellListBroadPhase::CellListBroadPhase(const BroadPhaseOptions& options) : options_(options) {
+  if (!(options_.skin >= 0.0)) throw std::invalid_argument("broad phase: skin must be >= 0");
+  for (int k = 0; k < 3; ++k) {
+    length_[k] = options_.hi[k] - options_.lo[k];
+    if (options_.periodic[k] && !(length_[k] > 0.0))
+      throw std::invalid_argument("broad phase: periodic direction " + std::to_string(k) + " needs hi > lo");
+  }
+}
+
+bool CellListBroadPhase::needs_rebuild(const PositionView& positions) const {
+  if (builds_ == 0 || positions.extent(0) != reference_positions_.extent(0)) return true;
+  const auto ref = reference_positions_;
+  const Vec3 length = length_;
+  const Kokkos::Array<bool, 3> periodic{options_.periodic[0], options_.periodic[1], options_.periodic[2]};
+  double max_disp2 = 0.0;
+  Kokkos::parallel_reduce(
+      "sqdem::contact::max_displacement", positions.extent(0),
+      KOKKOS_LAMBDA(const int i, double& m) {
+        const double d2 = norm2(minimum_image(positions(i) - ref(i), length, periodic));
+        if (d2 > m) m = d2;
+      },
+      Kokkos::Max<double>(max_disp2));
+  const double half_skin = 0.5 * options_.skin;
+  return max_disp2 > half_skin * half_skin;
+}
+
+void CellListBroadPhase::build(const PositionView& positions, const RadiusView& radii) {
+  const int n = static_cast<int>(positions.extent(0));
+  if (static_cast<int>(radii.extent(0)) != n)
+    throw std::invalid_argument("broad phase: positions and radii differ in length");
+  const Kokkos::Array<bool, 3> periodic{options_.periodic[0], options_.periodic[1], options_.periodic[2]};
+
+  // Domain: the periodic box where periodic, the particles' extent elsewhere.
+  double rmax = 0.0;
+  Vec3 pmin{1e300, 1e300, 1e300}, pmax{-1e300, -1e300, -1e300};
+  Kokkos::parallel_reduce(
+      "sqdem::contact::max_radius", n,
+      KOKKOS_LAMBDA(const int i, double& m) { m = radii(i) > m ? radii(i) : m; }, Kokkos::Max<double>(rmax));
+  for (int k = 0; k < 3; ++k) {
+    double lo = 0.0, hi = 0.0;
+    Kokkos::parallel_reduce(
+        "sqdem::contact::extent_min", n,
+        KOKKOS_LAMBDA(const int i, double& m) { m = positions(i)[k] < m ? positions(i)[k] : m; },
+        Kokkos::Min<double>(lo));
+    Kokkos::parallel_reduce(
+        "sqdem::contact::extent_max", n,
+        KOKKOS_LAMBDA(const int i, double& m) { m = positions(i)[k] > m ? positions(i)[k] : m; },
+        Kokkos::Max<double>(hi));
+    pmin[k] = n > 0 ? lo : 0.0;
+    pmax[k] = n > 0 ? hi : 0.0;
+  }
+  const double cutoff = 2.0 * rmax + options_.skin;  // largest possible pair reach
+  Vec3 origin, extent;
+  std::array<int, 3> ncell{1, 1, 1};
+  for (int k = 0; k < 3; ++k) {
+    if (options_.periodic[k]) {
+      if (!(length_[k] > 2.0 * cutoff))
+        throw std::invalid_argument("broad phase: periodic length " + std::to_string(length_[k]) +
+                                    " in direction " + std::to_string(k) +
+                                    " must exceed twice the pair cutoff " + std::to_string(cutoff));
+      origin[k] = options_.lo[k];
+      extent[k] = length_[k];
+    } else {
+      origin[k] = pmin[k];
+      extent[k] = std::max(pmax[k] - pmin[k], cutoff);
+    }
+    // Cells at least `cutoff` wide, so every partner lies in the 27 neighbours;
+    // at most ~n^(1/3)*4 per direction keeps the empty-cell overhead bounded.
+    const double max_cells = std::max(1.0, 4.0 * std::cbrt(static_cast<double>(std::max(n, 1))));
+    ncell[k] = cutoff > 0.0 ? static_cast<int>(std::min(std::floor(extent[k] / cutoff), max_cells)) : 1;
+    ncell[k] = std::max(ncell[k], 1);
+  }
+  ncell_ = ncell;
+  const int nx = ncell[0], ny = ncell[1], nz = ncell[2];
+  const int ncells = nx * ny * nz;
+  const Vec3 inv_size{nx / extent[0], ny / extent[1], nz / extent[2]};
+
+  // Counting sort of particles by cell.
+  Kokkos::View<int*> cell_of("sqdem::contact::cell_of", n);
+  Kokkos::View<int*> cell_start("sqdem::contact::cell_start", ncells + 1);
+  Kokkos::View<int*> cell_fill("sqdem::contact::cell_fill", ncells);
+  Kokkos::View<int*> sorted("sqdem::contact::sorted", n);
+  const Kokkos::Array<int, 3> nc{nx, ny, nz};
+  Kokkos::parallel_for(
+      "sqdem::contact::bin", n, KOKKOS_LAMBDA(const int i) {
+        int idx[3];
+        for (int k = 0; k < 3; ++k) {
+          double u = (positions(i)[k] - origin[k]) * inv_size[k];
+          if (periodic[k]) u -= nc[k] * std::floor(u / nc[k]);
+          int c = static_cast<int>(std::floor(u));
+          idx[k] = c < 0 ? 0 : (c >= nc[k] ? nc[k] - 1 : c);
+        }
+        const int cell = (idx[2] * nc[1] + idx[1]) * nc[0] + idx[0];
+        cell_of(i) = cell;
+        Kokkos::atomic_fetch_add(&cell_start(cell + 1), 1);
+      });
+  Kokkos::parallel_scan(
+      "sqdem::contact::cell_scan", ncells + 1, KOKKOS_LAMBDA(const int c, int& partial, const bool final) {
+        partial += cell_start(c);
+        if (final) cell_start(c) = partial;
+      });
+  Kokkos::parallel_for(
+      "sqdem::contact::fill_cells", n, KOKKOS_LAMBDA(const int i) {
+        const int c = cell_of(i);
+        sorted(cell_start(c) + Kokkos::atomic_fetch_add(&cell_fill(c), 1)) = i;
+      });
+
+  const double skin = options_.skin;
+  const Vec3 length = length_;
+  // Visits each distinct neighbour cell of particle i once (with fewer than
+  // three cells in a direction the 27 offsets repeat cells) and calls
+  // f(j) for every j > i whose grown bounding sphere overlaps i's.
+  auto for_each_partner = [=] KOKKOS_FUNCTION(const int i, auto&& f) {
+    const int ci = cell_of(i);
+    const int ix = ci % nc[0], iy = (ci / nc[0]) % nc[1], iz = ci / (nc[0] * nc[1]);
+    int seen[27];
+    int nseen = 0;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          int c3[3] = {ix + dx, iy + dy, iz + dz};
+          bool inside = true;
+          for (int k = 0; k < 3; ++k) {
+            if (periodic[k]) c3[k] = (c3[k] + nc[k]) % nc[k];
+            if (c3[k] < 0 || c3[k] >= nc[k]) inside = false;
+          }
+          if (!inside) continue;
+          const int cell = (c3[2] * nc[1] + c3[1]) * nc[0] + c3[0];
+          bool dup = false;
+          for (int s = 0; s < nseen; ++s) dup = dup || seen[s] == cell;
+          if (dup) continue;
+          seen[nseen++] = cell;
+          for (int p = cell_start(cell); p < cell_start(cell + 1); ++p) {
+            const int j = sorted(p);
+            if (j <= i) continue;
+            const double reach = radii(i) + radii(j) + skin;
+            if (norm2(minimum_image(positions(j) - positions(i), length, periodic)) < reach * reach) f(j);
+          }
+        }
+  };
+
+  Kokkos::View<int*> offset("sqdem::contact::pair_offset", n + 1);
+  Kokkos::parallel_for(
+      "sqdem::contact::count_pairs", n, KOKKOS_LAMBDA(const int i) {
+        int count = 0;
+        for_each_partner(i, [&](int) { ++count; });
+        offset(i + 1) = count;
+      });
+  int total = 0;
+  Kokkos::parallel_scan(
+      "sqdem::contact::pair_scan", n + 1,
+      KOKKOS_LAMBDA(const int i, int& partial, const bool final) {
+        partial += offset(i);
+        if (final) offset(i) = partial;
+      },
+      total);
+  if (static_cast<int>(pairs_.extent(0)) < total)
+    pairs_ = PairView("sqdem::contact::pairs", total + total / 4 + 16);
+  const auto pairs = pairs_;
+  Kokkos::parallel_for(
+      "sqdem::contact::fill_pairs", n, KOKKOS_LAMBDA(const int i) {
+        int p = offset(i);
+        for_each_partner(i, [&](int j) { pairs(p++) = CandidatePair{i, j}; });
+      });
+  num_pairs_ = total;
+
+  if (static_cast<int>(reference_positions_.extent(0)) != n)
+    reference_positions_ = Kokkos::View<Vec3*>("sqdem::contact::reference_positions", n);
+  Kokkos::deep_copy(reference_positions_, positions);
+  ++builds_;
+}
+
+}  // namespace sqdem::contact

@@ -1,0 +1,1 @@
+sqdem_add_test(contact_superquadric SOURCES test_superquadric_contact.cpp LABELS contact verification)
