@@ -1,0 +1,43 @@
+#pragma once
+// Batch narrow phase: one Kokkos::parallel_for over the candidate pairs of
+// the broad phase, writing each pair's ContactGeometry and updating its
+// PairState, and a reduction of the ContactCounters.
+//
+// Pair state is indexed like the candidate list. When the broad phase
+// rebuilds, the caller (contact history keyed by global id pairs) must carry
+// the states over to the new indices or reset them (state.valid = false
+// only costs a cold start).
+#include <sqdem/contact/broad_phase.hpp>
+#include <sqdem/contact/superquadric_contact.hpp>
+
+#include <Kokkos_Core.hpp>
+
+namespace sqdem::contact {
+
+struct NarrowPhaseParticles {
+  Kokkos::View<const Vec3*> position;
+  Kokkos::View<const Quat*> orientation;  // body -> world, scalar first
+  Kokkos::View<const int*> shape_id;      // index into shapes
+  Kokkos::View<const geometry::SuperQuadric*> shapes;
+  Kokkos::View<const double*> bounding_radius;  // per shape: geometry::bounding_radius
+};
+
+// Periodic box for the minimum image of x_B - x_A (directions not periodic
+// are left alone).
+struct PeriodicBox {
+  Vec3 length;
+  Kokkos::Array<bool, 3> periodic{false, false, false};
+};
+
+// Runs the narrow phase for pairs [0, num_pairs) of `pairs`; results and
+// states must hold at least num_pairs entries. Returns the counters of this
+// call (add them to the run's total). Pairs flagged kUnresolved are counted
+// in `failures`; the caller turns a non-zero count into an error with the
+// pair's ids.
+ContactCounters run_narrow_phase(const Kokkos::View<const CandidatePair*>& pairs, int num_pairs,
+                                 const NarrowPhaseParticles& particles, const PeriodicBox& box,
+                                 const Kokkos::View<PairState*>& states,
+                                 const Kokkos::View<ContactGeometry*>& results,
+                                 const NewtonOptions& options = {});
+
+}  // namespace sqdem::contact
