@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <sstream>
 
 namespace sqdem::gas {
@@ -349,13 +350,20 @@ std::pair<int, double> PressureSolver::Impl::krylov(double norm_b) {
       solver = rcp(new Belos::PseudoBlockGmresSolMgr<SC, MV, OP>(problem, params));
     }
     problem->setProblem();
-    const Belos::ReturnType result = solver->solve();
+    Belos::ReturnType result = Belos::Unconverged;
+    try {
+      result = solver->solve();
+    } catch (const std::exception&) {
+      // Belos throws on breakdown (e.g. NaN from a stale, no longer positive
+      // definite preconditioner); report it as a failed attempt.
+      return {total + solver->getNumIters(), std::numeric_limits<double>::quiet_NaN()};
+    }
     total += solver->getNumIters();
     if (singular) remove_mean(*x);
     matrix->apply(*x, *r);
     r->update(1.0, *b, -1.0);
     rel = r->norm2() / norm_b;
-    if (rel <= options.relative_tolerance || result != Belos::Converged) break;
+    if (rel <= options.relative_tolerance || result != Belos::Converged || !std::isfinite(rel)) break;
   }
   return {total, rel};
 }
@@ -527,7 +535,7 @@ SolveStats PressureSolver::solve(ConstHostView rhs, HostView solution) {
 
   auto t0 = std::chrono::steady_clock::now();
   auto [iterations, rel] = m.krylov(norm_b);
-  if (rel > m.options.relative_tolerance && use_muelu && !stats.hierarchy_rebuilt) {
+  if (!(rel <= m.options.relative_tolerance) && use_muelu && !stats.hierarchy_rebuilt) {
     // A reused hierarchy may have gone stale: rebuild once and start again from the caller's guess.
     rebuild();
     auto xv = m.x->getLocalViewHost(Tpetra::Access::OverwriteAll);

@@ -202,9 +202,12 @@ TEST(PressureSolver, DefaultsConvergeOnPoisson) {
   PressureSolverOptions cheb_coarse;
   cheb_coarse.coarse_solver = "chebyshev";
   variants.push_back({"cg+muelu coarse chebyshev", cheb_coarse, 40});
-  PressureSolverOptions sgs;
-  sgs.smoother = "symmetric-gauss-seidel";
-  variants.push_back({"cg+muelu smoother sgs", sgs, 40});
+  PressureSolverOptions cheb;
+  cheb.smoother = "chebyshev";
+  variants.push_back({"cg+muelu smoother chebyshev", cheb, 40});
+  PressureSolverOptions jacobi;
+  jacobi.smoother = "jacobi";
+  variants.push_back({"cg+muelu smoother jacobi", jacobi, 40});
   PressureSolverOptions none;
   none.preconditioner = gas::PreconditionerType::none;
   none.max_iterations = 2000;
@@ -310,10 +313,13 @@ void check_reuse(gas::HierarchyReuse policy) {
   std::vector<double> k = sample(grid, [](const Vec3& x) { return x.z > 0.5 ? 50.0 : 1.0; });
   reused.set_cell_coefficients(k);
   fresh.set_cell_coefficients(k);
-  reused.solve(f, p_reused);
+  const gas::SolveStats jump = reused.solve(f, p_reused);
   std::fill(p_fresh.begin(), p_fresh.end(), 0.0);
   fresh.solve(f, p_fresh);
   expect_same();
+  if (is_root())
+    std::printf("%s after k x 50 jump: %d its (rebuilt %d)\n", gas::to_string(policy).c_str(),
+                jump.iterations, static_cast<int>(jump.hierarchy_rebuilt));
 
   // request_rebuild() forces a rebuild; an unchanged matrix with rebuild_on_change does not.
   reused.request_rebuild();

@@ -91,16 +91,21 @@ struct PressureSolverOptions {
   // GMRES restart length (Krylov vectors kept); unused by CG.
   int gmres_restart = 50;
   PreconditionerType preconditioner = PreconditionerType::muelu;
-  // Coarsest-level solver ("coarse: type"): "relaxation" (a few symmetric
-  // Gauss-Seidel sweeps; default: measured to converge on 1 and 2 ranks, and
-  // it is the only choice that is safe for the singular all-Neumann/periodic
-  // case), "chebyshev", or "klu2" (direct; on this machine's Trilinos 13.2 it
-  // stalled CG on 2 ranks).
+  // Coarsest-level solver (MueLu "coarse: type"): "relaxation" (4 symmetric
+  // Gauss-Seidel sweeps; default), "chebyshev" (degree 4) or "klu2" (direct).
+  // Why relaxation: MueLu's out-of-the-box direct coarse solve stalled CG
+  // (500 iterations) on 2 ranks on this machine's Trilinos 13.2, relaxation
+  // converges on 1 and 2 ranks (tests/verification/pressure), and it stays
+  // well defined on the singular coarse matrix of all-Neumann/periodic cases.
   std::string coarse_solver = "relaxation";
-  // Smoother on every level but the coarsest: "chebyshev" (degree 2,
-  // symmetric, independent of the rank count: default), "symmetric-gauss-seidel"
-  // (Gauss-Seidel inside a rank, Jacobi between ranks), "jacobi".
-  std::string smoother = "chebyshev";
+  // Smoother on every level but the coarsest: "symmetric-gauss-seidel" (one
+  // forward + backward sweep, Gauss-Seidel inside a rank and Jacobi between
+  // ranks; default), "chebyshev" (degree 2, independent of the rank count)
+  // or "jacobi" (2 damped sweeps). Why SGS: with a reused hierarchy it keeps
+  // its iteration count (it reads the current matrix), whereas Chebyshev's
+  // stale eigenvalue bound drove CG from 12 to 76 iterations at 1e6 cells
+  // (bench/pressure/RESULTS.md).
+  std::string smoother = "symmetric-gauss-seidel";
   // Stop coarsening below this many rows (MueLu "coarse: max size").
   int coarse_max_size = 1000;
   HierarchyReuse reuse = HierarchyReuse::reuse_adaptive;
