@@ -30,7 +30,8 @@ endfunction()
 add_library(sqdem_test_main STATIC support/test_main.cpp)
 target_link_libraries(sqdem_test_main PUBLIC sqdem_core GTest::gtest MPI::MPI_CXX sqdem_kokkos)
 
-file(GLOB test_dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/*/*")
+file(GLOB test_dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/unit/*"
+  "${CMAKE_CURRENT_SOURCE_DIR}/verification/*" "${CMAKE_CURRENT_SOURCE_DIR}/regression/*")
 foreach(dir ${test_dirs})
   if(IS_DIRECTORY "${dir}" AND EXISTS "${dir}/CMakeLists.txt")
     add_subdirectory("${dir}")

@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 file(GLOB command_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp")
-add_executable(sqdem main.cpp ${command_sources})
+add_executable(sqdem main.cpp app_support.cpp schema_format.cpp ${command_sources})
 target_link_libraries(sqdem PRIVATE sqdem_core sqdem_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 install(TARGETS sqdem RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

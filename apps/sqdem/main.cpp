@@ -3,6 +3,7 @@
 
 #include <Kokkos_Core.hpp>
 #include <iostream>
+#include <utility>
 #include <vector>
 
 #include "commands.hpp"
@@ -13,22 +14,23 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   {
     Kokkos::ScopeGuard kokkos(argc, argv);
-    CLI::App app{"sqdem " SQDEM_VERSION_STRING
-                 ": CFD-DEM of super-quadric particles in gas-solid flows"};
+    CLI::App app{"sqdem " SQDEM_VERSION_STRING ": CFD-DEM of super-quadric particles in gas-solid flows"};
     app.set_version_flag("--version", SQDEM_VERSION_STRING);
     app.require_subcommand(1);
     using Adder = sqdem::app::Action (*)(CLI::App&);
-    const std::vector<Adder> adders = {
-        sqdem::app::add_shape_command,
+    const Adder adders[] = {
+        sqdem::app::add_run_command,   sqdem::app::add_check_command, sqdem::app::add_plugins_command,
+        sqdem::app::add_describe_command, sqdem::app::add_drag_command,  sqdem::app::add_shape_command,
     };
-    std::vector<sqdem::app::Action> actions;
-    for (Adder add : adders) actions.push_back(add(app));
+    std::vector<std::pair<CLI::App*, sqdem::app::Action>> commands;
+    for (Adder add : adders) {
+      sqdem::app::Action action = add(app);
+      commands.emplace_back(app.get_subcommands({}).back(), std::move(action));
+    }
     try {
       app.parse(argc, argv);
-      const auto chosen = app.get_subcommands();
-      for (std::size_t i = 0; i < app.get_subcommands({}).size(); ++i) {
-        if (app.get_subcommands({})[i] == chosen.front()) exit_code = actions[i]();
-      }
+      for (auto& [command, action] : commands)
+        if (command->parsed()) exit_code = action();
     } catch (const CLI::ParseError& e) {
       exit_code = app.exit(e);
     } catch (const std::exception& e) {

@@ -64,7 +64,9 @@ class Deck {
 
 // Validates one node against a schema, appending to `issues`; returns the
 // resolved node. Exposed for models that validate sub-structures themselves.
+// Issues under `overridden_paths` (keys set by --set) are attributed to "--set".
 YAML::Node validate_node(const YAML::Node& input, const Schema& schema, const std::string& path,
-                         const std::string& file, ModelResolver& models, std::vector<DeckIssue>& issues);
+                         const std::string& file, ModelResolver& models, std::vector<DeckIssue>& issues,
+                         const std::vector<std::string>& overridden_paths = {});
 
 }  // namespace sqdem

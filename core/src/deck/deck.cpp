@@ -29,10 +29,19 @@ struct Validator {
   const std::string& file;
   ModelResolver& models;
   std::vector<DeckIssue>& issues;
+  std::vector<std::string> overridden;  // key paths set by --set: their marks are not the deck's
+
+  bool from_override(const std::string& path) const {
+    for (const auto& o : overridden)
+      if (path == o || path.rfind(o + ".", 0) == 0) return true;
+    return false;
+  }
 
   void report(const YAML::Node& at, const std::string& path, const std::string& message) {
     DeckIssue issue{file, 0, 0, path, message};
-    if (at.IsDefined() && at.Mark().line >= 0) {
+    if (from_override(path)) {
+      issue.file = "--set";
+    } else if (at.IsDefined() && at.Mark().line >= 0) {
       issue.line = at.Mark().line + 1;
       issue.column = at.Mark().column + 1;
     }
@@ -295,7 +304,9 @@ struct Validator {
                "missing required key '" + spec.key + "' (" + to_string(spec.type) + unit_note(spec) + ": " +
                    spec.doc + ")");
       } else if (spec.default_value) {
-        YAML::Node def = YAML::Load(*spec.default_value);
+        // String defaults are taken verbatim ("" must stay a string); others are YAML.
+        const bool verbatim = spec.type == ParamType::String || spec.type == ParamType::Choice;
+        YAML::Node def = verbatim ? YAML::Node(*spec.default_value) : YAML::Load(*spec.default_value);
         YAML::Node v = value(spec, def, key_path);
         if (v.IsDefined()) out[spec.key] = v;
       }
@@ -366,8 +377,9 @@ void apply_override(YAML::Node& root, const std::string& text, std::vector<DeckI
 }  // namespace
 
 YAML::Node validate_node(const YAML::Node& input, const Schema& schema, const std::string& path,
-                         const std::string& file, ModelResolver& models, std::vector<DeckIssue>& issues) {
-  Validator v{file, models, issues};
+                         const std::string& file, ModelResolver& models, std::vector<DeckIssue>& issues,
+                         const std::vector<std::string>& overridden_paths) {
+  Validator v{file, models, issues, overridden_paths};
   return v.validate(input, schema, path);
 }
 
@@ -400,9 +412,13 @@ Deck Deck::load_string(const std::string& text, const std::string& name, const S
 Deck Deck::from_node(YAML::Node input, const std::string& name, const Schema& schema, ModelResolver& models,
                      const std::vector<std::string>& overrides) {
   std::vector<DeckIssue> issues;
-  for (const auto& o : overrides) apply_override(input, o, issues);
+  std::vector<std::string> overridden;
+  for (const auto& o : overrides) {
+    apply_override(input, o, issues);
+    overridden.push_back(o.substr(0, o.find('=')));
+  }
   if (!issues.empty()) throw DeckError(issues);
-  YAML::Node resolved = validate_node(input, schema, "", name, models, issues);
+  YAML::Node resolved = validate_node(input, schema, "", name, models, issues, overridden);
   if (!issues.empty()) throw DeckError(issues);
   Deck deck;
   deck.file_ = name;

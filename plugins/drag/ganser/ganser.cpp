@@ -8,12 +8,17 @@
 #include <cmath>
 
 #include "sqdem/drag/di_felice_law.hpp"
+#include "sqdem/drag/shape_factors.hpp"
 #include "sqdem/registry.hpp"
 
 namespace {
 
 struct GanserCd0 {
-  KOKKOS_INLINE_FUNCTION double cd0_times_re(double re, double phi, double phi_perp) const {
+  KOKKOS_INLINE_FUNCTION double cd0_times_re(double re, double phi_in, double phi_perp) const {
+    // (-log10 phi)^p has infinite slope at phi = 1: rounding noise in a
+    // sphere's sphericity (1 - 5e-16) would move C_D by 0.06%, so phi within
+    // a few ulps of 1 is taken as exactly 1.
+    const double phi = sqdem::sphericity_without_rounding_noise(phi_in);
     const double k1 = 1.0 / (1.0 / (3.0 * std::sqrt(phi_perp)) + 2.0 / (3.0 * std::sqrt(phi)));
     const double k2 = std::pow(10.0, 1.8148 * std::pow(-std::log10(phi), 0.5743));
     const double x = re * k1 * k2;

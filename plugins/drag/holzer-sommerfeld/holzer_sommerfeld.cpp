@@ -7,12 +7,17 @@
 #include <cmath>
 
 #include "sqdem/drag/di_felice_law.hpp"
+#include "sqdem/drag/shape_factors.hpp"
 #include "sqdem/registry.hpp"
 
 namespace {
 
 struct HolzerSommerfeldCd0 {
-  KOKKOS_INLINE_FUNCTION double cd0_times_re(double re, double phi, double phi_perp) const {
+  KOKKOS_INLINE_FUNCTION double cd0_times_re(double re, double phi_in, double phi_perp) const {
+    // (-log10 phi)^p has infinite slope at phi = 1: rounding noise in a
+    // sphere's sphericity (1 - 5e-16) would move C_D by 0.06%, so phi within
+    // a few ulps of 1 is taken as exactly 1.
+    const double phi = sqdem::sphericity_without_rounding_noise(phi_in);
     const double newton = 0.42 * std::pow(10.0, 0.4 * std::pow(-std::log10(phi), 0.2)) / phi_perp;
     return 8.0 / std::sqrt(phi_perp) + 16.0 / std::sqrt(phi) + 3.0 * std::sqrt(re) / std::pow(phi, 0.75) +
            re * newton;

@@ -119,6 +119,8 @@ TEST(Deck, OverridesApplyBeforeValidation) {
   const auto bad = problems("dt: 1\n", {"solver.tolerance=10"});
   ASSERT_EQ(bad.size(), 1u);
   EXPECT_EQ(bad[0].key_path, "solver.tolerance");
+  EXPECT_EQ(bad[0].file, "--set");  // not a location in case.yaml
+  EXPECT_EQ(bad[0].line, 0);
   EXPECT_EQ(problems("dt: 1\n", {"noequals"}).at(0).file, "--set");
 }
 
@@ -132,6 +134,8 @@ TEST(Deck, NearestMatch) {
   EXPECT_EQ(sqdem::nearest_match("gidaspw", {"ganser", "gidaspow"}), "gidaspow");
   EXPECT_EQ(sqdem::nearest_match("zzzz", {"ganser", "gidaspow"}), "");
   EXPECT_EQ(sqdem::edit_distance("kitten", "sitting"), 3u);
+  EXPECT_EQ(sqdem::edit_distance("re_mxa", "re_max"), 1u);  // one transposition
+  EXPECT_EQ(sqdem::nearest_match("re_mxa", {"re_min", "re_max"}), "re_max");
 }
 
 }  // namespace

@@ -43,6 +43,15 @@ TEST(DragLaws, HolzerSommerfeldHandValues) {
   EXPECT_NEAR(law->evaluate(0.5, 0.9, 0.85, 1.0).cd0, 56.48912888187333, 56.5 * kRel);
 }
 
+TEST(DragLaws, SphericityRoundingNoiseDoesNotMoveCd) {
+  // A sphere's computed sphericity may be 1 - 5e-16; (-log10 phi)^0.2 would
+  // turn that into a 0.06% change of C_D at Re 1e4. Noise below 1e-14 is ignored.
+  for (const char* name : {"holzer-sommerfeld", "ganser"}) {
+    auto law = make(name);
+    EXPECT_DOUBLE_EQ(law->evaluate(1e4, 1.0 - 5e-16, 1.0, 1.0).cd0, law->evaluate(1e4, 1.0, 1.0, 1.0).cd0) << name;
+  }
+}
+
 TEST(DragLaws, GanserHandValues) {
   auto law = make("ganser");
   EXPECT_NEAR(law->evaluate(100.0, 1.0, 1.0, 1.0).cd0, 0.8047880466224161, kRel);

@@ -1,0 +1,126 @@
+#include "sqdem/io/run_directory.hpp"
+
+#include <cmath>
+#include <ctime>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace sqdem::io {
+
+namespace fs = std::filesystem;
+
+Log::Log(const fs::path& file, bool quiet) : file_(file, std::ios::app), quiet_(quiet), start_(std::chrono::steady_clock::now()) {
+  if (!file_) throw std::runtime_error("cannot open log file " + file.string());
+}
+
+void Log::line(const std::string& text) {
+  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::ostringstream s;
+  s << "[" << std::fixed << std::setprecision(1) << std::setw(7) << t << " s] " << text;
+  file_ << s.str() << "\n" << std::flush;
+  if (!quiet_) std::cout << s.str() << "\n" << std::flush;
+}
+
+void Log::progress(const std::string& what, double fraction_done) {
+  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  std::ostringstream s;
+  s << what << ": " << std::fixed << std::setprecision(1) << 100.0 * fraction_done << "%";
+  if (fraction_done > 0.0 && fraction_done < 1.0) s << ", about " << std::setprecision(0) << t * (1.0 / fraction_done - 1.0) << " s left";
+  line(s.str());
+}
+
+fs::path RunDirectory::prepare(const fs::path& dir, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !overwrite)
+    throw std::runtime_error("output directory " + dir.string() +
+                             " already holds files; choose another --out or pass --overwrite");
+  fs::create_directories(dir / "monitors", ec);
+  if (ec) throw std::runtime_error("cannot create output directory " + dir.string() + ": " + ec.message());
+  return dir;
+}
+
+RunDirectory::RunDirectory(fs::path dir, bool overwrite)
+    : dir_(prepare(dir, overwrite)), log_(dir_ / "log.txt") {}
+
+void RunDirectory::write_file(const std::string& relative, const std::string& content) const {
+  const fs::path target = dir_ / relative;
+  const fs::path temporary = target.string() + ".tmp";
+  {
+    std::ofstream out(temporary);
+    out << content;
+    if (!out) throw std::runtime_error("cannot write " + temporary.string());
+  }
+  fs::rename(temporary, target);
+}
+
+fs::path RunDirectory::monitor_path(const std::string& name) const { return dir_ / "monitors" / (name + ".csv"); }
+
+void RunDirectory::write_summary(const YAML::Node& summary) const { write_file("summary.json", to_json(summary) + "\n"); }
+
+CsvWriter::CsvWriter(const fs::path& file, const std::vector<std::string>& columns,
+                     const std::vector<std::string>& units)
+    : file_(file), temporary_(file.string() + ".tmp"), out_(temporary_) {
+  if (!out_) throw std::runtime_error("cannot write " + temporary_.string());
+  for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
+  out_ << "\n#";
+  for (std::size_t i = 0; i < units.size(); ++i) out_ << (i ? "," : "") << units[i];
+  out_ << "\n";
+}
+
+CsvWriter::~CsvWriter() {
+  out_.close();
+  std::error_code ec;
+  fs::rename(temporary_, file_, ec);
+}
+
+void CsvWriter::row(const std::vector<std::string>& cells) {
+  for (std::size_t i = 0; i < cells.size(); ++i) out_ << (i ? "," : "") << cells[i];
+  out_ << "\n";
+}
+
+std::string CsvWriter::number(double v) {
+  std::ostringstream s;
+  s << std::setprecision(10) << v;
+  return s.str();
+}
+
+namespace {
+nlohmann::json convert(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Map: {
+      nlohmann::json j = nlohmann::json::object();
+      for (const auto& kv : node) j[kv.first.Scalar()] = convert(kv.second);
+      return j;
+    }
+    case YAML::NodeType::Sequence: {
+      nlohmann::json j = nlohmann::json::array();
+      for (const auto& item : node) j.push_back(convert(item));
+      return j;
+    }
+    case YAML::NodeType::Scalar: {
+      const std::string& s = node.Scalar();
+      if (s == "true" || s == "false") return s == "true";
+      try {
+        std::size_t used = 0;
+        const long long i = std::stoll(s, &used);
+        if (used == s.size()) return i;
+      } catch (const std::exception&) {
+      }
+      try {
+        std::size_t used = 0;
+        const double d = std::stod(s, &used);
+        if (used == s.size() && std::isfinite(d)) return d;
+      } catch (const std::exception&) {
+      }
+      return s;
+    }
+    default: return nullptr;
+  }
+}
+}  // namespace
+
+std::string to_json(const YAML::Node& node, int indent) { return convert(node).dump(indent); }
+
+}  // namespace sqdem::io

@@ -1,0 +1,1 @@
+target_sources(sqdem_core PRIVATE deck_schema.cpp drag_study.cpp run.cpp)

@@ -1,0 +1,38 @@
+#include "sqdem/sim/run.hpp"
+
+#include <chrono>
+
+#include "sqdem/io/run_directory.hpp"
+#include "sqdem/sim/deck_schema.hpp"
+#include "sqdem/sim/drag_study.hpp"
+#include "sqdem/version.hpp"
+
+namespace sqdem::sim {
+
+int run(const RunOptions& options, Registry& registry) {
+  const auto start = std::chrono::steady_clock::now();
+  // Validation first: a bad deck throws here and no directory is touched.
+  const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
+  const Params& root = deck.root();
+
+  io::RunDirectory out(options.out_dir, options.overwrite);
+  out.write_file("deck.resolved.yaml", "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
+  out.log().line("sqdem " SQDEM_VERSION_STRING ": case '" + root.string("name") + "' from " + options.deck_file);
+
+  YAML::Node summary(YAML::NodeType::Map);
+  summary["sqdem_version"] = SQDEM_VERSION_STRING;
+  summary["case"] = root.string("name");
+  summary["deck"] = options.deck_file;
+  long steps = 0;
+  double particle_steps = 0.0;
+  if (root.has("drag_study")) summary["studies"]["drag_study"] = run_drag_study(root.section("drag_study"), registry, out);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary["wall_time_s"] = wall;
+  summary["steps"] = steps;
+  summary["particle_steps_per_s"] = wall > 0.0 ? particle_steps / wall : 0.0;
+  out.write_summary(summary);
+  out.log().line("done in " + io::CsvWriter::number(wall) + " s; results in " + out.path().string());
+  return 0;
+}
+
+}  // namespace sqdem::sim

@@ -1,0 +1,5 @@
+# End-to-end checks of the sqdem command line: exit codes, located errors,
+# the run directory, and JSON numbers against the published formulas.
+add_test(NAME cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" $<TARGET_FILE:sqdem>
+  "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work")
+set_tests_properties(cli PROPERTIES LABELS "cli")

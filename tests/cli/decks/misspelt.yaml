@@ -1,0 +1,4 @@
+name: misspelt
+drag_study:
+  models: [holzer-sommerfeld]
+  re_mxa: 100
