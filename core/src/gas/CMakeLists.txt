@@ -1,2 +1,4 @@
 # Gas phase: structured grid and the pressure-equation solver (Tpetra/Belos/MueLu).
 target_sources(sqdem_core PRIVATE structured_grid.cpp pressure_solver.cpp)
+# Deck schema of the solver options (kept apart: no Trilinos headers).
+target_sources(sqdem_core PRIVATE pressure_solver_schema.cpp)
