@@ -1,0 +1,63 @@
+#pragma once
+// Contact-law plugin interface (category "contact"), paper eqs. 7-9.
+//
+// The DEM core finds the contacts (overlap, normal, contact point, lever
+// arms) and hands the law a batch of ContactKinematics; the law returns the
+// force on B (A receives the opposite) and updates each pair's tangential
+// spring, which the core keeps per pair across steps and neighbour
+// rebuilds. Torques follow from the lever arms (eq. 9); a law may add a
+// rolling-resistance torque.
+//
+// Host-virtual, device-static: compute() launches one Kokkos kernel over
+// the batch that calls an inline per-pair function.
+#include <Kokkos_Core.hpp>
+
+#include "sqdem/math/vec3.hpp"
+#include "sqdem/model.hpp"
+
+namespace sqdem {
+
+// Elastic and frictional properties of one material (deck `materials`).
+struct ContactMaterial {
+  double density = 0.0;           // [kg/m^3]
+  double young = 0.0;             // Young's modulus Y [Pa]
+  double poisson = 0.0;           // Poisson ratio nu [-]
+  double restitution = 0.0;       // normal coefficient of restitution e [-]
+  double friction = 0.0;          // Coulomb coefficient mu_s [-]
+  double rolling_friction = 0.0;  // rolling-resistance coefficient mu_r [-] (0: none)
+};
+
+// One contact as the core measured it. B is the second body; for a wall
+// contact B is the wall (infinite mass, zero velocity unless it moves).
+struct ContactKinematics {
+  double overlap = 0.0;         // delta >= 0 [m]
+  Vec3 normal;                  // unit, from A to B
+  Vec3 lever_a, lever_b;        // contact point minus each centroid [m]
+  Vec3 relative_velocity;       // velocity of B's material point minus A's at the contact [m/s]
+  Vec3 relative_angular_velocity;  // omega_B - omega_A [rad/s]
+  double effective_mass = 0.0;     // m_A m_B / (m_A + m_B), or m_A against a wall [kg]
+  double effective_radius = 0.0;   // R_A R_B / (R_A + R_B), or R_A against a wall [m]
+  int material_a = 0, material_b = 0;
+};
+
+struct ContactBatch {
+  Kokkos::View<const ContactKinematics*> kinematics;
+  Kokkos::View<double* [3]> tangential_spring;  // per-pair history [m], read and updated
+  Kokkos::View<double* [3]> force_on_b;         // output [N]
+  Kokkos::View<double* [3]> rolling_torque_on_b;  // output [N m]; A receives the opposite
+  double dt = 0.0;                                // DEM step [s]
+};
+
+class ContactLaw : public Model {
+ public:
+  ~ContactLaw() override;
+  // Called once with the deck's materials before any compute().
+  virtual void set_materials(const std::vector<ContactMaterial>& materials) = 0;
+  virtual void compute(const ContactBatch& batch) const = 0;
+  // Normal stiffness scale [N/m] at overlap `overlap` for the material pair,
+  // used by the time-step check; for linear laws independent of overlap.
+  virtual double normal_stiffness(int material_a, int material_b, double effective_radius,
+                                  double overlap) const = 0;
+};
+
+}  // namespace sqdem

@@ -1,0 +1,57 @@
+#pragma once
+// Particle state as structure-of-arrays Kokkos views (DESIGN.md "Kernels and
+// data"). Positions, velocities and angular velocities are in the world
+// frame; orientation is a unit quaternion [q0, q1, q2, q3] mapping body to
+// world (eq. 10). Particles [0, size()) are owned by this rank.
+#include <Kokkos_Core.hpp>
+#include <cstdint>
+
+namespace sqdem::dem {
+
+struct ParticleState {
+  Kokkos::View<double* [3]> position;          // centroid [m]
+  Kokkos::View<double* [3]> velocity;          // [m/s]
+  Kokkos::View<double* [3]> angular_velocity;  // world frame [rad/s]
+  Kokkos::View<double* [4]> orientation;       // unit quaternion, scalar first
+  Kokkos::View<double* [3]> force;             // accumulated this step [N]
+  Kokkos::View<double* [3]> torque;            // world frame [N m]
+  Kokkos::View<int* [3]> image;                // periodic images crossed (unwrapped x = x + image * L)
+  Kokkos::View<int*> shape;                    // index into the ShapeTable
+  Kokkos::View<int*> material;                 // index into the material table
+  Kokkos::View<int*> colour;                   // label for mixing analysis (0, 1, ...)
+  Kokkos::View<std::int64_t*> id;              // global id, unique over ranks and time
+
+  ParticleState() = default;
+  explicit ParticleState(std::size_t n) { resize(n); }
+  std::size_t size() const { return id.extent(0); }
+  // Keeps the first min(n, size()) particles.
+  void resize(std::size_t n) {
+    if (id.extent(0) == 0) {
+      position = decltype(position)("position", n);
+      velocity = decltype(velocity)("velocity", n);
+      angular_velocity = decltype(angular_velocity)("angular_velocity", n);
+      orientation = decltype(orientation)("orientation", n);
+      force = decltype(force)("force", n);
+      torque = decltype(torque)("torque", n);
+      image = decltype(image)("image", n);
+      shape = decltype(shape)("shape", n);
+      material = decltype(material)("material", n);
+      colour = decltype(colour)("colour", n);
+      id = decltype(id)("id", n);
+      return;
+    }
+    Kokkos::resize(position, n);
+    Kokkos::resize(velocity, n);
+    Kokkos::resize(angular_velocity, n);
+    Kokkos::resize(orientation, n);
+    Kokkos::resize(force, n);
+    Kokkos::resize(torque, n);
+    Kokkos::resize(image, n);
+    Kokkos::resize(shape, n);
+    Kokkos::resize(material, n);
+    Kokkos::resize(colour, n);
+    Kokkos::resize(id, n);
+  }
+};
+
+}  // namespace sqdem::dem

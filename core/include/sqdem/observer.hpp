@@ -1,0 +1,64 @@
+#pragma once
+// Observer (post-processing) plugin interface, category "observer". An
+// observer samples the simulation at its own interval, writes its own
+// monitors/<name>.csv, and returns its headline results for summary.json
+// (`observers.<name>`). The same observer runs after the fact on stored
+// snapshots (`sqdem analyze`), which is why it only sees host copies of
+// the particle state.
+#include <yaml-cpp/yaml.h>
+
+#include <Kokkos_Core.hpp>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sqdem/io/run_directory.hpp"
+#include "sqdem/math/vec3.hpp"
+#include "sqdem/model.hpp"
+
+namespace sqdem {
+
+// The simulation box as observers need it (unwrapping, binning).
+struct Box {
+  Vec3 lower, upper;
+  std::array<bool, 3> periodic{false, false, false};
+  Vec3 length() const { return upper - lower; }
+};
+
+// Host copy of the particle state at one sample time.
+struct ParticleFrame {
+  using Host = Kokkos::HostSpace;
+  double time = 0.0;  // [s]
+  long step = 0;
+  Box box;
+  Kokkos::View<const double* [3], Host> position, velocity, angular_velocity;
+  Kokkos::View<const double* [4], Host> orientation;
+  Kokkos::View<const int* [3], Host> image;  // unwrapped x = x + image * box.length()
+  Kokkos::View<const int*, Host> shape, colour;
+  Kokkos::View<const std::int64_t*, Host> id;
+  std::vector<double> shape_volume;  // per shape id [m^3]
+  std::size_t size() const { return id.extent(0); }
+  Vec3 unwrapped(std::size_t i) const {
+    const Vec3 L = box.length();
+    return {position(i, 0) + image(i, 0) * L.x, position(i, 1) + image(i, 1) * L.y,
+            position(i, 2) + image(i, 2) * L.z};
+  }
+};
+
+class Observer : public Model {
+ public:
+  ~Observer() override;
+  // Name of this instance (the deck's `name:`, default the model name);
+  // its CSV is monitors/<name>.csv and its summary key observers.<name>.
+  virtual std::string name() const = 0;
+  // Simulated time between samples [s].
+  virtual double interval() const = 0;
+  // Opens outputs; called once before the first sample.
+  virtual void start(const io::RunDirectory& run) = 0;
+  virtual void sample(const ParticleFrame& frame) = 0;
+  // Flushes outputs and returns the headline results.
+  virtual YAML::Node finish() = 0;
+};
+
+}  // namespace sqdem

@@ -1,0 +1,1 @@
+target_sources(sqdem_core PRIVATE interfaces.cpp)
