@@ -71,6 +71,7 @@ TEST(SuperquadricContact, OverlapAndNormalMatchIndependentReference) {
 TEST(SuperquadricContact, SwapAndRigidMotionInvariance) {
   std::mt19937_64 rng(7);
   for (const Family& fam : families()) {
+    double worst_point = 0.0;
     for (int p = 0; p < 2000; ++p) {
       PosedShape A, B;
       testing::draw_pair(fam, testing::log_uniform(rng, 1e-4, 5e-2), rng, A, B);
@@ -81,7 +82,12 @@ TEST(SuperquadricContact, SwapAndRigidMotionInvariance) {
       // Swap: the problem is symmetric (lambda -> 1/lambda), so only round-off differs.
       EXPECT_NEAR(ab.overlap, ba.overlap, 1e-10 + 1e-7 * ab.overlap) << fam.name;
       EXPECT_LT(norm(ab.normal + ba.normal), 1e-7) << fam.name;
-      EXPECT_LT(norm(ab.point - ba.point), 1e-7) << fam.name;
+      // The contact point takes its tangential position from the midway point,
+      // which is converged only to 1e-4 relative once contact is certain
+      // (midway_converged), and the A-B and B-A iterations stop at different
+      // iterates: bound 1e-4 d_v (measured max printed below).
+      EXPECT_LT(norm(ab.point - ba.point), 1e-4) << fam.name;
+      worst_point = std::max(worst_point, norm(ab.point - ba.point));
       // Rigid motion of both bodies: y = Q x + t.
       const Mat3 Q = rotation_matrix(testing::random_rotation(rng));
       const Vec3 t = testing::random_unit(rng) * 3.0;
@@ -94,8 +100,11 @@ TEST(SuperquadricContact, SwapAndRigidMotionInvariance) {
       ASSERT_TRUE(moved.in_contact);
       EXPECT_NEAR(moved.overlap, ab.overlap, 1e-10 + 1e-7 * ab.overlap) << fam.name;
       EXPECT_LT(norm(moved.normal - Q * ab.normal), 1e-7) << fam.name;
-      EXPECT_LT(norm(moved.point - (Q * ab.point + t)), 1e-7) << fam.name;
+      EXPECT_LT(norm(moved.point - (Q * ab.point + t)), 1e-4) << fam.name;
+      worst_point = std::max(worst_point, norm(moved.point - (Q * ab.point + t)));
     }
+    std::printf("%-26s max contact-point change under swap / rigid motion = %.1e d_v\n", fam.name.c_str(),
+                worst_point);
   }
 }
 

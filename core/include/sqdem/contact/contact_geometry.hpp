@@ -41,6 +41,8 @@ struct ContactGeometry {
 struct PairState {
   Vec3 midway_in_a;          // last midway point in A's body frame ...
   Vec3 midway_in_b;          // ... and in B's: both follow their body's rigid motion
+  Vec3 normal_in_a;          // last contact normal in A's and B's body frames:
+  Vec3 normal_in_b;          // the start of the next normal polish
   double lambda = 1.0;       // multiplier of the last solve (> 0)
   int separating_axis = -1;  // 0..14, -1 = none cached
   bool valid = false;        // midway/lambda hold a converged solve

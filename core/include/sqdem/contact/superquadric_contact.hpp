@@ -40,8 +40,10 @@ struct NewtonOptions {
   int robust_iterations = 300;
   bool use_obb = true;  // OBB separating-axis reject before Newton
   bool use_warm_start = true;
-  double polish_tolerance = 1e-8;  // normal polish: stop when the turn (rad) is below this
-  bool sphere_short_path = true;   // false forces spheres through Newton (tests)
+  // Normal polish: stop when the Newton turn (rad) is below this; the width
+  // error left is ~ R turn^2 / 2, i.e. ~1e-13 d_v at 1e-6.
+  double polish_tolerance = 1e-6;
+  bool sphere_short_path = true;  // false forces spheres through Newton (tests)
 };
 
 namespace detail {
@@ -106,11 +108,20 @@ KOKKOS_INLINE_FUNCTION double midway_merit(const GaugeEval& A, const GaugeEval& 
   const double r4 = A.G - B.G;
   return norm2(r) + r4 * r4;
 }
-
+// Converged when the residual is below tol, or below a tenth of the
+// distance of s = G from 1 (capped at 1e-4): the midway point only decides
+// contact (s < 1), starts the normal polish and places the contact point
+// tangentially, so a warm-started pair far from touching needs no
+// iteration, while pairs near touching converge fully. Only for smooth
+// shapes (`loose`): on blocky faces the polish stalls (singular inverse
+// curvature) and relies on an accurate midway normal.
 KOKKOS_INLINE_FUNCTION bool midway_converged(const GaugeEval& A, const GaugeEval& B, double lambda,
-                                             double tol) {
+                                             double tol, bool loose) {
   const double ga = norm(A.g);
-  return norm(A.g + lambda * B.g) <= tol * ga && std::fabs(A.G - B.G) <= tol * (A.G > 1.0 ? A.G : 1.0);
+  double t = loose ? 0.1 * std::fabs(1.0 - 0.5 * (A.G + B.G)) : 0.0;
+  t = t > 1e-4 ? 1e-4 : t;
+  t = t > tol ? t : tol;
+  return norm(A.g + lambda * B.g) <= t * ga && std::fabs(A.G - B.G) <= t * (A.G > 1.0 ? A.G : 1.0);
 }
 
 // One Newton attempt from `it`. Returns true on convergence; `it` holds the
@@ -119,10 +130,11 @@ KOKKOS_INLINE_FUNCTION bool midway_newton(const geometry::SuperQuadric& qa, cons
                                           const geometry::SuperQuadric& qb, const PosedShape& B,
                                           MidwayIterate& it, double L, double tol, int max_iter,
                                           double max_step, int& iters) {
+  const bool loose = qa.n1 == 2.0 && qa.n2 == 2.0 && qb.n1 == 2.0 && qb.n2 == 2.0;
   GaugeEval ea = eval_gauge(qa, A, it.X), eb = eval_gauge(qb, B, it.X);
   double merit = midway_merit(ea, eb, it.lambda, L);
   for (int k = 0; k <= max_iter; ++k) {
-    if (midway_converged(ea, eb, it.lambda, tol)) return true;
+    if (midway_converged(ea, eb, it.lambda, tol, loose)) return true;
     if (k == max_iter) break;
     ++iters;
     double M[4][4];
@@ -259,11 +271,24 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
     if (!(len < 0.2)) break;  // a big turn means the quadratic model is not trusted here
     ++out.iterations;
     const Vec3 trial = normalized(n + step[0] * t1 + step[1] * t2);
-    const double wt = width_along(A, B, trial);
-    if (!(wt < w)) break;
-    n = trial;
-    w = wt;
-    if (len <= tol) break;
+    if (len <= tol) {  // converged: the last Newton step is below tolerance, take it unchecked
+      n = trial;
+      w = width_along(A, B, n);
+      break;
+    }
+    // Backtracking: on flat faces the inverse curvature is singular and the
+    // full Newton turn overshoots (by up to n-1 for exponent n).
+    bool accepted = false;
+    for (double alpha = 1.0; alpha > 1e-3 && !accepted; alpha *= 0.5) {
+      const Vec3 t = normalized(n + alpha * (step[0] * t1 + step[1] * t2));
+      const double wt = width_along(A, B, t);
+      if (wt < w) {
+        n = t;
+        w = wt;
+        accepted = true;
+      }
+    }
+    if (!accepted) break;
   }
   out.n = n;
   out.width = w;
@@ -271,13 +296,18 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
 }
 
 // Turn a converged midway point into the contact geometry.
+// `start` (unit, or zero) is the previous contact normal carried with the
+// bodies: the polish starts there when it is closer to optimal (lower width)
+// than the midway normal.
 KOKKOS_INLINE_FUNCTION void midway_to_contact(const PosedShape& A, const PosedShape& B,
-                                              const MidwayIterate& it, double tol, ContactGeometry& g) {
+                                              const MidwayIterate& it, const Vec3& start, double tol,
+                                              ContactGeometry& g) {
   const GaugeEval ea = eval_gauge(A.shape, A, it.X), eb = eval_gauge(B.shape, B, it.X);
   const double s = 0.5 * (ea.G + eb.G);
   if (!(s < 1.0)) return;  // scaled copies touch at s >= 1: no common interior point
-  const Vec3 n0 = normalized(ea.g / norm(ea.g) - eb.g / norm(eb.g));
-  const PolishedNormal p = polish_normal(A, B, n0, tol, 6);
+  Vec3 n0 = normalized(ea.g / norm(ea.g) - eb.g / norm(eb.g));
+  if (norm2(start) > 0.5 && width_along(A, B, start) < width_along(A, B, n0)) n0 = start;
+  const PolishedNormal p = polish_normal(A, B, n0, tol, 8);
   g.iterations += p.iterations;
   const Vec3 n = p.n;
   g.in_contact = true;
@@ -304,7 +334,8 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
   if (opt.sphere_short_path && A.shape.kind() == geometry::ShapeKind::Sphere &&
       B.shape.kind() == geometry::ShapeKind::Sphere)
     return sphere_sphere(A.x, A.shape.a, B.x, B.shape.a);
-  if (opt.use_obb) {
+  // As in LIGGGHTS: a pair in contact last time skips the OBB test.
+  if (opt.use_obb && !state.valid) {
     const Obb oa{A.x, A.R, geometry::obb_half_extents(A.shape)};
     const Obb ob{B.x, B.R, geometry::obb_half_extents(B.shape)};
     const int axis = obb_separating_axis(oa, ob, state.separating_axis);
@@ -319,7 +350,9 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
   const double max_step = 0.5 * L;  // trust radius
   detail::MidwayIterate it;
   bool ok = false;
+  Vec3 start_normal;
   if (opt.use_warm_start && state.valid) {
+    start_normal = normalized(A.R * state.normal_in_a + B.R * state.normal_in_b);
     it.X = 0.5 * (A.to_world(state.midway_in_a) + B.to_world(state.midway_in_b));
     it.lambda = state.lambda;
     g.status |= kWarmStarted;
@@ -355,12 +388,16 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
     state.valid = false;
     return g;
   }
+  detail::midway_to_contact(A, B, it, start_normal, opt.polish_tolerance, g);
+  // Keep the warm start only for pairs in contact: a separated pair goes
+  // back through the OBB test next time.
   state.separating_axis = -1;
   state.midway_in_a = A.to_body(it.X);
   state.midway_in_b = B.to_body(it.X);
+  state.normal_in_a = transpose_times(A.R, g.normal);
+  state.normal_in_b = transpose_times(B.R, g.normal);
   state.lambda = it.lambda;
-  state.valid = true;
-  detail::midway_to_contact(A, B, it, opt.polish_tolerance, g);
+  state.valid = g.in_contact;
   return g;
 }
 

@@ -1,0 +1,271 @@
+// Contact-detection benchmark: ns per pair (point, normal, overlap), Newton
+// iterations, fallback/failure rates, warm vs cold start per shape family,
+// the sphere path, the tolerance/error trade-off, the OBB reject, and the
+// broad phase per particle. Prints tables; never passes or fails on time.
+#include <sqdem/contact/broad_phase.hpp>
+#include <sqdem/contact/narrow_phase.hpp>
+#include <sqdem/contact/superquadric_contact.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "pair_generator.hpp"
+
+using namespace sqdem;
+using namespace sqdem::contact;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double sink = 0.0;
+
+struct Family {
+  const char* name;
+  geometry::SuperQuadric base;  // n and axis ratios; random super-quadrics when random_sq
+  bool random_sq = false;
+};
+
+geometry::SuperQuadric draw(const Family& f, std::mt19937_64& rng) {
+  if (!f.random_sq) return testing::scaled_to_unit_dv(f.base);
+  testing::Family tf{"sq", 0.0, true};
+  geometry::SuperQuadric q = testing::draw_shape(tf, rng);
+  return q;
+}
+
+struct Pair {
+  PosedShape A, B;
+  double width;  // exact width along the constructed common normal
+};
+
+std::vector<Pair> make_pairs(const Family& f, int n, std::mt19937_64& rng) {
+  std::vector<Pair> v(n);
+  std::uniform_real_distribution<double> P(-1.0, 1.0);
+  for (auto& p : v) {
+    p.A = make_posed(draw(f, rng), Vec3{P(rng), P(rng), P(rng)},
+                     rotation_matrix(testing::random_rotation(rng)));
+    p.B = make_posed(draw(f, rng), Vec3{}, rotation_matrix(testing::random_rotation(rng)));
+    p.width = testing::log_uniform(rng, 1e-4, 5e-2);
+    testing::place_pair(p.A, p.B, testing::random_unit(rng), p.width);
+  }
+  return v;
+}
+
+struct Stats {
+  double ns = 0.0, mean_it = 0.0, fallback_rate = 0.0, failure_rate = 0.0, max_err = 0.0;
+  long calls = 0;
+};
+
+// Cold: fresh pair state every call.
+Stats run_cold(std::vector<Pair>& pairs, const NewtonOptions& opt) {
+  Stats s;
+  ContactCounters c;
+  int reps = 0;
+  const auto t0 = Clock::now();
+  double elapsed = 0.0;
+  do {
+    for (auto& p : pairs) {
+      PairState st;
+      const ContactGeometry g = superquadric_contact(p.A, p.B, st, opt);
+      sink += g.overlap;
+      c.add(g);
+      if (reps == 0) s.max_err = std::max(s.max_err, std::fabs(g.overlap - p.width) / p.width);
+    }
+    ++reps;
+    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  } while (elapsed < 0.3);
+  s.calls = c.pairs;
+  s.ns = 1e9 * elapsed / c.pairs;
+  s.mean_it = static_cast<double>(c.iterations) / c.pairs;
+  s.fallback_rate = static_cast<double>(c.fallbacks) / c.pairs;
+  s.failure_rate = static_cast<double>(c.failures) / c.pairs;
+  return s;
+}
+
+// Warm, DEM-like: each step both bodies turn by `angle` about random axes
+// and B moves by `shift` (d_v = 1) along a random direction; the state
+// carries over. Timing covers only the contact calls.
+Stats run_warm(std::vector<Pair> pairs, const NewtonOptions& opt, double angle, double shift, int steps,
+               std::mt19937_64& rng) {
+  Stats s;
+  ContactCounters c;
+  std::vector<PairState> states(pairs.size());
+  for (size_t k = 0; k < pairs.size(); ++k) superquadric_contact(pairs[k].A, pairs[k].B, states[k], opt);
+  double elapsed = 0.0;
+  for (int step = 0; step < steps; ++step) {
+    for (auto& p : pairs) {
+      p.A.R = rotation_matrix(Quat::from_axis_angle(testing::random_unit(rng), angle)) * p.A.R;
+      p.B.R = rotation_matrix(Quat::from_axis_angle(testing::random_unit(rng), angle)) * p.B.R;
+      p.B.x += shift * testing::random_unit(rng);
+    }
+    const auto t0 = Clock::now();
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      const ContactGeometry g = superquadric_contact(pairs[k].A, pairs[k].B, states[k], opt);
+      sink += g.overlap;
+      c.add(g);
+    }
+    elapsed += std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  s.calls = c.pairs;
+  s.ns = 1e9 * elapsed / c.pairs;
+  s.mean_it = static_cast<double>(c.iterations) / c.pairs;
+  s.fallback_rate = static_cast<double>(c.fallbacks) / c.pairs;
+  s.failure_rate = static_cast<double>(c.failures) / c.pairs;
+  return s;
+}
+
+geometry::SuperQuadric shape(double a, double b, double c, double n1, double n2) {
+  geometry::SuperQuadric q;
+  q.a = a;
+  q.b = b;
+  q.c = c;
+  q.n1 = n1;
+  q.n2 = n2;
+  return q;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Kokkos::initialize(argc, argv);
+  {
+    std::mt19937_64 rng(42);
+    const std::vector<Family> families = {
+        {"sphere (short path)", shape(1, 1, 1, 2, 2)},
+        {"ellipsoid AR 0.5", shape(1, 1, 0.5, 2, 2)},
+        {"ellipsoid AR 2", shape(1, 1, 2, 2, 2)},
+        {"ellipsoid AR 3", shape(1, 1, 3, 2, 2)},
+        {"super-quadric n=4 AR 2", shape(1, 1, 2, 4, 4)},
+        {"super-quadric n=8 AR 1", shape(1, 1, 1, 8, 8)},
+        {"super-quadric n=8 AR 2", shape(1, 1, 2, 8, 8)},
+        {"random SQ n 2..8 AR<=4", shape(1, 1, 1, 2, 2), true},
+    };
+    const int npairs = 4000;
+    std::printf("== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerance 1e-10 ==\n");
+    std::printf("warm: 20 steps, each body turned by 2e-4 rad, B shifted by 1e-4 d_v per step\n");
+    std::printf("%-26s %10s %8s %10s %10s | %10s %8s %10s %10s %10s\n", "family", "cold ns", "cold it",
+                "cold fb", "cold fail", "warm ns", "warm it", "warm fb", "warm fail", "max rel err");
+    NewtonOptions opt;
+    for (const auto& f : families) {
+      auto pairs = make_pairs(f, npairs, rng);
+      const Stats cold = run_cold(pairs, opt);
+      const Stats warm = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng);
+      std::printf("%-26s %10.0f %8.2f %10.1e %10.1e | %10.0f %8.2f %10.1e %10.1e %10.1e\n", f.name, cold.ns,
+                  cold.mean_it, cold.fallback_rate, cold.failure_rate, warm.ns, warm.mean_it,
+                  warm.fallback_rate, warm.failure_rate, cold.max_err);
+    }
+
+    std::printf("\n== Settling-like motion: 2e-3 rad and 1e-3 d_v per step (10x the above) ==\n");
+    std::printf("%-26s %10s %8s %10s %10s\n", "family", "warm ns", "warm it", "warm fb", "warm fail");
+    for (const auto& f : families) {
+      if (f.base.kind() == geometry::ShapeKind::Sphere) continue;
+      auto pairs = make_pairs(f, npairs, rng);
+      const Stats warm = run_warm(pairs, opt, 2e-3, 1e-3, 20, rng);
+      std::printf("%-26s %10.0f %8.2f %10.1e %10.1e\n", f.name, warm.ns, warm.mean_it, warm.fallback_rate,
+                  warm.failure_rate);
+    }
+
+    std::printf("\n== Newton tolerance sweep (cold; polish tolerance = Newton tolerance) ==\n");
+    std::printf(
+        "error = max |delta - exact| / exact over the pairs; exact = constructed common-normal width\n");
+    std::printf("%-26s %10s %10s %8s %12s\n", "family", "tolerance", "ns", "it", "max rel err");
+    for (const auto& f : {families[2], families[6]}) {
+      auto pairs = make_pairs(f, npairs, rng);
+      for (double tol : {1e-2, 1e-4, 1e-6, 1e-8, 1e-10, 1e-12}) {
+        NewtonOptions o;
+        o.tolerance = tol;
+        o.polish_tolerance = tol;
+        const Stats s = run_cold(pairs, o);
+        std::printf("%-26s %10.0e %10.0f %8.2f %12.2e\n", f.name, tol, s.ns, s.mean_it, s.max_err);
+      }
+      // Without the polish the normal is the midway normal (not the MTD).
+      NewtonOptions o;
+      o.polish_tolerance = 1e300;
+      const Stats s = run_cold(pairs, o);
+      std::printf("%-26s %10s %10.0f %8.2f %12.2e\n", f.name, "no polish", s.ns, s.mean_it, s.max_err);
+    }
+
+    // Candidates from a random loose packing: most candidate pairs of a skin
+    // list are not in contact, which is where the OBB reject can pay.
+    std::printf(
+        "\n== OBB reject on broad-phase candidates (ellipsoids AR 2, random packing, skin 0.1 d_v) ==\n");
+    for (const auto& f : {families[2], families[6]}) {
+      const int n = 4000;
+      const geometry::SuperQuadric q = testing::scaled_to_unit_dv(f.base);
+      const double box = std::cbrt(n / 0.35 * (M_PI / 6.0));  // solid fraction 0.35 of d_v = 1 bodies
+      Kokkos::View<Vec3*> x("x", n);
+      Kokkos::View<Quat*> qt("q", n);
+      Kokkos::View<int*> sid("sid", n);
+      Kokkos::View<geometry::SuperQuadric*> shapes("shapes", 1);
+      Kokkos::View<double*> rad("rad", 1), r("r", n);
+      shapes(0) = q;
+      rad(0) = geometry::bounding_radius(q);
+      std::uniform_real_distribution<double> P(0.0, box);
+      for (int i = 0; i < n; ++i) {
+        x(i) = {P(rng), P(rng), P(rng)};
+        qt(i) = testing::random_rotation(rng);
+        r(i) = rad(0);
+      }
+      BroadPhaseOptions bo;
+      bo.skin = 0.1;
+      bo.periodic = {true, true, true};
+      bo.hi = {box, box, box};
+      CellListBroadPhase bp(bo);
+      bp.build(x, r);
+      const int np = bp.num_pairs();
+      Kokkos::View<PairState*> st("st", np);
+      Kokkos::View<ContactGeometry*> res("res", np);
+      PeriodicBox pb{{box, box, box}, {true, true, true}};
+      for (int variant = 0; variant < 3; ++variant) {
+        NewtonOptions o;
+        o.use_obb = variant > 0;
+        Kokkos::deep_copy(st, PairState{});
+        ContactCounters total;
+        if (variant == 2)
+          run_narrow_phase(bp.pairs(), np, {x, qt, sid, shapes, rad}, pb, st, res, o);  // fill caches
+        const auto t0 = Clock::now();
+        const int reps = 20;
+        for (int k = 0; k < reps; ++k)
+          total += run_narrow_phase(bp.pairs(), np, {x, qt, sid, shapes, rad}, pb, st, res, o);
+        const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+        const char* name =
+            variant == 0 ? "no OBB" : (variant == 1 ? "OBB, cold axis cache" : "OBB, warm axis cache");
+        std::printf(
+            "%-24s %-22s candidates %6d  contacts %5ld  OBB rejects %5.1f%%  %7.0f ns/candidate  it/cand "
+            "%.2f  fail %ld\n",
+            f.name, name, np, total.contacts / reps, 100.0 * total.obb_rejects / total.pairs,
+            1e9 * dt / total.pairs, static_cast<double>(total.iterations) / total.pairs, total.failures);
+        if (variant == 1) {  // variant 1 re-runs with warm pair states after the first repetition
+        }
+      }
+    }
+
+    std::printf("\n== Broad phase (cell list), random positions, bounding radius 0.5, skin 0.1 ==\n");
+    std::printf("%10s %14s %14s %12s\n", "particles", "build ns/part", "check ns/part", "pairs/part");
+    for (int n : {2000, 20000, 100000}) {
+      const double box = std::cbrt(n / 0.5 * (M_PI / 6.0));
+      Kokkos::View<Vec3*> x("x", n);
+      Kokkos::View<double*> r("r", n);
+      std::uniform_real_distribution<double> P(0.0, box);
+      for (int i = 0; i < n; ++i) x(i) = {P(rng), P(rng), P(rng)}, r(i) = 0.5;
+      BroadPhaseOptions bo;
+      bo.skin = 0.1;
+      bo.periodic = {true, true, true};
+      bo.hi = {box, box, box};
+      CellListBroadPhase bp(bo);
+      const int reps = 10;
+      auto t0 = Clock::now();
+      for (int k = 0; k < reps; ++k) bp.build(x, r);
+      const double tb = std::chrono::duration<double>(Clock::now() - t0).count() / reps;
+      t0 = Clock::now();
+      bool any = false;
+      for (int k = 0; k < reps; ++k) any = any || bp.needs_rebuild(x);
+      const double tc = std::chrono::duration<double>(Clock::now() - t0).count() / reps;
+      std::printf("%10d %14.1f %14.2f %12.2f%s\n", n, 1e9 * tb / n, 1e9 * tc / n,
+                  static_cast<double>(bp.num_pairs()) / n, any ? " (!)" : "");
+    }
+    std::printf("\n(sink %g)\n", sink);
+  }
+  Kokkos::finalize();
+  return 0;
+}
