@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ struct Row {
   long long cells = 0;
   int ranks = 0;
   std::string policy;
+  double update = 0.0;       // mean set_cell_coefficients (import + in-place value refresh), solves 2..S
   double first_setup = 0.0;  // setup of the first solve (hierarchy built from nothing)
   double setup = 0.0;        // mean setup per solve over solves 2..S
   double solve = 0.0;        // mean Krylov time per solve over solves 2..S
@@ -38,7 +40,8 @@ struct Row {
   int max_iterations = 0;
   int rebuilds = 0;  // full setups after the first
   double worst_residual = 0.0;
-  double us_per_cell = 0.0;  // (setup + solve) per solve per cell, solves 2..S
+  double us_per_cell = 0.0;      // (setup + solve) wall time per solve per cell, solves 2..S
+  double cpu_us_per_cell = 0.0;  // the same in rank-0 CPU time (less sensitive to a loaded machine)
 };
 
 Row run(long long target_cells, int solves, double tol, const std::string& smoother, HierarchyReuse policy) {
@@ -70,13 +73,19 @@ Row run(long long target_cells, int solves, double tol, const std::string& smoot
       const Vec3 x = grid.cell_centre(grid.cell_of_local(static_cast<std::int64_t>(l))) / 0.25;
       k[l] = 0.7 + 0.3 * std::sin(2 * kPi * (x.x - t)) * std::cos(kPi * (x.z + t)) * std::cos(2 * kPi * x.y);
     }
+    const auto u0 = std::chrono::steady_clock::now();
     solver.set_cell_coefficients(k);
+    const double update = std::chrono::duration<double>(std::chrono::steady_clock::now() - u0).count();
+    const std::clock_t c0 = std::clock();
     const SolveStats st = solver.solve(f, p);
+    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     row.worst_residual = std::max(row.worst_residual, st.relative_residual);
     if (s == 0) {
       row.first_setup = st.setup_seconds;
       continue;
     }
+    row.cpu_us_per_cell += cpu;
+    row.update += update;
     row.setup += st.setup_seconds;
     row.solve += st.solve_seconds;
     row.iterations += st.iterations;
@@ -85,9 +94,11 @@ Row run(long long target_cells, int solves, double tol, const std::string& smoot
   }
   const int m = std::max(1, solves - 1);
   row.setup /= m;
+  row.update /= m;
   row.solve /= m;
   row.iterations /= m;
   row.us_per_cell = 1e6 * (row.setup + row.solve) / static_cast<double>(row.cells);
+  row.cpu_us_per_cell = 1e6 * row.cpu_us_per_cell / m / static_cast<double>(row.cells);
   return row;
 }
 
@@ -131,16 +142,18 @@ int main(int argc, char** argv) {
           smoother.c_str(), tol, solves, solves);
       std::printf(
           "| cells | ranks | hierarchy | first setup s | setup s | solve s | its (max) | rebuilds | "
-          "max resid | us/cell/solve |\n|---|---|---|---|---|---|---|---|---|---|\n");
+          "max resid | us/cell/solve | cpu us/cell/solve | k update s "
+          "|\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     }
     for (long long cells : sizes) {
       for (HierarchyReuse policy : {HierarchyReuse::rebuild_on_change, HierarchyReuse::reuse_adaptive,
                                     HierarchyReuse::refresh_adaptive}) {
         const Row r = run(cells, solves, tol, smoother, policy);
         if (rank == 0) {
-          std::printf("| %lld | %d | %s | %.4f | %.4f | %.4f | %.1f (%d) | %d | %.1e | %.3f |\n", r.cells,
-                      r.ranks, r.policy.c_str(), r.first_setup, r.setup, r.solve, r.iterations,
-                      r.max_iterations, r.rebuilds, r.worst_residual, r.us_per_cell);
+          std::printf(
+              "| %lld | %d | %s | %.4f | %.4f | %.4f | %.1f (%d) | %d | %.1e | %.3f | %.3f | %.4f |\n",
+              r.cells, r.ranks, r.policy.c_str(), r.first_setup, r.setup, r.solve, r.iterations,
+              r.max_iterations, r.rebuilds, r.worst_residual, r.us_per_cell, r.cpu_us_per_cell, r.update);
           std::fflush(stdout);
         }
       }

@@ -27,12 +27,22 @@ mpirun_cmd=(mpirun --allow-run-as-root --oversubscribe)
   echo "us/cell/solve = (setup + solve) / cells, averaged over solves 2..S (the first setup is reported"
   echo "separately because a long run amortises it). Hierarchy policies: rebuild-on-change (full setup"
   echo "every solve), reuse-adaptive (keep everything, rebuild when iterations grow 1.5x), refresh-adaptive"
-  echo "(keep aggregates and P/R, recompute coarse matrices and smoothers every solve)."
+  echo "(keep aggregates and P/R, recompute coarse matrices and smoothers every solve). 'cpu' columns use"
+  echo "rank 0's process CPU time, which a loaded machine distorts less than wall time. 'k update s' is"
+  echo "set_cell_coefficients (import of neighbour k, harmonic means, in-place matrix refresh), not in us/cell."
   for np in 1 2; do
     echo
     echo "## ${np} rank(s)"
     echo
+    echo "Load average before this section: $(cut -d' ' -f1-3 /proc/loadavg) (2 cores shared with other jobs)."
+    echo
     "${mpirun_cmd[@]}" -np "${np}" "${exe}" "$@"
   done
+  echo
+  echo "## 1 rank, Chebyshev smoother (why it is not the default: it degrades with a reused hierarchy)"
+  echo
+  echo "Load average before this section: $(cut -d' ' -f1-3 /proc/loadavg)."
+  echo
+  "${mpirun_cmd[@]}" -np 1 "${exe}" --smoother chebyshev --cells 100000,1000000 "$@"
 } | tee "${out}"
 echo "wrote ${out}"

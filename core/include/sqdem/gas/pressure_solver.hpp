@@ -13,7 +13,7 @@
 //     k_f = harmonic mean 2 k_P k_N / (k_P + k_N) of the cell values (or a
 //     face value given directly);
 //   Dirichlet face (p = g on the face, half a cell from the centre):
-//     2 k_P (p_P - g) / h_d^2;
+//     2 k_b (p_P - g) / h_d^2, k_b = k_P (or the given face value);
 //   Neumann face with prescribed q = k dp/dn (n the OUTWARD normal, q = 0 is
 //     "no flux"): moves -q / h_d to the left, i.e. adds q / h_d to f.
 // Second order in the max norm for smooth k and p.
@@ -65,8 +65,11 @@ enum class HierarchyReuse {
   rebuild_on_change,
   // Keep the whole hierarchy (aggregates, transfer operators, coarse
   // matrices, smoothers) while the coefficients change; only the fine-level
-  // matrix used by the Krylov method is current. Cheapest setup, but the
-  // preconditioner goes stale.
+  // matrix used by the Krylov method (and read by the Gauss-Seidel smoother)
+  // is current. No setup cost per step; the default, because with the SGS
+  // smoother its iteration count stayed within 1 of a fresh hierarchy for a
+  // slowly drifting voidage (bench/pressure/RESULTS.md), and a large jump is
+  // caught by the rebuild rules below.
   reuse_adaptive,
   // Keep the aggregates and transfer operators; after a coefficient change
   // recompute only the coarse matrices and smoothers (MueLu "reuse: type" =
@@ -186,7 +189,8 @@ class PressureSolver {
 
   // Solves for the owned cells. `solution` is read as the initial guess and
   // overwritten with the result. Throws SolverError when the tolerance is not
-  // reached within max_iterations.
+  // reached within max_iterations. The std::vector overload resizes
+  // `solution` to num_owned_cells() (new entries start from 0).
   SolveStats solve(ConstHostView rhs, HostView solution);
   SolveStats solve(const std::vector<double>& rhs, std::vector<double>& solution);
 
