@@ -6,40 +6,30 @@
 #include <Kokkos_Core.hpp>
 #include <cstdint>
 
+#include "sqdem/math/vec3.hpp"
+
 namespace sqdem::dem {
 
 struct ParticleState {
-  Kokkos::View<double* [3]> position;          // centroid [m]
-  Kokkos::View<double* [3]> velocity;          // [m/s]
-  Kokkos::View<double* [3]> angular_velocity;  // world frame [rad/s]
-  Kokkos::View<double* [4]> orientation;       // unit quaternion, scalar first
-  Kokkos::View<double* [3]> force;             // accumulated this step [N]
-  Kokkos::View<double* [3]> torque;            // world frame [N m]
-  Kokkos::View<int* [3]> image;                // periodic images crossed (unwrapped x = x + image * L)
-  Kokkos::View<int*> shape;                    // index into the ShapeTable
-  Kokkos::View<int*> material;                 // index into the material table
-  Kokkos::View<int*> colour;                   // label for mixing analysis (0, 1, ...)
-  Kokkos::View<std::int64_t*> id;              // global id, unique over ranks and time
+  Kokkos::View<Vec3*> position;          // centroid [m]
+  Kokkos::View<Vec3*> velocity;          // [m/s]
+  Kokkos::View<Vec3*> angular_velocity;  // world frame [rad/s]
+  Kokkos::View<Quat*> orientation;       // unit quaternion, body -> world
+  Kokkos::View<Vec3*> force;             // accumulated this step [N]
+  Kokkos::View<Vec3*> torque;            // world frame [N m]
+  Kokkos::View<int* [3]> image;          // periodic images crossed (unwrapped x = x + image * L)
+  Kokkos::View<double*> mass;            // [kg]
+  Kokkos::View<Vec3*> inertia;           // principal moments about body x, y, z [kg m^2]
+  Kokkos::View<int*> shape;              // index into the shape table
+  Kokkos::View<int*> material;           // index into the material table
+  Kokkos::View<int*> colour;             // label for mixing analysis (0, 1, ...)
+  Kokkos::View<std::int64_t*> id;        // global id, unique over ranks and time
 
   ParticleState() = default;
   explicit ParticleState(std::size_t n) { resize(n); }
   std::size_t size() const { return id.extent(0); }
-  // Keeps the first min(n, size()) particles.
+  // Keeps the first min(n, size()) particles; new entries are zero.
   void resize(std::size_t n) {
-    if (id.extent(0) == 0) {
-      position = decltype(position)("position", n);
-      velocity = decltype(velocity)("velocity", n);
-      angular_velocity = decltype(angular_velocity)("angular_velocity", n);
-      orientation = decltype(orientation)("orientation", n);
-      force = decltype(force)("force", n);
-      torque = decltype(torque)("torque", n);
-      image = decltype(image)("image", n);
-      shape = decltype(shape)("shape", n);
-      material = decltype(material)("material", n);
-      colour = decltype(colour)("colour", n);
-      id = decltype(id)("id", n);
-      return;
-    }
     Kokkos::resize(position, n);
     Kokkos::resize(velocity, n);
     Kokkos::resize(angular_velocity, n);
@@ -47,6 +37,8 @@ struct ParticleState {
     Kokkos::resize(force, n);
     Kokkos::resize(torque, n);
     Kokkos::resize(image, n);
+    Kokkos::resize(mass, n);
+    Kokkos::resize(inertia, n);
     Kokkos::resize(shape, n);
     Kokkos::resize(material, n);
     Kokkos::resize(colour, n);
