@@ -141,7 +141,7 @@ int main(int argc, char** argv) {
         {"random SQ n 2..8 AR<=4", shape(1, 1, 1, 2, 2), true},
     };
     const int npairs = 4000;
-    std::printf("== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerance 1e-10 ==\n");
+    std::printf("== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerances (Newton 1e-6, polish 1e-6 rad) ==\n");
     std::printf("warm: 20 steps, each body turned by 2e-4 rad, B shifted by 1e-4 d_v per step\n");
     std::printf("%-26s %10s %8s %10s %10s | %10s %8s %10s %10s %10s\n", "family", "cold ns", "cold it",
                 "cold fb", "cold fail", "warm ns", "warm it", "warm fb", "warm fail", "max rel err");
