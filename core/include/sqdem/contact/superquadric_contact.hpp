@@ -346,8 +346,8 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
       return g;
     }
   }
-  const double L = 0.5 * reach;     // length scale of the residual
-  const double max_step = 0.5 * L;  // trust radius
+  const double L = 0.5 * reach;      // length scale of the residual
+  const double max_step = 0.25 * L;  // trust radius (0.5 L left 1% of cold n = 8 solves to fallbacks)
   detail::MidwayIterate it;
   bool ok = false;
   Vec3 start_normal;
