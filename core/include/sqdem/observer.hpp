@@ -37,12 +37,51 @@ struct ParticleFrame {
   Kokkos::View<const int* [3], Host> image;  // unwrapped x = x + image * box.length()
   Kokkos::View<const int*, Host> shape, colour;
   Kokkos::View<const std::int64_t*, Host> id;
+  Kokkos::View<const double*, Host> mass;  // [kg]
   std::vector<double> shape_volume;  // per shape id [m^3]
   std::size_t size() const { return id.extent(0); }
   Vec3 unwrapped(std::size_t i) const {
     const Vec3 L = box.length();
     return {position(i, 0) + image(i, 0) * L.x, position(i, 1) + image(i, 1) * L.y,
             position(i, 2) + image(i, 2) * L.z};
+  }
+};
+
+// Owns the host arrays behind a ParticleFrame (a copy taken from the
+// device state, or data read from a snapshot).
+struct ParticleFrameData {
+  using Host = Kokkos::HostSpace;
+  double time = 0.0;
+  long step = 0;
+  Box box;
+  Kokkos::View<double* [3], Host> position, velocity, angular_velocity;
+  Kokkos::View<double* [4], Host> orientation;
+  Kokkos::View<int* [3], Host> image;
+  Kokkos::View<int*, Host> shape, colour;
+  Kokkos::View<std::int64_t*, Host> id;
+  Kokkos::View<double*, Host> mass;
+  std::vector<double> shape_volume;
+
+  explicit ParticleFrameData(std::size_t n = 0)
+      : position("position", n), velocity("velocity", n), angular_velocity("angular_velocity", n),
+        orientation("orientation", n), image("image", n), shape("shape", n), colour("colour", n), id("id", n),
+        mass("mass", n) {}
+  ParticleFrame frame() const {
+    ParticleFrame f;
+    f.time = time;
+    f.step = step;
+    f.box = box;
+    f.position = position;
+    f.velocity = velocity;
+    f.angular_velocity = angular_velocity;
+    f.orientation = orientation;
+    f.image = image;
+    f.shape = shape;
+    f.colour = colour;
+    f.id = id;
+    f.mass = mass;
+    f.shape_volume = shape_volume;
+    return f;
   }
 };
 
