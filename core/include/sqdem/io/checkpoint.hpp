@@ -1,0 +1,85 @@
+#pragma once
+// Checkpoint and restart (DESIGN.md "A run directory": checkpoints/).
+//
+// A checkpoint is one HDF5 file with everything needed to continue a run
+// bit-for-bit: every view of the ParticleState (doubles stored without
+// conversion, so they read back bit-exact), time, step, the RNG state as
+// an opaque string, and named extra arrays that other modules fill with
+// their own state (the DEM loop's contact history: pair ids, tangential
+// springs, narrow-phase warm starts) without this module knowing its types.
+//
+// Layout: root attributes format = "sqdem-checkpoint", version, time,
+// step; /rng_state (uint8 bytes); /particles/<view> (position, velocity,
+// angular_velocity, force, torque, inertia: N x 3 float64; orientation:
+// N x 4 float64 [q0 q1 q2 q3]; mass: N float64; image: N x 3 int32;
+// shape, material, colour: N int32; id: N int64); /extra/<name> in the
+// order given.
+//
+// The file is written to "<path>.tmp" and renamed onto <path> after its
+// data reached the disk, so a crash or a failed write leaves the previous
+// checkpoint intact.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "sqdem/dem/particle_state.hpp"
+
+namespace sqdem::io {
+
+// A row-major array of doubles or 64-bit integers with its shape (an empty
+// shape is a scalar). The product of `shape` must equal the value count.
+struct ExtraArray {
+  std::string name;  // non-empty, no '/', unique within a checkpoint
+  std::vector<std::size_t> shape;
+  std::variant<std::vector<double>, std::vector<std::int64_t>> values;
+
+  static ExtraArray doubles(std::string name, std::vector<std::size_t> shape, std::vector<double> values);
+  static ExtraArray integers(std::string name, std::vector<std::size_t> shape,
+                             std::vector<std::int64_t> values);
+  bool holds_doubles() const { return std::holds_alternative<std::vector<double>>(values); }
+  // The values; throws std::runtime_error naming the array if it holds the other type.
+  const std::vector<double>& as_doubles() const;
+  const std::vector<std::int64_t>& as_integers() const;
+};
+
+struct CheckpointData {
+  dem::ParticleState particles;
+  double time = 0.0;  // [s]
+  long step = 0;
+  std::string rng_state;  // opaque bytes, e.g. `std::ostringstream() << std::mt19937_64`
+  std::vector<ExtraArray> extras;
+
+  // The extra array called `name`, or nullptr.
+  const ExtraArray* find_extra(const std::string& name) const;
+};
+
+// Writes atomically (see above). Throws std::runtime_error naming `path`
+// (and the HDF5/OS reason) if anything fails; then <path> is untouched and
+// no temporary file is left behind.
+void write_checkpoint(const std::filesystem::path& path, const CheckpointData& data);
+// Reads a checkpoint into fresh device views. Throws std::runtime_error
+// naming the file and the dataset on a missing, mistyped or misshapen entry.
+CheckpointData read_checkpoint(const std::filesystem::path& path);
+
+// <run>/checkpoints/checkpoint_<step, 10 digits>.h5
+std::filesystem::path checkpoint_path(const std::filesystem::path& run_dir, long step);
+// The checkpoint with the highest step in <run>/checkpoints/, if any.
+std::optional<std::filesystem::path> latest_checkpoint(const std::filesystem::path& run_dir);
+
+// SIGINT/SIGTERM handlers that only record the request (async-signal-safe:
+// one lock-free atomic store), so the loop can write a checkpoint at the
+// end of the current step and exit cleanly. The handler re-arms the
+// default action for that signal, so a second Ctrl-C ends a run that is
+// stuck. Safe to call more than once.
+void install_checkpoint_signal_handlers();
+// True once SIGINT or SIGTERM arrived after install_checkpoint_signal_handlers().
+bool checkpoint_requested();
+// The signal number that asked for the checkpoint (0 if none).
+int checkpoint_signal();
+// Forgets a handled request (tests, or a loop that continues after it).
+void clear_checkpoint_request();
+
+}  // namespace sqdem::io
