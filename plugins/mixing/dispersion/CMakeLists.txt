@@ -1,0 +1,1 @@
+sqdem_add_plugin(dispersion CATEGORY observer SOURCES dispersion_observer.cpp)

@@ -1,0 +1,1 @@
+sqdem_add_plugin(lacey CATEGORY observer SOURCES lacey_observer.cpp)
