@@ -1,0 +1,226 @@
+#pragma once
+// Time integration of particle translation and rotation (paper eqs. 5-6 and
+// 10-12): a symplectic, time-reversible, second-order kick-drift-kick scheme,
+// so the DEM loop evaluates forces and torques once per step:
+//
+//   first_half_kick_and_drift:  v += (F/m + g) dt/2;   L_world += T dt/2
+//                               x += v dt;             free rigid-body rotation over dt
+//   (forces and torques at the new positions and orientations)
+//   second_half_kick:           v += (F/m + g) dt/2;   L_world += T dt/2
+//
+// The free rotation (angular momentum fixed in the world frame) is the
+// DLM / NO_SQUISH splitting (Dullweber, Leimkuhler & McLachlan, J. Chem.
+// Phys. 107, 5840 (1997); Miller et al., J. Chem. Phys. 116, 8649 (2002)):
+// exact rotations about the body axes in the Strang order
+// x(dt/2) y(dt/2) z(dt) y(dt/2) x(dt/2). Each preserves |L| and L_world
+// exactly and is reversible, so the composition is symplectic and symmetric.
+// Spheres (I1 = I2 = I3) and axisymmetric bodies (two equal moments) take
+// exact closed-form rotations instead (see free_rotation_axisymmetric).
+//
+// The state stores the angular velocity in the world frame; the body-frame
+// angular momentum is L_body = I M^T omega (eqs. 11-12, M = M(q) of eq. 10),
+// converted at each drift with the M of the current orientation.
+// docs/integrator.md describes the scheme and its measured accuracy.
+#include <Kokkos_Core.hpp>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "sqdem/dem/particle_state.hpp"
+#include "sqdem/math/vec3.hpp"
+
+namespace sqdem::dem {
+
+// Which free-rotation path a body takes.
+enum class RotationPath : int { kSphere = 0, kAxisymmetric = 1, kSplitting = 2 };
+
+struct InertiaClass {
+  RotationPath path = RotationPath::kSplitting;
+  int axis = 2;         // symmetry axis (kAxisymmetric)
+  double i_iso = 0.0;   // common moment of a sphere
+  double i_perp = 0.0;  // the two equal moments of an axisymmetric body
+};
+
+// Principal moments within rel_tol of each other count as equal: the
+// closed-form paths then use their mean, a perturbation of relative size
+// rel_tol of the Hamiltonian, far below the O(dt^2) splitting error.
+KOKKOS_INLINE_FUNCTION InertiaClass classify_inertia(const Vec3& I, double rel_tol) {
+  const double scale = rel_tol * (I.x > I.y ? (I.x > I.z ? I.x : I.z) : (I.y > I.z ? I.y : I.z));
+  const bool xy = std::fabs(I.x - I.y) <= scale, yz = std::fabs(I.y - I.z) <= scale,
+             xz = std::fabs(I.x - I.z) <= scale;
+  InertiaClass c;
+  if (xy && yz && xz) {
+    c.path = RotationPath::kSphere;
+    c.i_iso = (I.x + I.y + I.z) / 3.0;
+  } else if (xy) {
+    c.path = RotationPath::kAxisymmetric, c.axis = 2, c.i_perp = 0.5 * (I.x + I.y);
+  } else if (yz) {
+    c.path = RotationPath::kAxisymmetric, c.axis = 0, c.i_perp = 0.5 * (I.y + I.z);
+  } else if (xz) {
+    c.path = RotationPath::kAxisymmetric, c.axis = 1, c.i_perp = 0.5 * (I.x + I.z);
+  }
+  return c;
+}
+
+KOKKOS_INLINE_FUNCTION Vec3 hadamard(const Vec3& a, const Vec3& b) {
+  return {a.x * b.x, a.y * b.y, a.z * b.z};
+}
+KOKKOS_INLINE_FUNCTION Vec3 elementwise_divide(const Vec3& a, const Vec3& b) {
+  return {a.x / b.x, a.y / b.y, a.z / b.z};
+}
+
+// L_body = I M^T omega_world (eqs. 11-12).
+KOKKOS_INLINE_FUNCTION Vec3 body_angular_momentum(const Mat3& M, const Vec3& inertia,
+                                                  const Vec3& omega_world) {
+  return hadamard(inertia, transpose_times(M, omega_world));
+}
+// omega_world = M I^-1 L_body.
+KOKKOS_INLINE_FUNCTION Vec3 world_angular_velocity(const Mat3& M, const Vec3& inertia, const Vec3& L_body) {
+  return M * elementwise_divide(L_body, inertia);
+}
+// Rotational kinetic energy L_body . I^-1 L_body / 2.
+KOKKOS_INLINE_FUNCTION double rotational_energy(const Vec3& inertia, const Vec3& L_body) {
+  return 0.5 * dot(L_body, elementwise_divide(L_body, inertia));
+}
+
+// Exact flow of H_k = L_k^2 / (2 I_k) over a body-axis rotation by theta
+// (theta = L_k h / I_k): the body angular momentum turns by -theta about
+// body axis k (dL/dt = L x Omega) and the orientation by +theta
+// (q <- q (x) [cos theta/2, sin theta/2 e_k]). L_world = M(q) L_body is
+// unchanged. The caller renormalises q.
+KOKKOS_INLINE_FUNCTION void rotate_about_body_axis(int axis, double theta, Vec3& L_body, Quat& q) {
+  const double c = std::cos(0.5 * theta), s = std::sin(0.5 * theta);
+  const double cos_t = c * c - s * s, sin_t = 2.0 * s * c;
+  const int j = (axis + 1) % 3, k = (axis + 2) % 3;  // cyclic: (x,y,z), (y,z,x), (z,x,y)
+  const double Lj = L_body[j], Lk = L_body[k];
+  L_body[j] = cos_t * Lj + sin_t * Lk;
+  L_body[k] = -sin_t * Lj + cos_t * Lk;
+  Quat r{c, 0.0, 0.0, 0.0};
+  if (axis == 0) r.x = s;
+  if (axis == 1) r.y = s;
+  if (axis == 2) r.z = s;
+  q = q * r;
+}
+
+// Free rotation over dt of an asymmetric body by the symmetric splitting
+// x(dt/2) y(dt/2) z(dt) y(dt/2) x(dt/2); second order, time-reversible,
+// |L| and L_world conserved up to round-off.
+KOKKOS_INLINE_FUNCTION void free_rotation_splitting(const Vec3& inertia, double dt, Vec3& L_body, Quat& q) {
+  const double h = 0.5 * dt;
+  rotate_about_body_axis(0, L_body.x * h / inertia.x, L_body, q);
+  rotate_about_body_axis(1, L_body.y * h / inertia.y, L_body, q);
+  rotate_about_body_axis(2, L_body.z * dt / inertia.z, L_body, q);
+  rotate_about_body_axis(1, L_body.y * h / inertia.y, L_body, q);
+  rotate_about_body_axis(0, L_body.x * h / inertia.x, L_body, q);
+  q = normalized(q);
+}
+
+// Exact free rotation of an axisymmetric body (moments i_perp, i_perp, i_axis
+// with the symmetry axis `axis`). H = |L|^2/(2 i_perp) + L_a^2 (1/i_axis -
+// 1/i_perp)/2; the two terms commute, so the flow is the product of a world
+// rotation about L_world by |L| dt / i_perp (precession, Landau & Lifshitz
+// sec. 33) and a body rotation about the symmetry axis by
+// L_a (1/i_axis - 1/i_perp) dt.
+KOKKOS_INLINE_FUNCTION void free_rotation_axisymmetric(int axis, double i_perp, double i_axis, double dt,
+                                                       Vec3& L_body, Quat& q) {
+  const Vec3 L_world = rotation_matrix(q) * L_body;
+  const double L = norm(L_world);
+  q = Quat::from_axis_angle(L_world, L * dt / i_perp) * q;
+  rotate_about_body_axis(axis, L_body[axis] * (1.0 / i_axis - 1.0 / i_perp) * dt, L_body, q);
+  q = normalized(q);
+}
+
+// Exact free rotation of a sphere: a fixed world axis at the constant rate omega.
+KOKKOS_INLINE_FUNCTION void free_rotation_sphere(const Vec3& omega_world, double dt, Quat& q) {
+  q = normalized(Quat::from_axis_angle(omega_world, norm(omega_world) * dt) * q);
+}
+
+// Per-particle kick-drift-kick with precomputed constants (trivially
+// copyable; one instance per batch launch).
+struct RigidBodyStepper {
+  double dt = 0.0;
+  Vec3 gravity;
+  bool symmetric_shortcuts = true;  // exact paths for spheres and axisymmetric bodies
+  double symmetry_tolerance = 1e-12;
+
+  KOKKOS_INLINE_FUNCTION void first_half_kick_and_drift(Vec3& x, Vec3& v, Vec3& omega, Quat& q,
+                                                        const Vec3& force, const Vec3& torque, double mass,
+                                                        const Vec3& inertia) const {
+    const double h = 0.5 * dt;
+    v += (force / mass + gravity) * h;
+    x += v * dt;
+    const InertiaClass c =
+        symmetric_shortcuts ? classify_inertia(inertia, symmetry_tolerance) : InertiaClass{};
+    if (c.path == RotationPath::kSphere) {
+      omega += torque * (h / c.i_iso);
+      free_rotation_sphere(omega, dt, q);
+      return;
+    }
+    Vec3 L_body = body_angular_momentum(rotation_matrix(q), inertia, omega) +
+                  transpose_times(rotation_matrix(q), torque) * h;
+    if (c.path == RotationPath::kAxisymmetric)
+      free_rotation_axisymmetric(c.axis, c.i_perp, inertia[c.axis], dt, L_body, q);
+    else
+      free_rotation_splitting(inertia, dt, L_body, q);
+    omega = world_angular_velocity(rotation_matrix(q), inertia, L_body);
+  }
+
+  // omega += M I^-1 M^T T dt/2, i.e. L_world += T dt/2 at fixed orientation.
+  KOKKOS_INLINE_FUNCTION void second_half_kick(Vec3& v, Vec3& omega, const Quat& q, const Vec3& force,
+                                               const Vec3& torque, double mass, const Vec3& inertia) const {
+    const double h = 0.5 * dt;
+    v += (force / mass + gravity) * h;
+    const InertiaClass c =
+        symmetric_shortcuts ? classify_inertia(inertia, symmetry_tolerance) : InertiaClass{};
+    if (c.path == RotationPath::kSphere) {
+      omega += torque * (h / c.i_iso);
+      return;
+    }
+    const Mat3 M = rotation_matrix(q);
+    omega += M * elementwise_divide(transpose_times(M, torque), inertia) * h;
+  }
+};
+
+// ---- host batch API ------------------------------------------------------
+
+struct IntegratorOptions {
+  bool symmetric_shortcuts = true;    // exact paths for spheres / axisymmetric bodies
+  double symmetry_tolerance = 1e-12;  // relative; moments closer than this count as equal
+};
+
+// Raised by the batch functions when a particle has a non-positive or
+// non-finite mass or inertia (it is left untouched) or its updated state is
+// not finite (e.g. a NaN force). Carries the first offender.
+class IntegratorError : public std::runtime_error {
+ public:
+  enum class Reason : int { kNone = 0, kBadMass = 1, kBadInertia = 2, kNonFiniteState = 3 };
+  IntegratorError(const std::string& what, Reason reason, std::size_t index, std::int64_t id,
+                  std::size_t count)
+      : std::runtime_error(what), reason_(reason), index_(index), id_(id), count_(count) {}
+  Reason reason() const { return reason_; }
+  std::size_t index() const { return index_; }  // local index of the first offending particle
+  std::int64_t id() const { return id_; }       // its global id
+  std::size_t count() const { return count_; }  // number of offending particles in the batch
+
+ private:
+  Reason reason_;
+  std::size_t index_;
+  std::int64_t id_;
+  std::size_t count_;
+};
+
+// Step 1 of a DEM step, for all particles of `state`: half kick with the
+// force and torque views (contact + other forces at the current
+// configuration) plus gravity as a body force, then the drift of positions
+// and orientations over dt. Throws std::invalid_argument for a non-positive
+// dt and IntegratorError for invalid particles.
+void first_half_kick_and_drift(const ParticleState& state, double dt, const Vec3& gravity,
+                               const IntegratorOptions& options = {});
+
+// Step 3 of a DEM step, after the forces and torques were recomputed at the
+// drifted configuration: the second half kick.
+void second_half_kick(const ParticleState& state, double dt, const Vec3& gravity,
+                      const IntegratorOptions& options = {});
+
+}  // namespace sqdem::dem
