@@ -1,1 +1,2 @@
 target_sources(sqdem_core PRIVATE interfaces.cpp)
+target_sources(sqdem_core PRIVATE integrator.cpp)
