@@ -1,0 +1,1 @@
+sqdem_add_plugin(hertz-mindlin CATEGORY contact SOURCES hertz_mindlin.cpp)

@@ -1,0 +1,1 @@
+sqdem_add_plugin(linear-spring-dashpot CATEGORY contact SOURCES linear_spring_dashpot.cpp)
