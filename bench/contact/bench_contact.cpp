@@ -8,13 +8,28 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <ctime>
 #include <vector>
 
 #include "pair_generator.hpp"
 
 using namespace sqdem;
 using namespace sqdem::contact;
-using Clock = std::chrono::steady_clock;
+
+// Thread CPU time, not wall time: the build machine is shared and loaded,
+// and CPU time does not count the time slices other processes take.
+struct Clock {
+  struct time_point {
+    double s;
+  };
+  static time_point now() {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return {static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec)};
+  }
+};
+double seconds(Clock::time_point a, Clock::time_point b) { return b.s - a.s; }
 
 namespace {
 
@@ -53,6 +68,8 @@ std::vector<Pair> make_pairs(const Family& f, int n, std::mt19937_64& rng) {
 
 struct Stats {
   double ns = 0.0, mean_it = 0.0, fallback_rate = 0.0, failure_rate = 0.0, max_err = 0.0;
+  double polish_rate = 0.0,
+         miss_rate = 0.0;  // warm: resolved by the warm polish alone / sent on to the full method
   long calls = 0;
 };
 
@@ -72,7 +89,7 @@ Stats run_cold(std::vector<Pair>& pairs, const NewtonOptions& opt) {
       if (reps == 0) s.max_err = std::max(s.max_err, std::fabs(g.overlap - p.width) / p.width);
     }
     ++reps;
-    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    elapsed = seconds(t0, Clock::now());
   } while (elapsed < 0.3);
   s.calls = c.pairs;
   s.ns = 1e9 * elapsed / c.pairs;
@@ -90,6 +107,7 @@ Stats run_warm(std::vector<Pair> pairs, const NewtonOptions& opt, double angle, 
   Stats s;
   ContactCounters c;
   std::vector<PairState> states(pairs.size());
+  std::vector<ContactGeometry> results(pairs.size());
   for (size_t k = 0; k < pairs.size(); ++k) superquadric_contact(pairs[k].A, pairs[k].B, states[k], opt);
   double elapsed = 0.0;
   for (int step = 0; step < steps; ++step) {
@@ -103,14 +121,31 @@ Stats run_warm(std::vector<Pair> pairs, const NewtonOptions& opt, double angle, 
       const ContactGeometry g = superquadric_contact(pairs[k].A, pairs[k].B, states[k], opt);
       sink += g.overlap;
       c.add(g);
+      results[k] = g;
     }
-    elapsed += std::chrono::duration<double>(Clock::now() - t0).count();
+    elapsed += seconds(t0, Clock::now());
+    // Accuracy of the warm results of this step: against a cold solve of
+    // the same configuration (untimed), relative overlap difference.
+    if (step == steps - 1) {
+      for (size_t k = 0; k < pairs.size(); ++k) {
+        PairState cold_state;
+        const ContactGeometry& w = results[k];
+        const ContactGeometry c0 = superquadric_contact(pairs[k].A, pairs[k].B, cold_state, opt);
+        if (w.in_contact != c0.in_contact) {
+          s.max_err = 1.0;
+        } else if (c0.in_contact) {
+          s.max_err = std::max(s.max_err, std::fabs(w.overlap - c0.overlap) / c0.overlap);
+        }
+      }
+    }
   }
   s.calls = c.pairs;
   s.ns = 1e9 * elapsed / c.pairs;
   s.mean_it = static_cast<double>(c.iterations) / c.pairs;
   s.fallback_rate = static_cast<double>(c.fallbacks) / c.pairs;
   s.failure_rate = static_cast<double>(c.failures) / c.pairs;
+  s.polish_rate = static_cast<double>(c.warm_polish) / c.pairs;
+  s.miss_rate = static_cast<double>(c.warm_misses) / c.pairs;
   return s;
 }
 
@@ -127,6 +162,9 @@ geometry::SuperQuadric shape(double a, double b, double c, double n1, double n2)
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --quick: only the per-family tables (for repeated comparisons).
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) quick = quick || std::strcmp(argv[i], "--quick") == 0;
   Kokkos::initialize(argc, argv);
   {
     std::mt19937_64 rng(42);
@@ -141,28 +179,39 @@ int main(int argc, char** argv) {
         {"random SQ n 2..8 AR<=4", shape(1, 1, 1, 2, 2), true},
     };
     const int npairs = 4000;
-    std::printf("== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerances (Newton 1e-6, polish 1e-6 rad) ==\n");
+    std::printf(
+        "== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerances (Newton 1e-6, "
+        "polish 1e-6 rad) ==\n");
     std::printf("warm: 20 steps, each body turned by 2e-4 rad, B shifted by 1e-4 d_v per step\n");
-    std::printf("%-26s %10s %8s %10s %10s | %10s %8s %10s %10s %10s\n", "family", "cold ns", "cold it",
-                "cold fb", "cold fail", "warm ns", "warm it", "warm fb", "warm fail", "max rel err");
+    std::printf("%-26s %8s %6s %8s %8s | %8s %6s %8s %8s %7s %8s | %9s %9s\n", "family", "cold ns", "cold it",
+                "cold fb", "cold fail", "warm ns", "warm it", "warm fb", "warm fail", "polish", "miss",
+                "cold err", "warm-cold");
     NewtonOptions opt;
     for (const auto& f : families) {
       auto pairs = make_pairs(f, npairs, rng);
       const Stats cold = run_cold(pairs, opt);
       const Stats warm = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng);
-      std::printf("%-26s %10.0f %8.2f %10.1e %10.1e | %10.0f %8.2f %10.1e %10.1e %10.1e\n", f.name, cold.ns,
-                  cold.mean_it, cold.fallback_rate, cold.failure_rate, warm.ns, warm.mean_it,
-                  warm.fallback_rate, warm.failure_rate, cold.max_err);
+      std::printf("%-26s %8.0f %6.2f %8.1e %8.1e | %8.0f %6.2f %8.1e %8.1e %6.1f%% %8.1e | %9.1e %9.1e\n",
+                  f.name, cold.ns, cold.mean_it, cold.fallback_rate, cold.failure_rate, warm.ns, warm.mean_it,
+                  warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate,
+                  cold.max_err, warm.max_err);
     }
 
     std::printf("\n== Settling-like motion: 2e-3 rad and 1e-3 d_v per step (10x the above) ==\n");
-    std::printf("%-26s %10s %8s %10s %10s\n", "family", "warm ns", "warm it", "warm fb", "warm fail");
+    std::printf("%-26s %10s %8s %10s %10s %8s %9s %10s\n", "family", "warm ns", "warm it", "warm fb",
+                "warm fail", "polish", "miss", "warm-cold");
     for (const auto& f : families) {
       if (f.base.kind() == geometry::ShapeKind::Sphere) continue;
       auto pairs = make_pairs(f, npairs, rng);
       const Stats warm = run_warm(pairs, opt, 2e-3, 1e-3, 20, rng);
-      std::printf("%-26s %10.0f %8.2f %10.1e %10.1e\n", f.name, warm.ns, warm.mean_it, warm.fallback_rate,
-                  warm.failure_rate);
+      std::printf("%-26s %10.0f %8.2f %10.1e %10.1e %7.1f%% %9.1e %10.1e\n", f.name, warm.ns, warm.mean_it,
+                  warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate,
+                  warm.max_err);
+    }
+    if (quick) {
+      std::printf("\n(sink %g)\n", sink);
+      Kokkos::finalize();
+      return 0;
     }
 
     std::printf("\n== Newton tolerance sweep (cold; polish tolerance = Newton tolerance) ==\n");
@@ -227,7 +276,7 @@ int main(int argc, char** argv) {
         const int reps = 20;
         for (int k = 0; k < reps; ++k)
           total += run_narrow_phase(bp.pairs(), np, {x, qt, sid, shapes, rad}, pb, st, res, o);
-        const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
+        const double dt = seconds(t0, Clock::now());
         const char* name =
             variant == 0 ? "no OBB" : (variant == 1 ? "OBB, cold axis cache" : "OBB, warm axis cache");
         std::printf(
@@ -256,11 +305,11 @@ int main(int argc, char** argv) {
       const int reps = 10;
       auto t0 = Clock::now();
       for (int k = 0; k < reps; ++k) bp.build(x, r);
-      const double tb = std::chrono::duration<double>(Clock::now() - t0).count() / reps;
+      const double tb = seconds(t0, Clock::now()) / reps;
       t0 = Clock::now();
       bool any = false;
       for (int k = 0; k < reps; ++k) any = any || bp.needs_rebuild(x);
-      const double tc = std::chrono::duration<double>(Clock::now() - t0).count() / reps;
+      const double tc = seconds(t0, Clock::now()) / reps;
       std::printf("%10d %14.1f %14.2f %12.2f%s\n", n, 1e9 * tb / n, 1e9 * tc / n,
                   static_cast<double>(bp.num_pairs()) / n, any ? " (!)" : "");
     }

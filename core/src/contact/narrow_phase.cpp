@@ -46,6 +46,8 @@ struct NarrowPhaseKernel {
     dst.fallbacks += src.fallbacks;
     dst.failures += src.failures;
     dst.contacts += src.contacts;
+    dst.warm_polish += src.warm_polish;
+    dst.warm_misses += src.warm_misses;
   }
 };
 

@@ -1,1 +1,2 @@
 sqdem_add_test(contact_superquadric SOURCES test_superquadric_contact.cpp LABELS contact verification)
+sqdem_add_test(contact_warm_polish SOURCES test_warm_polish.cpp LABELS contact verification)

@@ -23,6 +23,8 @@ enum ContactStatus : unsigned {
   kFallbackMorph = 1u << 3,   // continuation from volume-equivalent spheres
   kFallbackRobust = 1u << 4,  // slow damped method
   kUnresolved = 1u << 5,      // nothing converged: flag, never a silent miss
+  kWarmPolish = 1u << 6,      // resolved from the stored normal alone (no midway solve)
+  kWarmMiss = 1u << 7,        // the warm polish could not decide; the full method ran
 };
 
 struct ContactGeometry {
@@ -55,9 +57,11 @@ struct ContactCounters {
   long newton_solves = 0;  // pairs that reached Newton
   long iterations = 0;     // Newton iterations, all attempts
   long warm_starts = 0;
-  long fallbacks = 0;  // solves that needed any fallback
-  long failures = 0;   // unresolved pairs (status kUnresolved)
-  long contacts = 0;   // pairs with in_contact
+  long fallbacks = 0;    // solves that needed any fallback
+  long failures = 0;     // unresolved pairs (status kUnresolved)
+  long contacts = 0;     // pairs with in_contact
+  long warm_polish = 0;  // pairs resolved by the warm polish alone
+  long warm_misses = 0;  // warm polish tried, full method needed (not a fallback: no accuracy lost)
 
   KOKKOS_INLINE_FUNCTION void add(const ContactGeometry& g) {
     ++pairs;
@@ -71,6 +75,8 @@ struct ContactCounters {
     if (g.status & (kFallbackCold | kFallbackMorph | kFallbackRobust)) ++fallbacks;
     if (g.status & kUnresolved) ++failures;
     if (g.in_contact) ++contacts;
+    if (g.status & kWarmPolish) ++warm_polish;
+    if (g.status & kWarmMiss) ++warm_misses;
   }
   KOKKOS_INLINE_FUNCTION ContactCounters& operator+=(const ContactCounters& o) {
     pairs += o.pairs;
@@ -81,6 +87,8 @@ struct ContactCounters {
     fallbacks += o.fallbacks;
     failures += o.failures;
     contacts += o.contacts;
+    warm_polish += o.warm_polish;
+    warm_misses += o.warm_misses;
     return *this;
   }
 };

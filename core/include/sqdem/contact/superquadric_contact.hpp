@@ -27,6 +27,7 @@
 // kUnresolved (never reported as contact or miss).
 #include <sqdem/contact/body.hpp>
 #include <sqdem/contact/contact_geometry.hpp>
+#include <sqdem/contact/ellipsoid_width.hpp>
 #include <sqdem/contact/obb.hpp>
 #include <sqdem/contact/sphere_contact.hpp>
 #include <sqdem/geometry/superquadric.hpp>
@@ -43,6 +44,10 @@ struct NewtonOptions {
   // Normal polish: stop when the Newton turn (rad) is below this; the width
   // error left is ~ R turn^2 / 2, i.e. ~1e-13 d_v at 1e-6.
   double polish_tolerance = 1e-6;
+  // Warm polish: a pair in contact last call first polishes its stored
+  // normal (no midway solve); more than this many iterations -> full method.
+  bool use_warm_polish = true;
+  int warm_polish_iterations = 4;
   bool sphere_short_path = true;  // false forces spheres through Newton (tests)
 };
 
@@ -218,13 +223,8 @@ struct PolishedNormal {
   Vec3 n;
   double width = 0.0;
   int iterations = 0;
+  bool converged = false;  // stopped on a turn <= tol (not on max_iter or a rejected step)
 };
-
-KOKKOS_INLINE_FUNCTION void tangent_frame(const Vec3& n, Vec3& t1, Vec3& t2) {
-  const Vec3 helper = std::fabs(n.x) < 0.6 ? Vec3{1.0, 0.0, 0.0} : Vec3{0.0, 1.0, 0.0};
-  t1 = normalized(cross(n, helper));
-  t2 = cross(n, t1);
-}
 
 // W = h T^T Hess G(x*) T for body b at world direction n (2x2, symmetric).
 KOKKOS_INLINE_FUNCTION void curvature_2x2(const PosedShape& b, const Vec3& n, const Vec3& t1, const Vec3& t2,
@@ -274,6 +274,7 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
     if (len <= tol) {  // converged: the last Newton step is below tolerance, take it unchecked
       n = trial;
       w = width_along(A, B, n);
+      out.converged = true;
       break;
     }
     // Backtracking: on flat faces the inverse curvature is singular and the
@@ -306,6 +307,21 @@ KOKKOS_INLINE_FUNCTION void midway_to_contact(const PosedShape& A, const PosedSh
   const double s = 0.5 * (ea.G + eb.G);
   if (!(s < 1.0)) return;  // scaled copies touch at s >= 1: no common interior point
   Vec3 n0 = normalized(ea.g / norm(ea.g) - eb.g / norm(eb.g));
+  if (A.shape.kind() != geometry::ShapeKind::SuperQuadric &&
+      B.shape.kind() != geometry::ShapeKind::SuperQuadric) {
+    // Ellipsoids: closed-form Newton; the contact point is the middle of the
+    // common-normal segment s_B(-n) -> s_A(n) (on the normal line exactly).
+    const EllipsoidNormal e =
+        ellipsoid_common_normal(ellipsoid_moment(A), ellipsoid_moment(B), A.x, B.x, n0, tol, 12);
+    g.iterations += e.iterations;
+    if (e.converged) {
+      g.in_contact = true;
+      g.overlap = e.width > 0.0 ? e.width : 0.0;
+      g.normal = e.n;
+      set_contact_point(g, 0.5 * (e.support_a + e.support_b), A.x, B.x);
+      return;
+    }
+  }
   if (norm2(start) > 0.5 && width_along(A, B, start) < width_along(A, B, n0)) n0 = start;
   const PolishedNormal p = polish_normal(A, B, n0, tol, 8);
   g.iterations += p.iterations;
@@ -315,6 +331,93 @@ KOKKOS_INLINE_FUNCTION void midway_to_contact(const PosedShape& A, const PosedSh
   g.normal = n;
   const double mid = 0.5 * (dot(n, A.support_point(n)) + dot(n, B.support_point(-n)));
   set_contact_point(g, it.X + (mid - dot(n, it.X)) * n, A.x, B.x);
+}
+
+// Store the pair state after a resolved contact: X the midway estimate.
+KOKKOS_INLINE_FUNCTION void store_state(const PosedShape& A, const PosedShape& B, const Vec3& X,
+                                        double lambda, const ContactGeometry& g, PairState& state) {
+  state.separating_axis = -1;
+  state.midway_in_a = A.to_body(X);
+  state.midway_in_b = B.to_body(X);
+  state.normal_in_a = transpose_times(A.R, g.normal);
+  state.normal_in_b = transpose_times(B.R, g.normal);
+  state.lambda = lambda;
+  state.valid = g.in_contact;
+}
+
+// Warm polish: for a pair in contact last call, polish the stored normal
+// (carried by both bodies' rotations) directly to the common normal, with
+// no midway solve. Returns true when the pair is decided:
+//  - contact, certified by a point strictly inside both bodies (for
+//    ellipsoids the middle of the common-normal segment, for super-quadrics
+//    the carried midway point);
+//  - or, for ellipsoids, separation certified by a negative width w(n) at
+//    the converged normal (a separating direction).
+// False (the caller runs the full method) when the polish does not converge
+// within opt.warm_polish_iterations or a certificate fails: a pair that
+// separated or whose contact jumped never gets a stale answer.
+KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const PosedShape& B, PairState& state,
+                                                const NewtonOptions& opt, ContactGeometry& g) {
+  const Vec3 n0 = normalized(A.R * state.normal_in_a + B.R * state.normal_in_b);
+  if (A.shape.kind() != geometry::ShapeKind::SuperQuadric &&
+      B.shape.kind() != geometry::ShapeKind::SuperQuadric) {
+    const EllipsoidNormal e = ellipsoid_common_normal(ellipsoid_moment(A), ellipsoid_moment(B), A.x, B.x, n0,
+                                                      opt.polish_tolerance, opt.warm_polish_iterations);
+    g.iterations += e.iterations;
+    if (!e.converged) return false;
+    if (!(e.width > 0.0)) {  // n separates the bodies: exact no-contact certificate
+      state.valid = false;
+      state.separating_axis = -1;
+      return true;
+    }
+    const Vec3 m = 0.5 * (e.support_a + e.support_b);
+    if (!(ellipsoid_gauge2(A, m) < 1.0 && ellipsoid_gauge2(B, m) < 1.0)) return false;
+    g.in_contact = true;
+    g.overlap = e.width;
+    g.normal = e.n;
+    set_contact_point(g, m, A.x, B.x);
+    store_state(A, B, m, state.lambda, g, state);
+    return true;
+  }
+  // Super-quadrics: the carried midway point certifies contact when it lies
+  // inside both bodies; one Newton step of the midway system keeps it
+  // tracking (it places the contact point tangentially, stable on flat faces).
+  Vec3 X = 0.5 * (A.to_world(state.midway_in_a) + B.to_world(state.midway_in_b));
+  double lambda = state.lambda;
+  const GaugeEval ea = eval_gauge(A.shape, A, X), eb = eval_gauge(B.shape, B, X);
+  if (!(ea.G < 1.0 && eb.G < 1.0)) return false;
+  {
+    double M[4][4];
+    double r[4];
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) M[i][j] = ea.H(i, j) + lambda * eb.H(i, j);
+      M[i][3] = eb.g[i];
+      M[3][i] = ea.g[i] - eb.g[i];
+      r[i] = -(ea.g[i] + lambda * eb.g[i]);
+    }
+    M[3][3] = 0.0;
+    r[3] = -(ea.G - eb.G);
+    const double cap = 0.125 * (A.bounding_radius + B.bounding_radius);
+    if (solve4(M, r)) {
+      const Vec3 dX{r[0], r[1], r[2]};
+      const double step = norm(dX);
+      if (step < cap && lambda + r[3] > 0.1 * lambda) {
+        X += dX;
+        lambda += r[3];
+      }
+    }
+  }
+  const PolishedNormal p = polish_normal(A, B, n0, opt.polish_tolerance, opt.warm_polish_iterations);
+  g.iterations += p.iterations;
+  if (!p.converged || !(p.width > 0.0)) return false;
+  const Vec3 n = p.n;
+  g.in_contact = true;
+  g.overlap = p.width;
+  g.normal = n;
+  const double mid = 0.5 * (dot(n, A.support_point(n)) + dot(n, B.support_point(-n)));
+  set_contact_point(g, X + (mid - dot(n, X)) * n, A.x, B.x);
+  store_state(A, B, X, lambda, g, state);
+  return true;
 }
 
 }  // namespace detail
@@ -351,6 +454,14 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
   detail::MidwayIterate it;
   bool ok = false;
   Vec3 start_normal;
+  if (opt.use_warm_start && opt.use_warm_polish && state.valid) {
+    g.status |= kWarmStarted;
+    if (detail::warm_polish_contact(A, B, state, opt, g)) {
+      g.status |= kWarmPolish;
+      return g;
+    }
+    g.status |= kWarmMiss;
+  }
   if (opt.use_warm_start && state.valid) {
     start_normal = normalized(A.R * state.normal_in_a + B.R * state.normal_in_b);
     it.X = 0.5 * (A.to_world(state.midway_in_a) + B.to_world(state.midway_in_b));
@@ -391,13 +502,7 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
   detail::midway_to_contact(A, B, it, start_normal, opt.polish_tolerance, g);
   // Keep the warm start only for pairs in contact: a separated pair goes
   // back through the OBB test next time.
-  state.separating_axis = -1;
-  state.midway_in_a = A.to_body(it.X);
-  state.midway_in_b = B.to_body(it.X);
-  state.normal_in_a = transpose_times(A.R, g.normal);
-  state.normal_in_b = transpose_times(B.R, g.normal);
-  state.lambda = it.lambda;
-  state.valid = g.in_contact;
+  detail::store_state(A, B, it.X, it.lambda, g, state);
   return g;
 }
 
