@@ -46,6 +46,7 @@ struct Family {
   std::string name;
   double aspect = 1.0;  // ellipsoids: c / a with a = b; <= 0: random super-quadric
   bool superquadric = false;
+  double exponent = 2.0;  // not random: n1 = n2 = exponent (2: ellipsoid)
 };
 
 inline geometry::SuperQuadric draw_shape(const Family& f, std::mt19937_64& rng) {
@@ -53,6 +54,7 @@ inline geometry::SuperQuadric draw_shape(const Family& f, std::mt19937_64& rng) 
   if (!f.superquadric) {
     q.a = q.b = 1.0;
     q.c = f.aspect;
+    q.n1 = q.n2 = f.exponent;
   } else {  // n1, n2 in [2, 8], axes with aspect ratios up to 4
     std::uniform_real_distribution<double> N(2.0, 8.0), A(1.0, 4.0);
     q.n1 = N(rng);

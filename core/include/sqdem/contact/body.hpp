@@ -1,5 +1,6 @@
 #pragma once
 // A posed body as the narrow phase sees it: shape, centroid and rotation.
+#include <sqdem/geometry/equal_exponent.hpp>
 #include <sqdem/geometry/superquadric.hpp>
 #include <sqdem/math/vec3.hpp>
 
@@ -14,11 +15,16 @@ struct PosedShape {
   KOKKOS_INLINE_FUNCTION Vec3 to_body(const Vec3& w) const { return transpose_times(R, w - x); }
   KOKKOS_INLINE_FUNCTION Vec3 to_world(const Vec3& b) const { return x + R * b; }
   // Support function about the centroid, world direction n.
+  // n1 = n2 blocky shapes take the pow-light kernels of equal_exponent.hpp.
+  KOKKOS_INLINE_FUNCTION bool fast_kernels() const { return shape.n1 == shape.n2 && shape.n1 != 2.0; }
   KOKKOS_INLINE_FUNCTION double support(const Vec3& n) const {
+    if (fast_kernels()) return geometry::equal_exponent_support(shape, transpose_times(R, n), false).h;
     return geometry::support_function(shape, transpose_times(R, n));
   }
   // Support point (world) along world direction n.
   KOKKOS_INLINE_FUNCTION Vec3 support_point(const Vec3& n) const {
+    if (fast_kernels())
+      return x + R * geometry::equal_exponent_support(shape, transpose_times(R, n), false).x;
     return x + R * geometry::support_point(shape, transpose_times(R, n));
   }
 };

@@ -61,7 +61,9 @@ struct GaugeEval {
 
 KOKKOS_INLINE_FUNCTION GaugeEval eval_gauge(const geometry::SuperQuadric& q, const PosedShape& b,
                                             const Vec3& X) {
-  const geometry::ShapeFunction f = geometry::scaled_inside_outside_full(q, b.to_body(X));
+  const geometry::ShapeFunction f = q.n1 == q.n2 && q.n1 != 2.0
+                                        ? geometry::equal_exponent_gauge(q, b.to_body(X))
+                                        : geometry::scaled_inside_outside_full(q, b.to_body(X));
   GaugeEval e;
   e.G = f.value + 1.0;
   e.g = b.R * f.gradient;
@@ -230,6 +232,16 @@ struct PolishedNormal {
 KOKKOS_INLINE_FUNCTION void curvature_2x2(const PosedShape& b, const Vec3& n, const Vec3& t1, const Vec3& t2,
                                           double W[2][2], Vec3& support) {
   const Vec3 nb = transpose_times(b.R, n);
+  if (b.fast_kernels()) {  // W = h (n-1) U^T diag(D) U: no Hessian evaluation
+    const geometry::EqualExponentSupport e = geometry::equal_exponent_support(b.shape, nb, true);
+    support = b.x + b.R * e.x;
+    const Vec3 u1 = transpose_times(b.R, t1), u2 = transpose_times(b.R, t2);
+    const double c = e.h * (b.shape.n1 - 1.0);
+    W[0][0] = c * (e.D.x * u1.x * u1.x + e.D.y * u1.y * u1.y + e.D.z * u1.z * u1.z);
+    W[0][1] = W[1][0] = c * (e.D.x * u1.x * u2.x + e.D.y * u1.y * u2.y + e.D.z * u1.z * u2.z);
+    W[1][1] = c * (e.D.x * u2.x * u2.x + e.D.y * u2.y * u2.y + e.D.z * u2.z * u2.z);
+    return;
+  }
   const Vec3 xs = geometry::support_point(b.shape, nb);
   const double h = dot(nb, xs);
   support = b.x + b.R * xs;
