@@ -18,7 +18,7 @@
 // exact closed-form rotations instead (see free_rotation_axisymmetric).
 //
 // The state stores the angular velocity in the world frame; the body-frame
-// angular momentum is L_body = I M^T omega (eqs. 11-12, M = M(q) of eq. 10),
+// angular momentum is L_body = I M^-1 omega (eqs. 11-12, M = M(q) of eq. 10),
 // converted at each drift with the M of the current orientation.
 // docs/integrator.md describes the scheme and its measured accuracy.
 #include <Kokkos_Core.hpp>
@@ -70,10 +70,17 @@ KOKKOS_INLINE_FUNCTION Vec3 elementwise_divide(const Vec3& a, const Vec3& b) {
   return {a.x / b.x, a.y / b.y, a.z / b.z};
 }
 
-// L_body = I M^T omega_world (eqs. 11-12).
+// L_body = I M^-1 omega_world (eqs. 11-12). M(q) of a renormalised q is
+// orthonormal only to |q|^2 - 1 ~ 1e-16, and that error has a sign bias,
+// so M^T alone would make |L| drift linearly (~1e-16 per step, 1e-11 over
+// 1e5 steps) through the omega -> L -> omega round trip of every step. One
+// step of iterative refinement with M^T as approximate inverse makes the
+// round trip exact to rounding, leaving an unbiased ~1e-13 random walk.
 KOKKOS_INLINE_FUNCTION Vec3 body_angular_momentum(const Mat3& M, const Vec3& inertia,
                                                   const Vec3& omega_world) {
-  return hadamard(inertia, transpose_times(M, omega_world));
+  Vec3 u = transpose_times(M, omega_world);
+  u += transpose_times(M, omega_world - M * u);
+  return hadamard(inertia, u);
 }
 // omega_world = M I^-1 L_body.
 KOKKOS_INLINE_FUNCTION Vec3 world_angular_velocity(const Mat3& M, const Vec3& inertia, const Vec3& L_body) {
