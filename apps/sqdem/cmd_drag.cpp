@@ -58,9 +58,11 @@ Action add_drag_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("drag", "Evaluate a drag law: C_D0, the Di Felice exponent and C_D");
   auto o = std::make_shared<DragOptions>();
   cmd->add_option("--model", o->model, "drag model name (see `sqdem plugins`)")->required();
-  cmd->add_option("--re", o->re, "particle Reynolds number eps rho d_v |u-v| / mu")->check(CLI::PositiveNumber);
+  cmd->add_option("--re", o->re, "particle Reynolds number eps rho d_v |u-v| / mu")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--sphericity", o->sphericity, "sphericity phi, (0, 1]")->check(CLI::Range(1e-6, 1.0));
-  cmd->add_option("--crosswise", o->crosswise, "crosswise sphericity phi_perp, > 0")->check(CLI::PositiveNumber);
+  cmd->add_option("--crosswise", o->crosswise, "crosswise sphericity phi_perp, > 0")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--voidage", o->voidage, "gas voidage eps_g, (0, 1]")->check(CLI::Range(1e-6, 1.0));
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->add_flag("--table", o->table, "write CSV over a log-spaced Re_p range instead of one point");
@@ -68,14 +70,16 @@ Action add_drag_command(CLI::App& app) {
   cmd->add_option("--re-max", o->re_max, "last Re_p of --table")->check(CLI::PositiveNumber);
   cmd->add_option("--points", o->points, "number of Re_p values of --table")->check(CLI::Range(2, 100000));
   cmd->add_option("--output,-o", o->output, "CSV file for --table (default: standard output)");
-  cmd->add_option("--param", o->params, "model parameter key=value (repeatable), see `sqdem describe drag/NAME`");
+  cmd->add_option("--param", o->params,
+                  "model parameter key=value (repeatable), see `sqdem describe drag/NAME`");
   return [o]() {
     std::unique_ptr<DragLaw> law;
     try {
       law = make_model<DragLaw>("drag", o->model, o->params);
     } catch (const DeckError& e) {
       for (const auto& issue : e.issues())
-        std::cerr << "sqdem drag: " << (issue.key_path == "drag.model" ? "--model" : "--param " + issue.key_path.substr(5))
+        std::cerr << "sqdem drag: "
+                  << (issue.key_path == "drag.model" ? "--model" : "--param " + issue.key_path.substr(5))
                   << ": " << issue.message << "\n";
       return 1;
     }
@@ -98,10 +102,11 @@ Action add_drag_command(CLI::App& app) {
     std::ostream& out = o->output.empty() ? std::cout : file;
     out << "re,cd0,chi,cd\n" << std::setprecision(10);
     for (int k = 0; k < o->points; ++k) {
-      const double re =
-          o->re_min * std::pow(o->re_max / o->re_min, static_cast<double>(k) / static_cast<double>(o->points - 1));
+      const double re = o->re_min * std::pow(o->re_max / o->re_min,
+                                             static_cast<double>(k) / static_cast<double>(o->points - 1));
       const DragPoint p = law->evaluate(re, o->sphericity, o->crosswise, o->voidage);
-      out << re << "," << p.cd0 << "," << (p.chi ? std::to_string(*p.chi) : std::string("")) << "," << p.cd << "\n";
+      out << re << "," << p.cd0 << "," << (p.chi ? std::to_string(*p.chi) : std::string("")) << "," << p.cd
+          << "\n";
     }
     return 0;
   };

@@ -24,7 +24,8 @@ std::string type_text(const ParamSpec& p) {
 std::string format_schema(const Schema& schema, const std::string& title, bool markdown, int level) {
   std::ostringstream out;
   if (markdown) {
-    out << std::string(static_cast<std::size_t>(level), '#') << " " << title << "\n\n" << schema.doc() << "\n\n";
+    out << std::string(static_cast<std::size_t>(level), '#') << " " << title << "\n\n"
+        << schema.doc() << "\n\n";
     if (!schema.params().empty()) {
       out << "| key | type | unit | default | allowed | description |\n|---|---|---|---|---|---|\n";
       for (const auto& p : schema.params())

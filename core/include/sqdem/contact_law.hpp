@@ -30,10 +30,10 @@ struct ContactMaterial {
 // One contact as the core measured it. B is the second body; for a wall
 // contact B is the wall (infinite mass, zero velocity unless it moves).
 struct ContactKinematics {
-  double overlap = 0.0;         // delta >= 0 [m]
-  Vec3 normal;                  // unit, from A to B
-  Vec3 lever_a, lever_b;        // contact point minus each centroid [m]
-  Vec3 relative_velocity;       // velocity of B's material point minus A's at the contact [m/s]
+  double overlap = 0.0;            // delta >= 0 [m]
+  Vec3 normal;                     // unit, from A to B
+  Vec3 lever_a, lever_b;           // contact point minus each centroid [m]
+  Vec3 relative_velocity;          // velocity of B's material point minus A's at the contact [m/s]
   Vec3 relative_angular_velocity;  // omega_B - omega_A [rad/s]
   double effective_mass = 0.0;     // m_A m_B / (m_A + m_B), or m_A against a wall [kg]
   double effective_radius = 0.0;   // R_A R_B / (R_A + R_B), or R_A against a wall [m]
@@ -42,8 +42,8 @@ struct ContactKinematics {
 
 struct ContactBatch {
   Kokkos::View<const ContactKinematics*> kinematics;
-  Kokkos::View<double* [3]> tangential_spring;  // per-pair history [m], read and updated
-  Kokkos::View<double* [3]> force_on_b;         // output [N]
+  Kokkos::View<double* [3]> tangential_spring;    // per-pair history [m], read and updated
+  Kokkos::View<double* [3]> force_on_b;           // output [N]
   Kokkos::View<double* [3]> rolling_torque_on_b;  // output [N m]; A receives the opposite
   double dt = 0.0;                                // DEM step [s]
 };

@@ -56,8 +56,8 @@ class Deck {
   std::string resolved_yaml() const;
 
  private:
-  static Deck from_node(YAML::Node input, const std::string& name, const Schema& schema, ModelResolver& models,
-                        const std::vector<std::string>& overrides);
+  static Deck from_node(YAML::Node input, const std::string& name, const Schema& schema,
+                        ModelResolver& models, const std::vector<std::string>& overrides);
   Params root_;
   std::string file_;
 };

@@ -32,13 +32,13 @@ struct ParticleFrame {
   double time = 0.0;  // [s]
   long step = 0;
   Box box;
-  Kokkos::View<const double* [3], Host> position, velocity, angular_velocity;
+  Kokkos::View<const double*[3], Host> position, velocity, angular_velocity;
   Kokkos::View<const double* [4], Host> orientation;
   Kokkos::View<const int* [3], Host> image;  // unwrapped x = x + image * box.length()
   Kokkos::View<const int*, Host> shape, colour;
   Kokkos::View<const std::int64_t*, Host> id;
   Kokkos::View<const double*, Host> mass;  // [kg]
-  std::vector<double> shape_volume;  // per shape id [m^3]
+  std::vector<double> shape_volume;        // per shape id [m^3]
   std::size_t size() const { return id.extent(0); }
   Vec3 unwrapped(std::size_t i) const {
     const Vec3 L = box.length();
@@ -54,7 +54,7 @@ struct ParticleFrameData {
   double time = 0.0;
   long step = 0;
   Box box;
-  Kokkos::View<double* [3], Host> position, velocity, angular_velocity;
+  Kokkos::View<double*[3], Host> position, velocity, angular_velocity;
   Kokkos::View<double* [4], Host> orientation;
   Kokkos::View<int* [3], Host> image;
   Kokkos::View<int*, Host> shape, colour;
@@ -63,8 +63,14 @@ struct ParticleFrameData {
   std::vector<double> shape_volume;
 
   explicit ParticleFrameData(std::size_t n = 0)
-      : position("position", n), velocity("velocity", n), angular_velocity("angular_velocity", n),
-        orientation("orientation", n), image("image", n), shape("shape", n), colour("colour", n), id("id", n),
+      : position("position", n),
+        velocity("velocity", n),
+        angular_velocity("angular_velocity", n),
+        orientation("orientation", n),
+        image("image", n),
+        shape("shape", n),
+        colour("colour", n),
+        id("id", n),
         mass("mass", n) {}
   ParticleFrame frame() const {
     ParticleFrame f;

@@ -46,14 +46,9 @@ struct PluginAbi {
 #ifdef KOKKOS_ENABLE_HIP
     backends |= kHip;
 #endif
-    return PluginAbi{kPluginAbiVersion,
-                     SQDEM_VERSION_MAJOR,
-                     SQDEM_VERSION_MINOR,
-                     sizeof(Scalar),
-                     sizeof(Ordinal),
-                     KOKKOS_VERSION,
-                     backends,
-                     _GLIBCXX_USE_CXX11_ABI};
+    return PluginAbi{kPluginAbiVersion, SQDEM_VERSION_MAJOR,   SQDEM_VERSION_MINOR,
+                     sizeof(Scalar),    sizeof(Ordinal),       KOKKOS_VERSION,
+                     backends,          _GLIBCXX_USE_CXX11_ABI};
   }
   // Empty if equal, else the fields that differ in words.
   std::string mismatch(const PluginAbi& other) const;

@@ -103,7 +103,7 @@ ModelInfo make_model_info(const char* category, const char* name) {
 // The category is a bare word (drag, contact, observer).
 #define SQDEM_PLUGIN(CATEGORY, NAME, CLASS)                                                            \
   static void sqdem_register_models_(sqdem::Registrar& registrar) {                                    \
-    registrar.add(sqdem::make_model_info<CLASS>(#CATEGORY, NAME));                                      \
+    registrar.add(sqdem::make_model_info<CLASS>(#CATEGORY, NAME));                                     \
   }                                                                                                    \
   extern "C" __attribute__((visibility("default"))) const sqdem::PluginRecord* sqdem_plugin_record() { \
     static const sqdem::PluginRecord record{sqdem::PluginAbi::current(), #CATEGORY, NAME,              \

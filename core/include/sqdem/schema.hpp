@@ -11,17 +11,17 @@
 namespace sqdem {
 
 enum class ParamType {
-  Real,         // double
-  Integer,      // 64-bit signed
+  Real,     // double
+  Integer,  // 64-bit signed
   Boolean,
   String,
-  Choice,       // one string out of `choices`
-  RealVector,   // list of doubles, optionally of fixed `size`
-  StringVector, // list of strings (each from `choices` when given)
-  Section,      // nested map validated by `child`
-  SectionList,  // list of maps, each validated by `child`
-  Model,        // map with `model: <name>` plus that model's own parameters
-  ModelList     // list of such maps
+  Choice,        // one string out of `choices`
+  RealVector,    // list of doubles, optionally of fixed `size`
+  StringVector,  // list of strings (each from `choices` when given)
+  Section,       // nested map validated by `child`
+  SectionList,   // list of maps, each validated by `child`
+  Model,         // map with `model: <name>` plus that model's own parameters
+  ModelList      // list of such maps
 };
 
 const char* to_string(ParamType type);
@@ -44,12 +44,36 @@ struct ParamSpec {
   std::string category;                 // Model / ModelList: registry category
 
   // Fluent refinements, e.g. schema.real("e", 0.9, "-", "restitution").range(0, 1);
-  ParamSpec& range(double lo, double hi) { min = lo; max = hi; return *this; }
-  ParamSpec& at_least(double lo) { min = lo; min_exclusive = false; return *this; }
-  ParamSpec& greater_than(double lo) { min = lo; min_exclusive = true; return *this; }
-  ParamSpec& at_most(double hi) { max = hi; max_exclusive = false; return *this; }
-  ParamSpec& less_than(double hi) { max = hi; max_exclusive = true; return *this; }
-  ParamSpec& is_required() { required = true; default_value.reset(); return *this; }
+  ParamSpec& range(double lo, double hi) {
+    min = lo;
+    max = hi;
+    return *this;
+  }
+  ParamSpec& at_least(double lo) {
+    min = lo;
+    min_exclusive = false;
+    return *this;
+  }
+  ParamSpec& greater_than(double lo) {
+    min = lo;
+    min_exclusive = true;
+    return *this;
+  }
+  ParamSpec& at_most(double hi) {
+    max = hi;
+    max_exclusive = false;
+    return *this;
+  }
+  ParamSpec& less_than(double hi) {
+    max = hi;
+    max_exclusive = true;
+    return *this;
+  }
+  ParamSpec& is_required() {
+    required = true;
+    default_value.reset();
+    return *this;
+  }
 
   // "[0, 1]", "> 0", "one of: a, b" ... for messages and docs; empty if unbounded.
   std::string constraint_text() const;

@@ -21,7 +21,8 @@ std::string join_issues(const std::vector<DeckIssue>& issues) {
 }
 }  // namespace
 
-DeckError::DeckError(std::vector<DeckIssue> issues) : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
+DeckError::DeckError(std::vector<DeckIssue> issues)
+    : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
 
 namespace {
 
@@ -98,7 +99,8 @@ struct Validator {
 
   YAML::Node value(const ParamSpec& spec, const YAML::Node& node, const std::string& path) {
     switch (spec.type) {
-      case ParamType::Real: return scalar_real(spec, node, path);
+      case ParamType::Real:
+        return scalar_real(spec, node, path);
       case ParamType::Integer: {
         long v = 0;
         bool ok = node.IsScalar();
@@ -138,9 +140,12 @@ struct Validator {
           return {};
         }
         return YAML::Node(node.Scalar());
-      case ParamType::Choice: return choice(spec, node, path);
-      case ParamType::RealVector: return real_vector(spec, node, path);
-      case ParamType::StringVector: return string_vector(spec, node, path);
+      case ParamType::Choice:
+        return choice(spec, node, path);
+      case ParamType::RealVector:
+        return real_vector(spec, node, path);
+      case ParamType::StringVector:
+        return string_vector(spec, node, path);
       case ParamType::Section:
         if (!node.IsMap()) {
           report(node, path, "expected a section (a map of keys), got " + describe(node));
@@ -155,12 +160,15 @@ struct Validator {
         YAML::Node out(YAML::NodeType::Sequence);
         for (std::size_t i = 0; i < node.size(); ++i) {
           const std::string item_path = path + "." + std::to_string(i);
-          if (!node[i].IsMap()) report(node[i], item_path, "expected a section, got " + describe(node[i]));
-          else out.push_back(validate(node[i], *spec.child, item_path));
+          if (!node[i].IsMap())
+            report(node[i], item_path, "expected a section, got " + describe(node[i]));
+          else
+            out.push_back(validate(node[i], *spec.child, item_path));
         }
         return out;
       }
-      case ParamType::Model: return model(spec, node, path);
+      case ParamType::Model:
+        return model(spec, node, path);
       case ParamType::ModelList: {
         if (!node.IsSequence()) {
           report(node, path, "expected a list of models, each with a 'model:' key, got " + describe(node));
@@ -206,8 +214,10 @@ struct Validator {
     bool ok = true;
     for (std::size_t i = 0; i < node.size(); ++i) {
       YAML::Node v = scalar_real(spec, node[i], path + "." + std::to_string(i));
-      if (!v.IsDefined()) ok = false;
-      else out.push_back(v);
+      if (!v.IsDefined())
+        ok = false;
+      else
+        out.push_back(v);
     }
     return ok ? out : YAML::Node();
   }
@@ -221,7 +231,8 @@ struct Validator {
     out.SetStyle(YAML::EmitterStyle::Flow);
     for (std::size_t i = 0; i < node.size(); ++i) {
       const std::string item_path = path + "." + std::to_string(i);
-      YAML::Node v = spec.choices.empty() ? value_as_string(node[i], item_path) : choice(spec, node[i], item_path);
+      YAML::Node v =
+          spec.choices.empty() ? value_as_string(node[i], item_path) : choice(spec, node[i], item_path);
       if (v.IsDefined()) out.push_back(v);
     }
     return out;
@@ -284,12 +295,14 @@ struct Validator {
         if (schema.find(key) || key == set_aside) continue;
         std::string message = "unknown key '" + key + "'";
         const std::string near = nearest_match(key, keys);
-        if (!near.empty()) message += "; did you mean '" + near + "'?";
-        else if (!keys.empty()) message += " (" + schema.name() + " accepts: " + [&] {
-          std::string all;
-          for (const auto& k : keys) all += (all.empty() ? "" : ", ") + k;
-          return all;
-        }() + ")";
+        if (!near.empty())
+          message += "; did you mean '" + near + "'?";
+        else if (!keys.empty())
+          message += " (" + schema.name() + " accepts: " + [&] {
+            std::string all;
+            for (const auto& k : keys) all += (all.empty() ? "" : ", ") + k;
+            return all;
+          }() + ")";
         report(kv.first, join(path, key), message);
       }
     }
@@ -388,8 +401,9 @@ YAML::Node parse(const std::string& text, const std::string& name, bool is_file)
   try {
     YAML::Node node = is_file ? YAML::LoadFile(text) : YAML::Load(text);
     if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
-    if (!node.IsMap()) throw DeckError({{name, node.Mark().line + 1, node.Mark().column + 1, "",
-                                         "a deck is a map of sections at the top level"}});
+    if (!node.IsMap())
+      throw DeckError({{name, node.Mark().line + 1, node.Mark().column + 1, "",
+                        "a deck is a map of sections at the top level"}});
     return node;
   } catch (const YAML::BadFile&) {
     throw DeckError({{name, 0, 0, "", "cannot open the deck file"}});

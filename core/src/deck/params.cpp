@@ -2,8 +2,12 @@
 
 namespace sqdem {
 
-Params::Params(YAML::Node resolved, YAML::Node input, std::string path, std::shared_ptr<const std::string> file)
-    : resolved_(std::move(resolved)), input_(std::move(input)), path_(std::move(path)), file_(std::move(file)) {}
+Params::Params(YAML::Node resolved, YAML::Node input, std::string path,
+               std::shared_ptr<const std::string> file)
+    : resolved_(std::move(resolved)),
+      input_(std::move(input)),
+      path_(std::move(path)),
+      file_(std::move(file)) {}
 
 YAML::Node Params::lookup(const std::string& key) const {
   const YAML::Node& const_node = resolved_;  // const access never inserts
@@ -24,7 +28,9 @@ double Params::real(const std::string& key) const { return lookup(key).as<double
 long Params::integer(const std::string& key) const { return lookup(key).as<long>(); }
 bool Params::boolean(const std::string& key) const { return lookup(key).as<bool>(); }
 std::string Params::string(const std::string& key) const { return lookup(key).as<std::string>(); }
-std::vector<double> Params::reals(const std::string& key) const { return lookup(key).as<std::vector<double>>(); }
+std::vector<double> Params::reals(const std::string& key) const {
+  return lookup(key).as<std::vector<double>>();
+}
 std::vector<std::string> Params::strings(const std::string& key) const {
   return lookup(key).as<std::vector<std::string>>();
 }

@@ -7,17 +7,28 @@ namespace sqdem {
 
 const char* to_string(ParamType type) {
   switch (type) {
-    case ParamType::Real: return "real";
-    case ParamType::Integer: return "integer";
-    case ParamType::Boolean: return "boolean";
-    case ParamType::String: return "string";
-    case ParamType::Choice: return "choice";
-    case ParamType::RealVector: return "list of reals";
-    case ParamType::StringVector: return "list of strings";
-    case ParamType::Section: return "section";
-    case ParamType::SectionList: return "list of sections";
-    case ParamType::Model: return "model";
-    case ParamType::ModelList: return "list of models";
+    case ParamType::Real:
+      return "real";
+    case ParamType::Integer:
+      return "integer";
+    case ParamType::Boolean:
+      return "boolean";
+    case ParamType::String:
+      return "string";
+    case ParamType::Choice:
+      return "choice";
+    case ParamType::RealVector:
+      return "list of reals";
+    case ParamType::StringVector:
+      return "list of strings";
+    case ParamType::Section:
+      return "section";
+    case ParamType::SectionList:
+      return "list of sections";
+    case ParamType::Model:
+      return "model";
+    case ParamType::ModelList:
+      return "list of models";
   }
   return "?";
 }
@@ -37,7 +48,8 @@ std::string ParamSpec::constraint_text() const {
     return out;
   }
   if (min && max)
-    return std::string(min_exclusive ? "(" : "[") + number(*min) + ", " + number(*max) + (max_exclusive ? ")" : "]");
+    return std::string(min_exclusive ? "(" : "[") + number(*min) + ", " + number(*max) +
+           (max_exclusive ? ")" : "]");
   if (min) return std::string(min_exclusive ? "> " : ">= ") + number(*min);
   if (max) return std::string(max_exclusive ? "< " : "<= ") + number(*max);
   return "";
@@ -86,8 +98,10 @@ ParamSpec& Schema::real(std::string key, std::optional<double> def, std::string 
 
 ParamSpec& Schema::integer(std::string key, std::optional<long> def, std::string doc) {
   ParamSpec p = make(std::move(key), ParamType::Integer, "", std::move(doc));
-  if (def) p.default_value = std::to_string(*def);
-  else p.required = true;
+  if (def)
+    p.default_value = std::to_string(*def);
+  else
+    p.required = true;
   return add(std::move(p));
 }
 
@@ -99,12 +113,15 @@ ParamSpec& Schema::boolean(std::string key, bool def, std::string doc) {
 
 ParamSpec& Schema::string(std::string key, std::optional<std::string> def, std::string doc) {
   ParamSpec p = make(std::move(key), ParamType::String, "", std::move(doc));
-  if (def) p.default_value = *def;
-  else p.required = true;
+  if (def)
+    p.default_value = *def;
+  else
+    p.required = true;
   return add(std::move(p));
 }
 
-ParamSpec& Schema::choice(std::string key, std::string def, std::vector<std::string> choices, std::string doc) {
+ParamSpec& Schema::choice(std::string key, std::string def, std::vector<std::string> choices,
+                          std::string doc) {
   ParamSpec p = make(std::move(key), ParamType::Choice, "", std::move(doc));
   p.default_value = std::move(def);
   p.choices = std::move(choices);
@@ -132,8 +149,10 @@ ParamSpec& Schema::reals(std::string key, int size, std::optional<std::vector<do
 
 ParamSpec& Schema::strings(std::string key, std::optional<std::vector<std::string>> def, std::string doc) {
   ParamSpec p = make(std::move(key), ParamType::StringVector, "", std::move(doc));
-  if (def) p.default_value = yaml_list(*def);
-  else p.required = true;
+  if (def)
+    p.default_value = yaml_list(*def);
+  else
+    p.required = true;
   return add(std::move(p));
 }
 
@@ -173,7 +192,8 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
   for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
   for (std::size_t i = 1; i <= a.size(); ++i)
     for (std::size_t j = 1; j <= b.size(); ++j) {
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      d[i][j] =
+          std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
       if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
         d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }

@@ -33,7 +33,8 @@ PressureSolverOptions pressure_solver_options(const Params& p) {
   o.relative_tolerance = p.real("relative_tolerance");
   o.max_iterations = static_cast<int>(p.integer("max_iterations"));
   o.gmres_restart = static_cast<int>(p.integer("gmres_restart"));
-  o.preconditioner = p.string("preconditioner") == "none" ? PreconditionerType::none : PreconditionerType::muelu;
+  o.preconditioner =
+      p.string("preconditioner") == "none" ? PreconditionerType::none : PreconditionerType::muelu;
   o.coarse_solver = p.string("coarse_solver");
   o.smoother = p.string("smoother");
   o.coarse_max_size = static_cast<int>(p.integer("coarse_max_size"));

@@ -11,7 +11,8 @@ namespace sqdem::io {
 
 namespace fs = std::filesystem;
 
-Log::Log(const fs::path& file, bool quiet) : file_(file, std::ios::app), quiet_(quiet), start_(std::chrono::steady_clock::now()) {
+Log::Log(const fs::path& file, bool quiet)
+    : file_(file, std::ios::app), quiet_(quiet), start_(std::chrono::steady_clock::now()) {
   if (!file_) throw std::runtime_error("cannot open log file " + file.string());
 }
 
@@ -27,7 +28,8 @@ void Log::progress(const std::string& what, double fraction_done) {
   const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   std::ostringstream s;
   s << what << ": " << std::fixed << std::setprecision(1) << 100.0 * fraction_done << "%";
-  if (fraction_done > 0.0 && fraction_done < 1.0) s << ", about " << std::setprecision(0) << t * (1.0 / fraction_done - 1.0) << " s left";
+  if (fraction_done > 0.0 && fraction_done < 1.0)
+    s << ", about " << std::setprecision(0) << t * (1.0 / fraction_done - 1.0) << " s left";
   line(s.str());
 }
 
@@ -55,9 +57,13 @@ void RunDirectory::write_file(const std::string& relative, const std::string& co
   fs::rename(temporary, target);
 }
 
-fs::path RunDirectory::monitor_path(const std::string& name) const { return dir_ / "monitors" / (name + ".csv"); }
+fs::path RunDirectory::monitor_path(const std::string& name) const {
+  return dir_ / "monitors" / (name + ".csv");
+}
 
-void RunDirectory::write_summary(const YAML::Node& summary) const { write_file("summary.json", to_json(summary) + "\n"); }
+void RunDirectory::write_summary(const YAML::Node& summary) const {
+  write_file("summary.json", to_json(summary) + "\n");
+}
 
 CsvWriter::CsvWriter(const fs::path& file, const std::vector<std::string>& columns,
                      const std::vector<std::string>& units)
@@ -116,7 +122,8 @@ nlohmann::json convert(const YAML::Node& node) {
       }
       return s;
     }
-    default: return nullptr;
+    default:
+      return nullptr;
   }
 }
 }  // namespace

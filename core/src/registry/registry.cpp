@@ -149,7 +149,8 @@ void Registry::add_builtin(ModelInfo info) {
   add(std::move(info));
 }
 
-const Schema* Registry::model_schema(const std::string& category, const std::string& name, std::string& problem) {
+const Schema* Registry::model_schema(const std::string& category, const std::string& name,
+                                     std::string& problem) {
   try {
     return &get(category, name).schema;
   } catch (const RegistryError& e) {

@@ -1,5 +1,6 @@
 #include "sqdem/sim/deck_schema.hpp"
 
+#include "sqdem/sim/dem_scene.hpp"
 #include "sqdem/sim/drag_study.hpp"
 
 namespace sqdem::sim {
@@ -10,6 +11,7 @@ Schema deck_schema() {
   deck.string("description", std::string(""), "free text describing the case");
   deck.section("drag_study", drag_study_schema(),
                "evaluate drag laws over Re_p for given shapes and flow directions (no simulation)");
+  add_dem_schema(deck);
   return deck;
 }
 

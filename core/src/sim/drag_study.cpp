@@ -24,9 +24,10 @@ Schema drag_study_schema() {
 
   Schema direction("direction", "a flow direction in the particle's body frame");
   direction.string("label", std::nullopt, "name used in the output");
-  direction.reals("vector", 3, std::nullopt, "-", "direction of u_g - v_p in the body frame (need not be unit)");
-  s.section_list("directions", direction, "flow directions; each gives its own crosswise sphericity").default_value =
-      "[{label: along-z, vector: [0, 0, 1]}, {label: along-x, vector: [1, 0, 0]}]";
+  direction.reals("vector", 3, std::nullopt, "-",
+                  "direction of u_g - v_p in the body frame (need not be unit)");
+  s.section_list("directions", direction, "flow directions; each gives its own crosswise sphericity")
+      .default_value = "[{label: along-z, vector: [0, 0, 1]}, {label: along-x, vector: [1, 0, 0]}]";
 
   s.real("re_min", 1e-2, "-", "smallest Re_p").greater_than(0.0);
   s.real("re_max", 1e4, "-", "largest Re_p").greater_than(0.0);
@@ -41,9 +42,10 @@ YAML::Node run_drag_study(const Params& study, Registry& registry, io::RunDirect
   const long points = study.integer("points");
   const double voidage = study.real("voidage");
 
-  io::CsvWriter csv(run.monitor_path("drag_study"),
-                    {"model", "shape", "direction", "sphericity", "crosswise_sphericity", "re", "cd0", "chi", "cd"},
-                    {"-", "-", "-", "-", "-", "-", "-", "-", "-"});
+  io::CsvWriter csv(
+      run.monitor_path("drag_study"),
+      {"model", "shape", "direction", "sphericity", "crosswise_sphericity", "re", "cd0", "chi", "cd"},
+      {"-", "-", "-", "-", "-", "-", "-", "-", "-"});
   YAML::Node summary(YAML::NodeType::Map);
   long rows = 0;
   for (const Params& model : study.list("models")) {
@@ -62,7 +64,8 @@ YAML::Node run_drag_study(const Params& study, Registry& registry, io::RunDirect
       for (const Params& dir : study.list("directions")) {
         const auto v = dir.reals("vector");
         const Vec3 flow{v[0], v[1], v[2]};
-        if (norm(flow) == 0.0) throw ParamError(dir.where("vector") + ": the flow direction must not be zero");
+        if (norm(flow) == 0.0)
+          throw ParamError(dir.where("vector") + ": the flow direction must not be zero");
         const double phi_perp = geometry::crosswise_sphericity(shape, normalized(flow));
         for (long k = 0; k < points; ++k) {
           const double re =

@@ -4,6 +4,7 @@
 
 #include "sqdem/io/run_directory.hpp"
 #include "sqdem/sim/deck_schema.hpp"
+#include "sqdem/sim/dem_scene.hpp"
 #include "sqdem/sim/drag_study.hpp"
 #include "sqdem/version.hpp"
 
@@ -14,10 +15,16 @@ int run(const RunOptions& options, Registry& registry) {
   // Validation first: a bad deck throws here and no directory is touched.
   const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
   const Params& root = deck.root();
+  // Scene construction checks what the schema cannot (regions, names) and
+  // also fails before the output directory is created.
+  std::shared_ptr<PreparedDemScene> dem_scene;
+  if (has_dem_scene(root)) dem_scene = prepare_dem_scene(root, registry);
 
   io::RunDirectory out(options.out_dir, options.overwrite);
-  out.write_file("deck.resolved.yaml", "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
-  out.log().line("sqdem " SQDEM_VERSION_STRING ": case '" + root.string("name") + "' from " + options.deck_file);
+  out.write_file("deck.resolved.yaml",
+                 "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
+  out.log().line("sqdem " SQDEM_VERSION_STRING ": case '" + root.string("name") + "' from " +
+                 options.deck_file);
 
   YAML::Node summary(YAML::NodeType::Map);
   summary["sqdem_version"] = SQDEM_VERSION_STRING;
@@ -25,7 +32,15 @@ int run(const RunOptions& options, Registry& registry) {
   summary["deck"] = options.deck_file;
   long steps = 0;
   double particle_steps = 0.0;
-  if (root.has("drag_study")) summary["studies"]["drag_study"] = run_drag_study(root.section("drag_study"), registry, out);
+  if (root.has("drag_study"))
+    summary["studies"]["drag_study"] = run_drag_study(root.section("drag_study"), registry, out);
+  if (dem_scene) {
+    YAML::Node dem = run_dem_scene(*dem_scene, root, out);
+    steps = dem["steps"].as<long>();
+    particle_steps = dem["particle_steps"].as<double>();
+    summary["dem"] = dem;
+    if (dem["observers"]) summary["observers"] = dem["observers"];
+  }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   summary["wall_time_s"] = wall;
   summary["steps"] = steps;

@@ -24,7 +24,8 @@ class DiFeliceDrag : public sqdem::DiFeliceDragLaw<DallavalleCd0> {
     s.boolean("voidage_function", true, "multiply C_D0 by eps_g^(1-chi) (eq. 14-15)");
     return s;
   }
-  explicit DiFeliceDrag(const sqdem::Params& p) : DiFeliceDragLaw(DallavalleCd0{}, p.boolean("voidage_function")) {}
+  explicit DiFeliceDrag(const sqdem::Params& p)
+      : DiFeliceDragLaw(DallavalleCd0{}, p.boolean("voidage_function")) {}
 };
 
 }  // namespace

@@ -42,8 +42,9 @@ class GidaspowDrag : public sqdem::DragLaw {
                     "Gidaspow (1994): Ergun below the switch voidage, Wen-Yu above; for spheres, shape "
                     "is ignored");
     s.real("switch_voidage", 0.8, "-", "gas voidage at which Ergun hands over to Wen-Yu").range(0.3, 0.99);
-    s.choice("switching", "step", {"step", "huilin"},
-             "step: the published discontinuous switch; huilin: the arctan blend of Huilin & Gidaspow (2003)");
+    s.choice(
+        "switching", "step", {"step", "huilin"},
+        "step: the published discontinuous switch; huilin: the arctan blend of Huilin & Gidaspow (2003)");
     return s;
   }
   explicit GidaspowDrag(const sqdem::Params& p)

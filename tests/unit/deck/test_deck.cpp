@@ -28,7 +28,8 @@ Schema test_schema() {
 }
 
 // Loads `text` expecting failure; returns the issues.
-std::vector<sqdem::DeckIssue> problems(const std::string& text, const std::vector<std::string>& overrides = {}) {
+std::vector<sqdem::DeckIssue> problems(const std::string& text,
+                                       const std::vector<std::string>& overrides = {}) {
   try {
     Deck::load_string(text, "case.yaml", test_schema(), sqdem::Registry::global(), overrides);
   } catch (const DeckError& e) {
@@ -47,7 +48,8 @@ TEST(Deck, DefaultsAreFilledAndTyped) {
   EXPECT_EQ(deck.root().section("drag").string("model"), "holzer-sommerfeld");
   EXPECT_TRUE(deck.root().section("drag").boolean("voidage_function"));  // the model's own default
   // The resolved deck is itself a valid deck that resolves to the same text.
-  const Deck again = Deck::load_string(deck.resolved_yaml(), "resolved.yaml", test_schema(), sqdem::Registry::global());
+  const Deck again =
+      Deck::load_string(deck.resolved_yaml(), "resolved.yaml", test_schema(), sqdem::Registry::global());
   EXPECT_EQ(again.resolved_yaml(), deck.resolved_yaml());
 }
 
@@ -62,7 +64,8 @@ TEST(Deck, MisspeltKeyIsLocatedWithSuggestion) {
 }
 
 TEST(Deck, EveryProblemIsReportedAtOnce) {
-  const auto issues = problems("steps: 0\nverbose: maybe\nsolver: {method: bicg}\nwalls:\n  - normal: [0, 1]\n");
+  const auto issues =
+      problems("steps: 0\nverbose: maybe\nsolver: {method: bicg}\nwalls:\n  - normal: [0, 1]\n");
   ASSERT_EQ(issues.size(), 5u);  // steps range, verbose type, method choice, normal length, missing dt
   auto has = [&](const std::string& path, const std::string& text, int line) {
     for (const auto& i : issues)
@@ -96,7 +99,8 @@ TEST(Deck, UnknownModelListsKnownOnesAndNearest) {
   ASSERT_EQ(issues.size(), 1u);
   EXPECT_EQ(issues[0].key_path, "drag.model");
   EXPECT_EQ(issues[0].line, 2);
-  EXPECT_NE(issues[0].message.find("did you mean 'holzer-sommerfeld'"), std::string::npos) << issues[0].message;
+  EXPECT_NE(issues[0].message.find("did you mean 'holzer-sommerfeld'"), std::string::npos)
+      << issues[0].message;
   EXPECT_NE(issues[0].message.find("gidaspow"), std::string::npos) << issues[0].message;
 }
 
@@ -110,9 +114,9 @@ TEST(Deck, ModelParametersAreValidatedByTheModelsSchema) {
 }
 
 TEST(Deck, OverridesApplyBeforeValidation) {
-  const Deck deck = Deck::load_string("dt: 1\nwalls:\n  - normal: [0, 0, 1]\n", "case.yaml", test_schema(),
-                                      sqdem::Registry::global(),
-                                      {"solver.method=gmres", "walls.0.normal=[1, 0, 0]", "drag.model=gidaspow"});
+  const Deck deck = Deck::load_string(
+      "dt: 1\nwalls:\n  - normal: [0, 0, 1]\n", "case.yaml", test_schema(), sqdem::Registry::global(),
+      {"solver.method=gmres", "walls.0.normal=[1, 0, 0]", "drag.model=gidaspow"});
   EXPECT_EQ(deck.root().section("solver").string("method"), "gmres");
   EXPECT_DOUBLE_EQ(deck.root().list("walls").at(0).reals("normal").at(0), 1.0);
   EXPECT_EQ(deck.root().section("drag").string("model"), "gidaspow");

@@ -48,7 +48,8 @@ TEST(DragLaws, SphericityRoundingNoiseDoesNotMoveCd) {
   // turn that into a 0.06% change of C_D at Re 1e4. Noise below 1e-14 is ignored.
   for (const char* name : {"holzer-sommerfeld", "ganser"}) {
     auto law = make(name);
-    EXPECT_DOUBLE_EQ(law->evaluate(1e4, 1.0 - 5e-16, 1.0, 1.0).cd0, law->evaluate(1e4, 1.0, 1.0, 1.0).cd0) << name;
+    EXPECT_DOUBLE_EQ(law->evaluate(1e4, 1.0 - 5e-16, 1.0, 1.0).cd0, law->evaluate(1e4, 1.0, 1.0, 1.0).cd0)
+        << name;
   }
 }
 
@@ -113,7 +114,8 @@ TEST(DragLaws, MonotonicTrends) {
   // Hoelzer-Sommerfeld C_D0 falls with Re over the whole sub-critical range.
   // Ganser's passes a minimum near Re 540 (phi = 0.8) and rises towards its
   // Newton value 0.4305 K2, as published, so its check stops at Re 300.
-  for (const auto& [name, re_max] : {std::pair<const char*, double>{"holzer-sommerfeld", 1e4}, {"ganser", 300.0}}) {
+  for (const auto& [name, re_max] :
+       {std::pair<const char*, double>{"holzer-sommerfeld", 1e4}, {"ganser", 300.0}}) {
     auto law = make(name);
     double previous = INFINITY;
     for (double re = 0.01; re < re_max; re *= 1.5) {
@@ -146,7 +148,7 @@ TEST(DragLaws, BatchKernelForceIsCoefficientTimesRelativeVelocity) {
   // f = K (u_g - v_p), and K = 1/2 rho A C_D |u-v| with C_D from evaluate().
   auto law = make("holzer-sommerfeld");
   const int n = 3;
-  Kokkos::View<double* [3]> rel("rel", n), force("force", n);
+  Kokkos::View<double*[3]> rel("rel", n), force("force", n);
   Kokkos::View<double*> eps("eps", n), dv("dv", n), phi("phi", n), phi_perp("phi_perp", n), K("K", n);
   auto h_rel = Kokkos::create_mirror_view(rel);
   auto h_eps = Kokkos::create_mirror_view(eps);
@@ -166,12 +168,14 @@ TEST(DragLaws, BatchKernelForceIsCoefficientTimesRelativeVelocity) {
   auto h_K = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), K);
   auto h_f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), force);
   for (int i = 0; i < n; ++i) {
-    const double w = std::sqrt(h_rel(i, 0) * h_rel(i, 0) + h_rel(i, 1) * h_rel(i, 1) + h_rel(i, 2) * h_rel(i, 2));
+    const double w =
+        std::sqrt(h_rel(i, 0) * h_rel(i, 0) + h_rel(i, 1) * h_rel(i, 1) + h_rel(i, 2) * h_rel(i, 2));
     const double re = h_eps(i) * rho * 4e-3 * w / mu;
     const double cd = law->evaluate(re, 0.85, 0.9, h_eps(i)).cd;
     const double expected_K = 0.5 * rho * M_PI * 4e-3 * 4e-3 / 4.0 * cd * w;
     EXPECT_NEAR(h_K(i), expected_K, 1e-12 * expected_K);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(h_f(i, c), h_K(i) * h_rel(i, c), 1e-15 + 1e-13 * std::abs(h_f(i, c)));
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(h_f(i, c), h_K(i) * h_rel(i, c), 1e-15 + 1e-13 * std::abs(h_f(i, c)));
   }
 }
 

@@ -47,7 +47,8 @@ class DiFeliceDragLaw : public DragLaw {
           const double correction = voidage_function ? std::pow(e, 1.0 - di_felice_exponent(re)) : 1.0;
           // K = 1/2 rho A_V C_D w with C_D w = (C_D0 Re) mu / (eps rho d) * correction.
           const double area = 0.25 * M_PI * d * d;
-          const double k = 0.5 * area * corr.cd0_times_re(re, phi(i), phi_perp(i)) * mu / (e * d) * correction;
+          const double k =
+              0.5 * area * corr.cd0_times_re(re, phi(i), phi_perp(i)) * mu / (e * d) * correction;
           K(i) = k;
           if (write_force) {
             force(i, 0) = k * rel(i, 0);

@@ -1,0 +1,97 @@
+#pragma once
+// One DEM time step (DESIGN.md "One coupled step", step 1):
+//   half kick + drift (integrator), periodic wrap,
+//   broad phase (rebuilt when a particle moved more than skin/2),
+//   narrow phase per candidate pair, wall contacts,
+//   contact law (plugin) -> forces and torques (eq. 9 lever arms),
+//   external forces (e.g. drag from the coupling), half kick.
+// Contact history (tangential springs and the narrow phase's warm start)
+// is keyed by particle-id pairs, so it survives rebuilds and deletions.
+#include <memory>
+#include <vector>
+
+#include "sqdem/contact/contact_geometry.hpp"
+#include "sqdem/contact/superquadric_contact.hpp"
+#include "sqdem/contact_law.hpp"
+#include "sqdem/dem/particle_state.hpp"
+#include "sqdem/dem/shape_table.hpp"
+#include "sqdem/dem/walls.hpp"
+#include "sqdem/observer.hpp"
+
+namespace sqdem::dem {
+
+struct DemOptions {
+  double dt = 0.0;                    // [s]
+  Vec3 gravity{0.0, 0.0, -9.81};      // [m/s^2]
+  double skin = 0.0;                  // broad-phase skin [m]
+  Box box;                            // periodic directions wrap; others only bound the cell list
+  double delete_below_z = -INFINITY;  // particles whose centre falls below are removed [m]
+  contact::NewtonOptions newton;
+};
+
+// Wall-clock seconds spent in each part of the step (summed over steps).
+struct DemTimers {
+  double broad = 0.0, narrow = 0.0, forces = 0.0, integration = 0.0;
+};
+
+class DemSolver {
+ public:
+  DemSolver(ParticleState state, ShapeTable shapes, std::vector<ContactMaterial> materials,
+            std::shared_ptr<ContactLaw> law, std::vector<Wall> walls, const DemOptions& options);
+  ~DemSolver();
+
+  void step();
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  double dt() const { return options_.dt; }
+  const DemOptions& options() const { return options_; }
+  ParticleState& state() { return state_; }
+  const ParticleState& state() const { return state_; }
+  const ShapeTable& shapes() const { return shapes_; }
+  std::vector<Wall>& walls() { return walls_; }
+  // Added to the contact forces every step until changed (drag, pressure gradient) [N].
+  Kokkos::View<Vec3*> external_force() const { return external_force_; }
+
+  // Kinetic energies [J]: translational and rotational.
+  double translational_energy() const;
+  double rotational_energy() const;
+  long contacts() const { return last_contacts_; }
+  long wall_contacts() const { return last_wall_contacts_; }
+  const contact::ContactCounters& counters() const { return counters_; }
+  long rebuilds() const { return rebuilds_; }
+  long deleted() const { return deleted_; }
+  const DemTimers& timers() const { return timers_; }
+  // Host copy for observers and output.
+  ParticleFrameData frame() const;
+
+  // Appends particles (host arrays of the new ones, same layout as the
+  // state) and rebuilds the neighbour list. Their ids must be new.
+  void add_particles(const ParticleState& more);
+
+  // Restores time and step (restart); the state is set through state().
+  void set_clock(double time, long steps) {
+    time_ = time;
+    steps_ = steps;
+  }
+
+ private:
+  struct Impl;
+  void compute_forces();
+  void rebuild_neighbours();
+  void delete_fallen();
+  ParticleState state_;
+  ShapeTable shapes_;
+  std::vector<ContactMaterial> materials_;
+  std::shared_ptr<ContactLaw> law_;
+  std::vector<Wall> walls_;
+  DemOptions options_;
+  Kokkos::View<Vec3*> external_force_;
+  std::unique_ptr<Impl> impl_;
+  double time_ = 0.0;
+  long steps_ = 0;
+  long last_contacts_ = 0, last_wall_contacts_ = 0, rebuilds_ = 0, deleted_ = 0;
+  contact::ContactCounters counters_;
+  DemTimers timers_;
+};
+
+}  // namespace sqdem::dem

@@ -1,0 +1,25 @@
+#pragma once
+// The distinct particle shapes of a scene, on the host with their
+// properties and on the device as the kernels need them.
+#include <Kokkos_Core.hpp>
+#include <vector>
+
+#include "sqdem/geometry/shape_properties.hpp"
+#include "sqdem/geometry/superquadric.hpp"
+
+namespace sqdem::dem {
+
+struct ShapeTable {
+  std::vector<geometry::SuperQuadric> shapes;
+  std::vector<geometry::ShapeProperties> properties;  // at unit density
+  Kokkos::View<geometry::SuperQuadric*> device_shapes;
+  Kokkos::View<double*> bounding_radius;  // per shape [m]
+  Kokkos::View<double*> contact_radius;   // radius used by contact laws: d_v / 2 [m]
+  Kokkos::View<bool*> is_sphere;
+
+  int add(const geometry::SuperQuadric& shape);  // validates; returns the shape id
+  void upload();                                 // refresh the device views after add()
+  std::size_t size() const { return shapes.size(); }
+};
+
+}  // namespace sqdem::dem

@@ -1,0 +1,34 @@
+#pragma once
+// A DEM scene from a deck: materials, domain, walls, particle groups,
+// contact law and time step, assembled into a DemSolver; and the run of
+// it: fill and settle, then the main phase with monitors, observers,
+// snapshots and checkpoints.
+#include <memory>
+#include <random>
+
+#include "sqdem/dem/dem_solver.hpp"
+#include "sqdem/io/run_directory.hpp"
+#include "sqdem/params.hpp"
+#include "sqdem/registry.hpp"
+#include "sqdem/schema.hpp"
+
+namespace sqdem::sim {
+
+// Adds the DEM sections (materials, domain, walls, particles, contact, dem,
+// output, observers) to the deck schema.
+void add_dem_schema(Schema& deck);
+
+// True when the deck describes a DEM scene (it has particles).
+bool has_dem_scene(const Params& root);
+
+// Everything built from the deck before a run directory is touched:
+// materials, walls, shapes, the first insertion, the contact law and the
+// observers. Problems found here (a region too small, an unknown material)
+// are ParamErrors located in the deck.
+struct PreparedDemScene;
+std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry& registry);
+
+// Runs a prepared scene; returns its summary entries. Progress goes to the log.
+YAML::Node run_dem_scene(PreparedDemScene& scene, const Params& root, io::RunDirectory& run);
+
+}  // namespace sqdem::sim

@@ -1,0 +1,621 @@
+#include "sqdem/sim/dem_scene.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "sqdem/dem/insertion.hpp"
+#include "sqdem/dem/time_step.hpp"
+#include "sqdem/geometry/shape_validation.hpp"
+
+namespace sqdem::sim {
+
+namespace {
+
+Vec3 vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
+
+Schema material_schema() {
+  Schema s("material", "elastic and frictional properties of a particle or wall material");
+  s.string("name", std::nullopt, "name used by particles and walls");
+  s.real("density", std::nullopt, "kg/m^3", "density rho_p").greater_than(0.0);
+  s.real("young", std::nullopt, "Pa", "Young's modulus Y_p").greater_than(0.0);
+  s.real("poisson", std::nullopt, "-", "Poisson ratio nu_p").range(0.0, 0.5).max_exclusive = true;
+  s.real("restitution", std::nullopt, "-", "normal coefficient of restitution e_p").range(0.01, 1.0);
+  s.real("friction", std::nullopt, "-", "Coulomb friction coefficient mu_p").at_least(0.0);
+  s.real("rolling_friction", 0.0, "-", "rolling-resistance coefficient mu_r (0: none)").at_least(0.0);
+  return s;
+}
+
+Schema wall_schema() {
+  Schema orifice("orifice", "a rectangular hole in a rectangle wall that opens during the main phase");
+  orifice.reals("centre", 2, std::vector<double>{0.0, 0.0}, "m",
+                "centre in the wall's (u, v) axes from its point");
+  orifice.reals("half_extents", 2, std::nullopt, "m", "half widths along u and v").greater_than(0.0);
+  orifice.real("open_at", 0.0, "s", "time after the start of the main phase at which it opens").at_least(0.0);
+
+  Schema s("wall", "a plane wall, a finite rectangle or an axis-aligned box of planes");
+  s.choice("type", "plane", {"plane", "rectangle", "box"},
+           "plane: infinite; rectangle: finite; box: six planes");
+  s.string("material", std::nullopt, "material name");
+  s.reals("point", 3, std::vector<double>{0.0, 0.0, 0.0}, "m",
+          "plane/rectangle: a point on it (rectangle: centre)");
+  s.reals("normal", 3, std::vector<double>{0.0, 0.0, 1.0}, "-", "plane/rectangle: normal into the free side");
+  s.reals("u_axis", 3, std::vector<double>{0.0, 0.0, 0.0}, "-",
+          "rectangle: first in-plane axis (zero: chosen automatically)");
+  s.reals("half_extents", 2, std::vector<double>{1.0, 1.0}, "m", "rectangle: half widths along u and v")
+      .greater_than(0.0);
+  s.reals("lower", 3, std::vector<double>{0.0, 0.0, 0.0}, "m", "box: lower corner");
+  s.reals("upper", 3, std::vector<double>{1.0, 1.0, 1.0}, "m", "box: upper corner");
+  s.strings("open_faces", std::vector<std::string>{}, "box: faces left out, of x-, x+, y-, y+, z-, z+")
+      .choices = {"x-", "x+", "y-", "y+", "z-", "z+"};
+  s.section("orifice", orifice, "rectangle: an orifice (absent: none)");
+  return s;
+}
+
+Schema particle_group_schema() {
+  Schema region("region", "an axis-aligned box");
+  region.reals("lower", 3, std::nullopt, "m", "lower corner");
+  region.reals("upper", 3, std::nullopt, "m", "upper corner");
+
+  Schema s("particle group", "particles of one shape and material, inserted into a region");
+  s.string("name", std::string("particles"), "name of the group");
+  s.integer("count", std::nullopt, "number of particles").at_least(1);
+  s.reals("semi_axes", 3, std::nullopt, "m", "semi-axes a, b, c along body x, y, z").greater_than(0.0);
+  s.reals("blockiness", 2, std::vector<double>{2.0, 2.0}, "-", "exponents n1 (z) and n2 (xy) of eq. 4")
+      .range(2.0, 20.0);
+  s.string("material", std::nullopt, "material name");
+  s.section("region", region, "where the particles are inserted").is_required();
+  s.choice(
+      "insertion", "fill", {"fill", "pour"},
+      "fill: all at t = 0 (error if the region cannot take them); pour: as many as fit every pour_interval");
+  s.real("pour_interval", 0.05, "s", "time between pour insertions").greater_than(0.0);
+  s.choice("orientation", "random", {"random", "fixed"}, "random (uniform) or the given quaternion");
+  s.reals("quaternion", 4, std::vector<double>{1.0, 0.0, 0.0, 0.0}, "-",
+          "fixed orientation q0..q3 (normalised)");
+  s.reals("velocity", 3, std::vector<double>{0.0, 0.0, 0.0}, "m/s", "initial velocity");
+  s.integer("colour", 0, "colour label for mixing analysis").at_least(0);
+  return s;
+}
+
+Schema domain_schema() {
+  Schema s("domain", "the simulation box: bounds periodic directions and the neighbour search");
+  s.reals("lower", 3, std::nullopt, "m", "lower corner");
+  s.reals("upper", 3, std::nullopt, "m", "upper corner");
+  s.strings("periodic", std::vector<std::string>{}, "periodic directions, of x, y, z").choices = {"x", "y",
+                                                                                                  "z"};
+  return s;
+}
+
+Schema settle_schema() {
+  Schema s("settle", "after insertion, run until the bed is at rest before the main phase starts");
+  s.boolean("enabled", true, "settle before the main phase");
+  s.real("speed_threshold", 1e-3, "m/s", "settled when the rms particle speed falls below").greater_than(0.0);
+  s.real("check_interval", 0.01, "s", "how often the criterion is evaluated").greater_than(0.0);
+  s.real("max_time", 5.0, "s", "give up settling after this long (a warning)").greater_than(0.0);
+  return s;
+}
+
+Schema dem_schema() {
+  Schema s("dem", "DEM time stepping");
+  s.real("dt", 0.0, "s", "time step; 0 = rayleigh_fraction of the Rayleigh time (eq. 22)").at_least(0.0);
+  s.real("rayleigh_fraction", 0.2, "-", "alpha of eq. 22 for the automatic step").range(0.01, 1.0);
+  s.real("end_time", std::nullopt, "s", "duration of the main phase").greater_than(0.0);
+  s.reals("gravity", 3, std::vector<double>{0.0, 0.0, -9.81}, "m/s^2", "gravitational acceleration");
+  s.real("skin_fraction", 0.25, "-", "neighbour-list skin as a fraction of the largest bounding radius")
+      .range(0.01, 2.0);
+  s.real("delete_below_z", -1e30, "m", "particles whose centre falls below this height are removed");
+  s.integer("seed", 12345, "random seed of insertion and orientations");
+  s.section("settle", settle_schema(), "settling before the main phase").default_value = "{}";
+  return s;
+}
+
+Schema output_schema() {
+  Schema s("output", "what a run writes and how often");
+  s.real("monitor_interval", 0.01, "s", "interval of monitors/dem.csv rows").greater_than(0.0);
+  s.real("progress_interval", 10.0, "s", "wall-clock seconds between progress lines").greater_than(0.0);
+  return s;
+}
+
+struct Scene {
+  std::unique_ptr<dem::DemSolver> solver;
+  std::vector<std::string> material_names;
+  struct Pour {
+    Params group;
+    dem::InsertionRequest request;
+    int shape = 0, material = 0, colour = 0;
+    double mass = 0.0;
+    Vec3 inertia;
+    std::size_t remaining = 0;
+    double interval = 0.0, next = 0.0;
+  };
+  std::vector<Pour> pours;
+  std::vector<std::pair<std::size_t, double>> orifices;  // wall index, open_at
+  double rayleigh_time = 0.0;
+  std::int64_t next_id = 0;
+  std::mt19937_64 rng;
+};
+
+int material_index(const std::vector<std::string>& names, const Params& p, const std::string& key) {
+  const std::string name = p.string(key);
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  std::string message = p.where(key) + ": unknown material '" + name + "'";
+  const std::string near = nearest_match(name, names);
+  if (!near.empty()) message += "; did you mean '" + near + "'?";
+  throw ParamError(message);
+}
+
+std::vector<dem::Wall> make_walls(const Params& w, const std::vector<std::string>& materials, Scene& scene,
+                                  std::size_t first_index) {
+  const std::string type = w.string("type");
+  const int material = material_index(materials, w, "material");
+  std::vector<dem::Wall> out;
+  auto plane = [&](const Vec3& point, const Vec3& normal) {
+    dem::Wall wall;
+    wall.point = point;
+    wall.normal = normalized(normal);
+    dem::plane_axes(wall.normal, wall.u, wall.v);
+    wall.material = material;
+    return wall;
+  };
+  if (type == "box") {
+    const Vec3 lo = vec3(w.reals("lower")), hi = vec3(w.reals("upper"));
+    if (!(lo.x < hi.x && lo.y < hi.y && lo.z < hi.z))
+      throw ParamError(w.where("upper") + ": must exceed lower");
+    const auto open = w.strings("open_faces");
+    auto is_open = [&](const char* f) { return std::find(open.begin(), open.end(), f) != open.end(); };
+    if (!is_open("x-")) out.push_back(plane(lo, {1, 0, 0}));
+    if (!is_open("x+")) out.push_back(plane(hi, {-1, 0, 0}));
+    if (!is_open("y-")) out.push_back(plane(lo, {0, 1, 0}));
+    if (!is_open("y+")) out.push_back(plane(hi, {0, -1, 0}));
+    if (!is_open("z-")) out.push_back(plane(lo, {0, 0, 1}));
+    if (!is_open("z+")) out.push_back(plane(hi, {0, 0, -1}));
+    return out;
+  }
+  const Vec3 n = vec3(w.reals("normal"));
+  if (norm(n) == 0.0) throw ParamError(w.where("normal") + ": the normal must not be zero");
+  dem::Wall wall = plane(vec3(w.reals("point")), n);
+  if (type == "rectangle") {
+    const Vec3 u = vec3(w.reals("u_axis"));
+    if (norm(u) > 0.0) {
+      const Vec3 u_in_plane = u - dot(u, wall.normal) * wall.normal;
+      if (norm(u_in_plane) < 1e-12 * norm(u))
+        throw ParamError(w.where("u_axis") + ": must not be along the normal");
+      wall.u = normalized(u_in_plane);
+      wall.v = cross(wall.normal, wall.u);
+    }
+    const auto half = w.reals("half_extents");
+    wall.half_u = half[0];
+    wall.half_v = half[1];
+    if (w.has("orifice")) {
+      const Params o = w.section("orifice");
+      const auto c = o.reals("centre"), h = o.reals("half_extents");
+      wall.has_orifice = true;
+      wall.orifice_u = c[0];
+      wall.orifice_v = c[1];
+      wall.orifice_half_u = h[0];
+      wall.orifice_half_v = h[1];
+      wall.orifice_open_time = INFINITY;  // set when the main phase starts
+      scene.orifices.emplace_back(first_index, o.real("open_at"));
+    }
+  } else if (w.has("orifice")) {
+    throw ParamError(w.where("orifice") + ": only a rectangle wall can have an orifice");
+  }
+  out.push_back(wall);
+  return out;
+}
+
+// Host arrays for `placed` new particles of one group.
+dem::ParticleState new_particles(const std::vector<dem::InsertedParticle>& placed, const Scene::Pour& g,
+                                 const Vec3& velocity, std::int64_t& next_id) {
+  const std::size_t k = placed.size();
+  dem::ParticleState p(k);
+  auto pos = Kokkos::create_mirror_view(p.position);
+  auto vel = Kokkos::create_mirror_view(p.velocity);
+  auto q = Kokkos::create_mirror_view(p.orientation);
+  auto mass = Kokkos::create_mirror_view(p.mass);
+  auto inertia = Kokkos::create_mirror_view(p.inertia);
+  auto shape = Kokkos::create_mirror_view(p.shape);
+  auto material = Kokkos::create_mirror_view(p.material);
+  auto colour = Kokkos::create_mirror_view(p.colour);
+  auto id = Kokkos::create_mirror_view(p.id);
+  for (std::size_t i = 0; i < k; ++i) {
+    pos(i) = placed[i].position;
+    q(i) = placed[i].orientation;
+    vel(i) = velocity;
+    mass(i) = g.mass;
+    inertia(i) = g.inertia;
+    shape(i) = g.shape;
+    material(i) = g.material;
+    colour(i) = g.colour;
+    id(i) = next_id++;
+  }
+  Kokkos::deep_copy(p.position, pos);
+  Kokkos::deep_copy(p.velocity, vel);
+  Kokkos::deep_copy(p.orientation, q);
+  Kokkos::deep_copy(p.mass, mass);
+  Kokkos::deep_copy(p.inertia, inertia);
+  Kokkos::deep_copy(p.shape, shape);
+  Kokkos::deep_copy(p.material, material);
+  Kokkos::deep_copy(p.colour, colour);
+  Kokkos::deep_copy(p.id, id);
+  return p;
+}
+
+// Positions and bounding radii of the particles already placed (for insertion).
+void occupied(const dem::DemSolver* solver, const dem::ShapeTable& shapes, std::vector<Vec3>& centres,
+              std::vector<double>& radii) {
+  centres.clear();
+  radii.clear();
+  if (!solver) return;
+  auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver->state().position);
+  auto shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver->state().shape);
+  for (std::size_t i = 0; i < pos.extent(0); ++i) {
+    centres.push_back(pos(i));
+    radii.push_back(shapes.properties[static_cast<std::size_t>(shape(i))].bounding_radius);
+  }
+}
+
+}  // namespace
+
+void add_dem_schema(Schema& deck) {
+  deck.section_list("materials", material_schema(), "materials of particles and walls");
+  deck.section("domain", domain_schema(), "the simulation box (required with particles)");
+  deck.section_list("walls", wall_schema(), "walls");
+  deck.section_list("particles", particle_group_schema(),
+                    "particle groups (their presence makes a DEM scene)");
+  deck.model("contact", "contact", std::string("hertz-mindlin"), "contact law");
+  deck.section("dem", dem_schema(), "DEM time stepping (required with particles)");
+  deck.section("output", output_schema(), "output intervals").default_value = "{}";
+  deck.model_list("observers", "observer", "post-processing observers sampled during the main phase");
+}
+
+bool has_dem_scene(const Params& root) { return root.has("particles") && !root.list("particles").empty(); }
+
+namespace {
+
+Scene build_scene(const Params& root, Registry& registry) {
+  Scene scene;
+  if (!root.has("domain"))
+    throw ParamError(root.where() + ": a deck with particles needs a 'domain' section");
+  if (!root.has("dem")) throw ParamError(root.where() + ": a deck with particles needs a 'dem' section");
+  const Params dem_p = root.section("dem");
+  scene.rng.seed(static_cast<std::uint64_t>(dem_p.integer("seed")));
+
+  std::vector<ContactMaterial> materials;
+  for (const Params& m : root.list("materials")) {
+    if (std::find(scene.material_names.begin(), scene.material_names.end(), m.string("name")) !=
+        scene.material_names.end())
+      throw ParamError(m.where("name") + ": material '" + m.string("name") + "' is defined twice");
+    scene.material_names.push_back(m.string("name"));
+    materials.push_back({m.real("density"), m.real("young"), m.real("poisson"), m.real("restitution"),
+                         m.real("friction"), m.real("rolling_friction")});
+  }
+  if (materials.empty()) throw ParamError(root.where() + ": a deck with particles needs 'materials'");
+
+  const Params domain = root.section("domain");
+  Box box;
+  box.lower = vec3(domain.reals("lower"));
+  box.upper = vec3(domain.reals("upper"));
+  if (!(box.lower.x < box.upper.x && box.lower.y < box.upper.y && box.lower.z < box.upper.z))
+    throw ParamError(domain.where("upper") + ": every component must exceed domain.lower");
+  for (const auto& d : domain.strings("periodic")) box.periodic[static_cast<std::size_t>(d[0] - 'x')] = true;
+
+  std::vector<dem::Wall> walls;
+  for (const Params& w : root.list("walls")) {
+    auto made = make_walls(w, scene.material_names, scene, walls.size());
+    walls.insert(walls.end(), made.begin(), made.end());
+  }
+
+  // Shapes, masses and the Rayleigh time over all groups.
+  dem::ShapeTable shapes;
+  double t_rayleigh = INFINITY, largest_bound = 0.0;
+  for (const Params& g : root.list("particles")) {
+    const auto ax = g.reals("semi_axes"), n = g.reals("blockiness");
+    const geometry::SuperQuadric q{ax[0], ax[1], ax[2], n[0], n[1]};
+    Scene::Pour pour;
+    pour.group = g;
+    try {
+      pour.shape = shapes.add(q);
+    } catch (const std::invalid_argument& e) {
+      throw ParamError(g.where("semi_axes") + ": " + e.what());
+    }
+    pour.material = material_index(scene.material_names, g, "material");
+    const ContactMaterial& mat = materials[static_cast<std::size_t>(pour.material)];
+    const auto& props = shapes.properties[static_cast<std::size_t>(pour.shape)];
+    pour.mass = mat.density * props.volume;
+    pour.inertia = mat.density * props.inertia;
+    pour.colour = static_cast<int>(g.integer("colour"));
+    t_rayleigh = std::min(t_rayleigh,
+                          dem::rayleigh_time(dem::rayleigh_diameter(q), mat.density, mat.young, mat.poisson));
+    largest_bound = std::max(largest_bound, props.bounding_radius);
+    const Params region = g.section("region");
+    pour.request.lower = vec3(region.reals("lower"));
+    pour.request.upper = vec3(region.reals("upper"));
+    pour.request.count = static_cast<std::size_t>(g.integer("count"));
+    pour.request.bounding_radius = props.bounding_radius;
+    pour.request.random_orientation = g.string("orientation") == "random";
+    const auto qv = g.reals("quaternion");
+    pour.request.orientation = normalized(Quat{qv[0], qv[1], qv[2], qv[3]});
+    pour.request.velocity = vec3(g.reals("velocity"));
+    pour.remaining = pour.request.count;
+    pour.interval = g.string("insertion") == "pour" ? g.real("pour_interval") : 0.0;
+    scene.pours.push_back(pour);
+  }
+  scene.rayleigh_time = t_rayleigh;
+
+  dem::DemOptions options;
+  const double alpha = dem_p.real("rayleigh_fraction");
+  options.dt = dem_p.real("dt") > 0.0 ? dem_p.real("dt") : alpha * t_rayleigh;
+  options.gravity = vec3(dem_p.reals("gravity"));
+  options.skin = dem_p.real("skin_fraction") * largest_bound;
+  options.box = box;
+  options.delete_below_z = dem_p.real("delete_below_z") > -1e29 ? dem_p.real("delete_below_z")
+                                                                : -std::numeric_limits<double>::infinity();
+
+  // The first insertion: every fill group, and the first layer of pours.
+  std::vector<Vec3> centres;
+  std::vector<double> radii;
+  dem::ParticleState initial;
+  std::vector<dem::ParticleState> batches;
+  for (auto& pour : scene.pours) {
+    std::vector<dem::InsertedParticle> placed;
+    try {
+      placed = dem::insert_random(pour.request, centres, radii, scene.rng, pour.interval == 0.0);
+    } catch (const dem::InsertionError& e) {
+      throw ParamError(pour.group.where("count") + ": " + e.what());
+    }
+    for (const auto& p : placed) {
+      centres.push_back(p.position);
+      radii.push_back(pour.request.bounding_radius);
+    }
+    pour.remaining -= placed.size();
+    pour.next = pour.interval;
+    batches.push_back(new_particles(placed, pour, pour.request.velocity, scene.next_id));
+  }
+  std::size_t total = 0;
+  for (const auto& b : batches) total += b.size();
+  initial.resize(total);
+  {
+    std::size_t offset = 0;
+    for (const auto& b : batches) {
+      const auto range = std::make_pair(offset, offset + b.size());
+      Kokkos::deep_copy(Kokkos::subview(initial.position, range), b.position);
+      Kokkos::deep_copy(Kokkos::subview(initial.velocity, range), b.velocity);
+      Kokkos::deep_copy(Kokkos::subview(initial.orientation, range), b.orientation);
+      Kokkos::deep_copy(Kokkos::subview(initial.mass, range), b.mass);
+      Kokkos::deep_copy(Kokkos::subview(initial.inertia, range), b.inertia);
+      Kokkos::deep_copy(Kokkos::subview(initial.shape, range), b.shape);
+      Kokkos::deep_copy(Kokkos::subview(initial.material, range), b.material);
+      Kokkos::deep_copy(Kokkos::subview(initial.colour, range), b.colour);
+      Kokkos::deep_copy(Kokkos::subview(initial.id, range), b.id);
+      offset += b.size();
+    }
+  }
+  auto law = registry.create<ContactLaw>("contact", root.section("contact"));
+  scene.solver = std::make_unique<dem::DemSolver>(initial, shapes, materials, std::move(law), walls, options);
+  return scene;
+}
+
+// Inserts the pours that are due; returns how many particles are still to come.
+std::size_t pour_due(Scene& scene) {
+  std::size_t pending = 0;
+  dem::DemSolver& solver = *scene.solver;
+  std::vector<Vec3> centres;
+  std::vector<double> radii;
+  bool have_occupied = false;
+  for (auto& pour : scene.pours) {
+    if (pour.remaining > 0 && solver.time() >= pour.next) {
+      if (!have_occupied) {
+        occupied(&solver, solver.shapes(), centres, radii);
+        have_occupied = true;
+      }
+      dem::InsertionRequest request = pour.request;
+      request.count = pour.remaining;
+      const auto placed = dem::insert_random(request, centres, radii, scene.rng, false);
+      for (const auto& p : placed) {
+        centres.push_back(p.position);
+        radii.push_back(request.bounding_radius);
+      }
+      pour.remaining -= placed.size();
+      pour.next = solver.time() + pour.interval;
+      if (!placed.empty()) solver.add_particles(new_particles(placed, pour, request.velocity, scene.next_id));
+    }
+    pending += pour.remaining;
+  }
+  return pending;
+}
+
+double rms_speed(const dem::DemSolver& solver) {
+  const auto v = solver.state().velocity;
+  const std::size_t n = v.extent(0);
+  if (n == 0) return 0.0;
+  double sum = 0.0;
+  Kokkos::parallel_reduce(
+      "sqdem::sim::rms_speed", n, KOKKOS_LAMBDA(const int i, double& s) { s += norm2(v(i)); }, sum);
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+struct PreparedDemScene {
+  Scene scene;
+  std::vector<std::unique_ptr<Observer>> observers;
+};
+
+std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry& registry) {
+  auto prepared = std::make_shared<PreparedDemScene>();
+  prepared->scene = build_scene(root, registry);
+  for (const Params& o : root.list("observers"))
+    prepared->observers.push_back(registry.create<Observer>("observer", o));
+  return prepared;
+}
+
+YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::RunDirectory& run) {
+  using Clock = std::chrono::steady_clock;
+  const auto wall_start = Clock::now();
+  Scene& scene = prepared.scene;
+  auto& observers = prepared.observers;
+  dem::DemSolver& solver = *scene.solver;
+  const Params dem_p = root.section("dem"), out_p = root.section("output");
+  const double dt = solver.dt();
+  auto& log = run.log();
+  log.line("DEM: " + std::to_string(solver.state().size()) + " particles placed, dt = " +
+           io::CsvWriter::number(dt) + " s = " + fixed(dt / scene.rayleigh_time, 3) +
+           " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)");
+  if (dem_p.real("dt") > 0.5 * scene.rayleigh_time)
+    log.line("WARNING: " + dem_p.where("dt") + " = " + io::CsvWriter::number(dem_p.real("dt")) +
+             " s exceeds the safe limit 0.5 x Rayleigh time = " +
+             io::CsvWriter::number(0.5 * scene.rayleigh_time) + " s; contacts may gain energy");
+
+  io::CsvWriter monitor(run.monitor_path("dem"),
+                        {"time", "phase", "particles", "kinetic_translational", "kinetic_rotational",
+                         "contacts", "wall_contacts", "rms_speed"},
+                        {"s", "-", "-", "J", "J", "-", "-", "m/s"});
+  const double monitor_interval = out_p.real("monitor_interval");
+  const double progress_interval = out_p.real("progress_interval");
+  double next_monitor = 0.0;
+  auto last_progress = Clock::now();
+  long particle_steps = 0;
+  auto write_monitor = [&](const char* phase) {
+    monitor.row({io::CsvWriter::number(solver.time()), phase, std::to_string(solver.state().size()),
+                 io::CsvWriter::number(solver.translational_energy()),
+                 io::CsvWriter::number(solver.rotational_energy()), std::to_string(solver.contacts()),
+                 std::to_string(solver.wall_contacts()), io::CsvWriter::number(rms_speed(solver))});
+  };
+  auto advance = [&](const char* phase) {
+    solver.step();
+    particle_steps += static_cast<long>(solver.state().size());
+    if (solver.time() >= next_monitor) {
+      write_monitor(phase);
+      next_monitor += monitor_interval;
+    }
+  };
+
+  // Fill and settle.
+  const Params settle = dem_p.section("settle");
+  double settle_time = 0.0;
+  std::size_t pending = 0;
+  for (const auto& p : scene.pours) pending += p.remaining;
+  if (pending > 0 || settle.boolean("enabled")) {
+    double next_check = settle.real("check_interval");
+    const double max_time = settle.real("max_time");
+    double settle_start = INFINITY;
+    while (true) {
+      advance("fill");
+      if (pending > 0) {
+        pending = pour_due(scene);
+        if (pending == 0) settle_start = solver.time();
+      } else if (!std::isfinite(settle_start)) {
+        settle_start = solver.time();
+      }
+      const double t = solver.time();
+      if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
+        last_progress = Clock::now();
+        log.line("fill/settle: t = " + fixed(t, 4) + " s, " + std::to_string(solver.state().size()) +
+                 " particles (" + std::to_string(pending) + " to pour), rms speed " +
+                 fixed(rms_speed(solver), 5) + " m/s");
+      }
+      if (pending > 0 || t < next_check) continue;
+      next_check = t + settle.real("check_interval");
+      if (!settle.boolean("enabled")) break;
+      const double v = rms_speed(solver);
+      if (v < settle.real("speed_threshold")) break;
+      if (t - settle_start > max_time) {
+        log.line("WARNING: " + settle.where("max_time") + ": not settled after " + fixed(max_time, 3) +
+                 " s (rms speed " + io::CsvWriter::number(v) + " m/s); starting the main phase anyway");
+        break;
+      }
+    }
+    settle_time = solver.time();
+    log.line("settled at t = " + fixed(settle_time, 4) + " s, rms speed " +
+             io::CsvWriter::number(rms_speed(solver)) + " m/s");
+  }
+
+  // Main phase: orifices open at their times; observers sample.
+  const double t0 = solver.time();
+  for (const auto& [wall, open_at] : scene.orifices) solver.walls()[wall].orifice_open_time = t0 + open_at;
+  for (auto& o : observers) o->start(run);
+  std::vector<double> next_sample(observers.size(), 0.0);
+  const double end_time = dem_p.real("end_time");
+  auto sample_due = [&]() {
+    bool any = false;
+    for (std::size_t k = 0; k < observers.size(); ++k)
+      any = any || solver.time() - t0 >= next_sample[k] - 1e-12 * dt;
+    if (!any) return;
+    ParticleFrameData data = solver.frame();
+    data.time = solver.time() - t0;
+    const ParticleFrame frame = data.frame();
+    for (std::size_t k = 0; k < observers.size(); ++k)
+      if (data.time >= next_sample[k] - 1e-12 * dt) {
+        observers[k]->sample(frame);
+        next_sample[k] += observers[k]->interval();
+      }
+  };
+  sample_due();
+  const auto main_start = Clock::now();
+  const long main_steps = static_cast<long>(std::ceil(end_time / dt - 1e-9));
+  for (long s = 0; s < main_steps; ++s) {
+    advance("main");
+    sample_due();
+    if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
+      last_progress = Clock::now();
+      const double done = static_cast<double>(s + 1) / static_cast<double>(main_steps);
+      const double elapsed = std::chrono::duration<double>(Clock::now() - main_start).count();
+      log.line("main: t = " + fixed(solver.time() - t0, 4) + " / " + fixed(end_time, 4) + " s (" +
+               fixed(100.0 * done, 1) + "%), " + fixed(static_cast<double>(s + 1) / elapsed, 0) +
+               " steps/s, " + std::to_string(solver.state().size()) + " particles, about " +
+               fixed(elapsed * (1.0 / done - 1.0), 0) + " s left");
+    }
+  }
+  write_monitor("main");
+
+  YAML::Node summary(YAML::NodeType::Map);
+  const double wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary["particles_final"] = static_cast<long>(solver.state().size());
+  summary["particles_deleted"] = solver.deleted();
+  summary["steps"] = solver.steps();
+  summary["dt_s"] = dt;
+  summary["rayleigh_time_s"] = scene.rayleigh_time;
+  summary["settle_time_s"] = settle_time;
+  summary["main_phase_s"] = solver.time() - t0;
+  summary["particle_steps"] = particle_steps;
+  summary["particle_steps_per_s"] = wall_time > 0.0 ? static_cast<double>(particle_steps) / wall_time : 0.0;
+  const auto& c = solver.counters();
+  YAML::Node contact;
+  contact["narrow_phase_pairs"] = c.pairs;
+  contact["obb_rejects"] = c.obb_rejects;
+  contact["newton_solves"] = c.newton_solves;
+  contact["mean_newton_iterations"] =
+      c.newton_solves > 0 ? static_cast<double>(c.iterations) / static_cast<double>(c.newton_solves) : 0.0;
+  contact["fallbacks"] = c.fallbacks;
+  contact["failures"] = c.failures;
+  contact["neighbour_rebuilds"] = solver.rebuilds();
+  summary["contact"] = contact;
+  const auto& tm = solver.timers();
+  YAML::Node timers;
+  timers["broad_phase_s"] = tm.broad;
+  timers["narrow_phase_s"] = tm.narrow;
+  timers["forces_s"] = tm.forces;
+  timers["integration_s"] = tm.integration;
+  summary["timers"] = timers;
+  for (auto& o : observers) summary["observers"][o->name()] = o->finish();
+  log.line("DEM done: " + std::to_string(solver.steps()) + " steps, " +
+           fixed(summary["particle_steps_per_s"].as<double>(), 0) + " particle-steps/s, " +
+           std::to_string(c.fallbacks) + " narrow-phase fallbacks, " + std::to_string(c.failures) +
+           " failures");
+  return summary;
+}
+
+}  // namespace sqdem::sim

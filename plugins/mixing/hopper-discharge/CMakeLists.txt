@@ -1,0 +1,1 @@
+sqdem_add_plugin(hopper-discharge CATEGORY observer SOURCES hopper_discharge.cpp)
