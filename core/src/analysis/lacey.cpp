@@ -19,6 +19,7 @@ CellTiling CellTiling::fit(const Vec3& region_lower, const Vec3& region_upper, c
     const double cells = std::round(length / requested_edge[k]);
     t.count[k] = cells < 1.0 ? 1 : static_cast<int>(cells);
     t.lower[k] = region_lower[k];
+    t.upper[k] = region_upper[k];
     t.edge[k] = length / t.count[k];
   }
   return t;

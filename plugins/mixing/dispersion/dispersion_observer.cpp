@@ -53,7 +53,7 @@ class DispersionObserver : public sqdem::Observer {
         average_from_(p.real("average_from")) {
     const double intervals = window_ / every_;
     const double whole = std::round(intervals);
-    if (whole < 1.0)
+    if (intervals < 1.0 - 1e-9)
       throw ParamError(p.where("window") + ": window " + std::to_string(window_) +
                        " s is shorter than the sampling interval every = " + std::to_string(every_) + " s");
     if (std::abs(intervals - whole) > 1e-9 * whole)

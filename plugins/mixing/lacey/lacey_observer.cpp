@@ -85,8 +85,12 @@ class LaceyObserver : public sqdem::Observer {
         .greater_than(0.0);
     cell.string("label", std::nullopt, "CSV column suffix; default the edges in mm, e.g. 20x20x20mm")
         .required = false;
-    s.section_list("cell_sizes", cell, "sampling-cell sizes evaluated side by side (a sweep in one run)")
-        .default_value = "[{size: [0.02, 0.02, 0.02]}]";
+    // Empty list = one 20 mm cube (the paper's medium size). The default is
+    // applied in the constructor rather than in the schema so the list
+    // is read back the same way whether it was written or not.
+    s.section_list("cell_sizes", cell,
+                   "sampling-cell sizes evaluated side by side (a sweep in one run); empty: one size "
+                   "[0.02, 0.02, 0.02]");
     s.section("region", box_schema("box tiled by the sampling cells"),
               "box tiled by the sampling cells; default the simulation box");
     s.integer("min_particles", 10L, "cells holding fewer labelled particles are left out").at_least(1);
@@ -130,7 +134,6 @@ class LaceyObserver : public sqdem::Observer {
     if (p.has("region")) region_ = read_box(p.section("region"));
 
     const auto cells = p.list("cell_sizes");
-    if (cells.empty()) throw ParamError(p.where("cell_sizes") + ": give at least one sampling-cell size");
     std::set<std::string> labels;
     for (const auto& c : cells) {
       CellSize size;
@@ -143,6 +146,7 @@ class LaceyObserver : public sqdem::Observer {
                          "'; give each a distinct `label`");
       sizes_.push_back(size);
     }
+    if (sizes_.empty()) sizes_.push_back(CellSize{"20x20x20mm", Vec3{0.02, 0.02, 0.02}, {}, 0.0, 0});
     options_.min_particles = p.integer("min_particles");
     options_.denominator = p.string("s2_denominator") == "cells"
                                ? sqdem::analysis::VarianceDenominator::Cells

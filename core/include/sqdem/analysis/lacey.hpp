@@ -34,6 +34,7 @@ namespace sqdem::analysis {
 // possible to the requested ones (the actual edges are reported).
 struct CellTiling {
   double lower[3] = {0, 0, 0};
+  double upper[3] = {1, 1, 1};
   double edge[3] = {1, 1, 1};
   int count[3] = {1, 1, 1};
 
@@ -50,9 +51,8 @@ struct CellTiling {
     const double p[3] = {x, y, z};
     long index[3] = {0, 0, 0};
     for (int k = 0; k < 3; ++k) {
-      const double t = (p[k] - lower[k]) / edge[k];
-      if (!(t >= 0.0) || t > static_cast<double>(count[k])) return -1;  // also rejects NaN
-      const long i = static_cast<long>(t);
+      if (!(p[k] >= lower[k] && p[k] <= upper[k])) return -1;  // also rejects NaN
+      const long i = static_cast<long>((p[k] - lower[k]) / edge[k]);
       index[k] = i < count[k] ? i : count[k] - 1;
     }
     return (index[2] * count[1] + index[1]) * count[0] + index[0];

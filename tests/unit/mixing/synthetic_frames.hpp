@@ -1,0 +1,126 @@
+#pragma once
+// Synthetic particle frames for the mixing/dispersion tests: owning host
+// views, a ParticleFrame over them, observers built through the registry,
+// and a reader for monitors/<name>.csv.
+#include <unistd.h>
+#include <Kokkos_Core.hpp>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sqdem/deck.hpp"
+#include "sqdem/observer.hpp"
+#include "sqdem/registry.hpp"
+
+namespace mixing_test {
+
+struct OwnedFrame {
+  using Host = Kokkos::HostSpace;
+  Kokkos::View<double*[3], Host> position, velocity, angular_velocity;
+  Kokkos::View<double* [4], Host> orientation;
+  Kokkos::View<int* [3], Host> image;
+  Kokkos::View<int*, Host> shape, colour;
+  Kokkos::View<std::int64_t*, Host> id;
+  std::vector<double> shape_volume{1.0};
+  sqdem::Box box;
+
+  explicit OwnedFrame(std::size_t n)
+      : position("x", n),
+        velocity("v", n),
+        angular_velocity("w", n),
+        orientation("q", n),
+        image("image", n),
+        shape("shape", n),
+        colour("colour", n),
+        id("id", n) {
+    for (std::size_t i = 0; i < n; ++i) {
+      id(i) = static_cast<std::int64_t>(i);
+      orientation(i, 0) = 1.0;
+    }
+  }
+  std::size_t size() const { return id.extent(0); }
+  void set(std::size_t i, const sqdem::Vec3& x) {
+    position(i, 0) = x.x;
+    position(i, 1) = x.y;
+    position(i, 2) = x.z;
+  }
+  sqdem::ParticleFrame frame(double time, long step = 0) const {
+    sqdem::ParticleFrame f;
+    f.time = time;
+    f.step = step;
+    f.box = box;
+    f.position = position;
+    f.velocity = velocity;
+    f.angular_velocity = angular_velocity;
+    f.orientation = orientation;
+    f.image = image;
+    f.shape = shape;
+    f.colour = colour;
+    f.id = id;
+    f.shape_volume = shape_volume;
+    return f;
+  }
+  // Copy with particle k of the copy being particle order[k] of this one.
+  OwnedFrame permuted(const std::vector<std::size_t>& order) const {
+    OwnedFrame out(size());
+    out.box = box;
+    out.shape_volume = shape_volume;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      const std::size_t i = order[k];
+      for (int a = 0; a < 3; ++a) {
+        out.position(k, a) = position(i, a);
+        out.image(k, a) = image(i, a);
+      }
+      out.shape(k) = shape(i);
+      out.colour(k) = colour(i);
+      out.id(k) = id(i);
+    }
+    return out;
+  }
+};
+
+// Observer from a deck snippet `{model: ..., ...}` through the registry.
+inline std::unique_ptr<sqdem::Observer> make_observer(const std::string& body) {
+  sqdem::Schema wrapper("test", "test");
+  wrapper.model("observer", "observer", std::nullopt, "observer under test").is_required();
+  const auto deck =
+      sqdem::Deck::load_string("observer:\n" + body, "test.yaml", wrapper, sqdem::Registry::global());
+  return sqdem::Registry::global().create<sqdem::Observer>("observer", deck.root().section("observer"));
+}
+
+// A fresh run directory under the system temporary directory.
+inline std::unique_ptr<sqdem::io::RunDirectory> temporary_run(const std::string& tag) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("sqdem_mixing_" + tag + "_" + std::to_string(static_cast<long>(::getpid())));
+  std::filesystem::remove_all(dir);
+  return std::make_unique<sqdem::io::RunDirectory>(dir, true);
+}
+
+// monitors CSV: columns by name (units row skipped).
+inline std::map<std::string, std::vector<double>> read_csv(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  {
+    std::stringstream s(line);
+    std::string cell;
+    while (std::getline(s, cell, ',')) names.push_back(cell);
+  }
+  std::map<std::string, std::vector<double>> columns;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream s(line);
+    std::string cell;
+    for (std::size_t c = 0; std::getline(s, cell, ',') && c < names.size(); ++c)
+      columns[names[c]].push_back(std::stod(cell));
+  }
+  return columns;
+}
+
+}  // namespace mixing_test
