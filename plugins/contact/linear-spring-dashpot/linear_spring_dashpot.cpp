@@ -28,6 +28,9 @@ class LinearSpringDashpot : public sqdem::contact_laws::PairContactLaw<LinearSpr
         .greater_than(0.0)
         .at_most(2.0);
     s.boolean("tangential_damping", true, "tangential dashpot eta_t = 2 zeta sqrt(m* k_t) (false: none)");
+    s.choice("damping", "exact", {"exact", "textbook"},
+             "zeta from e: exact (Schwager-Poeschel 2007, rebound e with the clipped force) or textbook "
+             "-ln e / sqrt(pi^2 + ln^2 e) (rebound faster than e)");
     s.choice("pair_mixing", "geometric", {"geometric", "mean", "min"},
              "rule combining e, mu, mu_r of two materials (geometric: sqrt(a b), as LAMMPS granular)");
     return s;
@@ -36,7 +39,8 @@ class LinearSpringDashpot : public sqdem::contact_laws::PairContactLaw<LinearSpr
   explicit LinearSpringDashpot(const sqdem::Params& p)
       : PairContactLaw(
             LinearSpringDashpotNormal{p.real("normal_stiffness"), p.real("reference_overlap"),
-                                      p.real("tangential_stiffness_ratio"), p.boolean("tangential_damping")},
+                                      p.real("tangential_stiffness_ratio"), p.boolean("tangential_damping"),
+                                      p.string("damping") == "textbook"},
             sqdem::contact_laws::pair_mixing_from_string(p.string("pair_mixing"))) {}
 };
 

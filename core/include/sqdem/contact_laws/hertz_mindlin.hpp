@@ -17,6 +17,7 @@ namespace sqdem::contact_laws {
 
 struct HertzMindlinNormal {
   bool tangential_damping = true;
+  bool textbook_damping = false;
 
   KOKKOS_INLINE_FUNCTION NormalResponse respond(const PairMaterial& p, double overlap,
                                                 double effective_radius, double effective_mass) const {
@@ -34,7 +35,10 @@ struct HertzMindlinNormal {
   }
 
   // PairMaterial::damping holds beta (<= 0).
-  double damping_constant(double restitution) const { return tsuji_beta(restitution); }
+  double damping_constant(double restitution) const {
+    return textbook_damping ? -textbook_damping_ratio(restitution)
+                            : -damping_ratio_for_restitution(restitution);
+  }
 
   // dF_n/d(delta) = 2 Y* sqrt(R* delta).
   double tangent_stiffness(const PairMaterial& p, double effective_radius, double overlap) const {

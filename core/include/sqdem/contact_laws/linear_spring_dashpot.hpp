@@ -4,7 +4,8 @@
 //   F_n = max(0, k_n delta - eta_n v_n),   eta_n = 2 zeta sqrt(m* k_n)
 //   k_t = ratio k_n,                        eta_t = 2 zeta sqrt(m* k_t) (or 0)
 // zeta from e by the clipped-dashpot relation of Schwager & Poeschel (2007),
-// so a free collision rebounds with exactly e (restitution_damping.hpp).
+// so a free collision rebounds with exactly e (restitution_damping.hpp), or
+// (`damping: textbook`) zeta = -ln e / sqrt(pi^2 + ln^2 e), exact only without the clip.
 //
 // k_n: a direct value, or the secant stiffness of the Hertz curve
 // F = (4/3) Y* sqrt(R*) delta^(3/2) at the reference overlap
@@ -25,6 +26,7 @@ struct LinearSpringDashpotNormal {
   double reference_overlap = 0.01;  // delta_ref / R* [-]
   double tangential_ratio = 2.0 / 7.0;
   bool tangential_damping = true;
+  bool textbook_damping = false;
 
   KOKKOS_INLINE_FUNCTION double stiffness(const PairMaterial& p, double effective_radius) const {
     if (direct_stiffness > 0.0) return direct_stiffness;
@@ -45,7 +47,10 @@ struct LinearSpringDashpotNormal {
   }
 
   // PairMaterial::damping holds the damping ratio zeta.
-  double damping_constant(double restitution) const { return damping_ratio_for_restitution(restitution); }
+  double damping_constant(double restitution) const {
+    return textbook_damping ? textbook_damping_ratio(restitution)
+                            : damping_ratio_for_restitution(restitution);
+  }
 
   double tangent_stiffness(const PairMaterial& p, double effective_radius, double /*overlap*/) const {
     return stiffness(p, effective_radius);

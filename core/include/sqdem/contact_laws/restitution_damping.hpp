@@ -18,9 +18,17 @@
 // force stays repulsive. The force contact lasts t*/w0.
 //
 // Hertz with the Tsuji et al. (1992, Powder Technol. 71:239) dashpot in the
-// LIGGGHTS/EDEM form: beta = ln e / sqrt(ln^2 e + pi^2) (<= 0) and
-//   eta = -2 sqrt(5/6) beta sqrt(S m*),   S_n = 2 Y* sqrt(R* delta),  S_t = 8 G* sqrt(R* delta).
-// The factor comes from a linearised oscillator, so e is only approximate.
+// LIGGGHTS/EDEM form, eta = -2 sqrt(5/6) beta sqrt(S m*) with S = dF/d(delta),
+// behaves like the linear dashpot with zeta = -beta: with
+// beta = ln e / sqrt(ln^2 e + pi^2) (LIGGGHTS) an unclipped collision rebounds
+// with e, and with the force clipped at zero it rebounds with
+// clipped_dashpot_restitution(-beta), as for the linear law. We found this
+// numerically (RK4 of the scaled equation, agreement 1e-6 for beta in
+// [-2.5, 0]) and tests/verification/contact_laws asserts it; so the same
+// inversion gives the Hertz law an exact e too: beta = -zeta(e).
+//
+// Both laws offer the textbook ratio zeta = -beta = -ln e / sqrt(pi^2 + ln^2 e)
+// (schema `damping: textbook`) to reproduce LIGGGHTS/EDEM coefficients.
 #include <cmath>
 
 namespace sqdem::contact_laws {
@@ -59,12 +67,13 @@ inline double damping_ratio_for_restitution(double e) {
   return 0.5 * (lo + hi);
 }
 
-// Tsuji / LIGGGHTS beta = ln e / sqrt(ln^2 e + pi^2) in [-1, 0].
-inline double tsuji_beta(double e) {
+// Textbook ratio -ln e / sqrt(ln^2 e + pi^2) in [0, 1] (= -beta of LIGGGHTS/EDEM):
+// exact only if the dashpot may pull at the end of the contact.
+inline double textbook_damping_ratio(double e) {
   if (e >= 1.0) return 0.0;
-  if (e <= 0.0) return -1.0;
+  if (e <= 0.0) return 1.0;
   const double l = std::log(e);
-  return l / std::sqrt(l * l + M_PI * M_PI);
+  return -l / std::sqrt(l * l + M_PI * M_PI);
 }
 
 }  // namespace sqdem::contact_laws
