@@ -164,8 +164,8 @@ struct RigidBodyStepper {
       free_rotation_sphere(omega, dt, q);
       return;
     }
-    Vec3 L_body = body_angular_momentum(rotation_matrix(q), inertia, omega) +
-                  transpose_times(rotation_matrix(q), torque) * h;
+    const Mat3 M = rotation_matrix(q);
+    Vec3 L_body = body_angular_momentum(M, inertia, omega) + transpose_times(M, torque) * h;
     if (c.path == RotationPath::kAxisymmetric)
       free_rotation_axisymmetric(c.axis, c.i_perp, inertia[c.axis], dt, L_body, q);
     else
