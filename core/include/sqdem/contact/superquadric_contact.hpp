@@ -19,6 +19,11 @@
 // points s_A(n) and s_B(-n). Using X tangentially keeps the point stable on
 // nearly parallel flat faces, where the support points slide fast.
 //
+// Warm polish (warm_polish_contact): a pair in contact last call skips the
+// midway solve; its stored normal is polished directly and contact is
+// certified by a point inside both bodies. Anything undecided goes on to the
+// full method below.
+//
 // Globalisation: backtracking line search on the scaled residual and a step
 // cap of half a particle size. Fallback chain when an attempt fails:
 // warm start -> cold start (exact crossing of the centroid line) ->
