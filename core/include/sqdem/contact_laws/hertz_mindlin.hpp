@@ -5,9 +5,11 @@
 //   F_n = max(0, (4/3) Y* a delta - eta_n v_n),  S_n = 2 Y* a = dF/d(delta)
 //   k_t = S_t = 8 G* a                              (Mindlin 1949)
 //   eta_n = -2 sqrt(5/6) beta sqrt(S_n m*),  eta_t = -2 sqrt(5/6) beta sqrt(S_t m*) (or 0)
-//   beta = ln e / sqrt(ln^2 e + pi^2)
-// The rebound restitution is only approximately e (the sqrt(5/6) factor
-// comes from a linearisation); tests/verification/contact_laws measures it.
+//   beta = -zeta(e), zeta the damping ratio of the clipped linear dashpot
+//          (default): the Tsuji form rebounds like that dashpot, so a free
+//          collision gives exactly e (restitution_damping.hpp), or
+//   beta = ln e / sqrt(ln^2 e + pi^2) (`damping: textbook`, LIGGGHTS/EDEM): exact
+//          only if the force may turn attractive; clipped, 0.5 rebounds at 0.55.
 #include <cmath>
 
 #include "sqdem/contact_laws/pair_contact_law.hpp"
