@@ -2,3 +2,5 @@
 target_sources(sqdem_core PRIVATE structured_grid.cpp pressure_solver.cpp)
 # Deck schema of the solver options (kept apart: no Trilinos headers).
 target_sources(sqdem_core PRIVATE pressure_solver_schema.cpp)
+# Volume-averaged Navier-Stokes on a MAC grid with PISO (gas_solver.hpp).
+target_sources(sqdem_core PRIVATE gas_solver.cpp)
