@@ -105,20 +105,20 @@ class QuietHdf5Errors {
   void* data_ = nullptr;
 };
 
-// The messages on HDF5's error stack, most specific first (that one
-// usually carries the operating-system reason, e.g. "Permission denied").
+// The most specific message on HDF5's error stack; for a failed open it
+// carries the operating-system reason, e.g. "Permission denied".
 inline std::string hdf5_error_text() {
   std::string text;
   const auto collect = [](unsigned n, const H5E_error2_t* err, void* out) -> herr_t {
     auto& s = *static_cast<std::string*>(out);
-    if (n < 3 && err->desc) s += std::string(s.empty() ? "" : "; ") + err->desc;
+    if (n == 0 && err->desc) s = err->desc;
     return 0;
   };
   H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, collect, &text);
   return text;
 }
 
-// Throws std::runtime_error("<what>: <HDF5 messages>").
+// Throws std::runtime_error("<what>: <HDF5 message>").
 [[noreturn]] inline void fail(const std::string& what) {
   const std::string reason = hdf5_error_text();
   throw std::runtime_error(what + (reason.empty() ? std::string() : ": " + reason));

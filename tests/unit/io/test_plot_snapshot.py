@@ -1,0 +1,122 @@
+#!/usr/bin/python3
+"""Test of tools/plot_snapshot.py. Usage: test_plot_snapshot.py TOOL RUN_DIR
+
+1. The outline ellipse of a rotated ellipsoid seen along y (Schur complement
+   of A = R diag(1/a^2, 1/b^2, 1/c^2) R^T) against an independent reference:
+   the support function of the projection in an in-plane direction u equals
+   max over the ellipsoid surface of p . u, here by brute-force sampling of
+   the surface (grid error ~ (pi/400)^2 / 2 ~ 3e-5 relative, tolerance 2e-4).
+2. The tool runs on a run directory written by sqdem's SnapshotWriter for
+   every --colour-by choice and writes a PNG with particles drawn in it; an
+   unknown step is an error listing the steps present.
+"""
+import importlib.util
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image  # noqa: E402
+
+failures = []
+
+
+def check(condition, message):
+    if not condition:
+        failures.append(message)
+        print("FAIL:", message)
+
+
+def load_tool(path):
+    spec = importlib.util.spec_from_file_location("plot_snapshot", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def brute_force_support(q, semi_axes, directions, tool):
+    theta = np.linspace(0.0, np.pi, 401)
+    phi = np.linspace(0.0, 2 * np.pi, 801)
+    T, P = np.meshgrid(theta, phi, indexing="ij")
+    a, b, c = semi_axes
+    body = np.stack([a * np.sin(T) * np.cos(P), b * np.sin(T) * np.sin(P), c * np.cos(T)], axis=-1).reshape(-1, 3)
+    world = body @ tool.rotation_matrices(q[None, :])[0].T
+    xz = world[:, [0, 2]]
+    return np.max(xz @ directions.T, axis=0)
+
+
+def ellipse_support(half_axes, angle_deg, directions):
+    t = np.linspace(0.0, 2 * np.pi, 20001)
+    ca, sa = np.cos(np.radians(angle_deg)), np.sin(np.radians(angle_deg))
+    u = half_axes[0] * np.cos(t)
+    v = half_axes[1] * np.sin(t)
+    points = np.stack([ca * u - sa * v, sa * u + ca * v], axis=-1)
+    return np.max(points @ directions.T, axis=0)
+
+
+def test_silhouette(tool):
+    rng = np.random.default_rng(3)
+    directions = np.stack([np.cos(np.linspace(0, np.pi, 25)), np.sin(np.linspace(0, np.pi, 25))], axis=-1)
+    worst = 0.0
+    for trial in range(12):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        semi_axes = rng.uniform(0.5e-3, 4e-3, size=3)
+        S = tool.silhouette_xz(q[None, :], semi_axes[None, :])
+        half_axes, angle = tool.ellipse_geometry(S)
+        reference = brute_force_support(q, semi_axes, directions, tool)
+        drawn = ellipse_support(half_axes[0], angle[0], directions)
+        error = np.max(np.abs(drawn - reference) / reference)
+        worst = max(worst, error)
+        check(error < 2e-4, f"trial {trial}: outline support differs from the ellipsoid by {error:.2e} (relative)")
+    print(f"silhouette: worst relative support-function error {worst:.2e} over 12 random ellipsoids")
+    # Identity orientation: the outline is the a x c ellipse, axis-aligned.
+    S = tool.silhouette_xz(np.array([[1.0, 0, 0, 0]]), np.array([[3.0, 2.0, 1.0]]))
+    check(np.allclose(S[0], np.diag([1 / 9.0, 1.0]), rtol=1e-14, atol=0), f"identity outline {S[0]}")
+
+
+def run_tool(tool_path, *args):
+    return subprocess.run(["/usr/bin/python3", str(tool_path), *map(str, args)], capture_output=True, text=True)
+
+
+def test_end_to_end(tool_path, run_dir):
+    tab10_blue, tab10_orange = np.array([0.122, 0.467, 0.706]), np.array([1.0, 0.498, 0.055])
+    for colour_by in ("colour", "vz", "vx"):
+        result = run_tool(tool_path, run_dir, "--colour-by", colour_by)
+        check(result.returncode == 0, f"--colour-by {colour_by}: exit {result.returncode}: {result.stderr}")
+        if result.returncode != 0:
+            continue
+        png = Path(result.stdout.strip())
+        check(png.parent == run_dir and "snapshot_100_" in png.name, f"latest snapshot expected, got {png}")
+        check(png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f"{png} is not a PNG")
+        image = matplotlib.image.imread(png)[:, :, :3]
+        drawn = np.mean(np.any(image < 0.9, axis=-1))
+        check(image.shape[0] > 500 and image.shape[1] > 500, f"{png}: {image.shape}")
+        check(drawn > 0.01, f"{png}: only {drawn:.3%} of the pixels are drawn")
+        if colour_by == "colour":
+            for name, rgb in (("colour 0 (blue)", tab10_blue), ("colour 1 (orange)", tab10_orange)):
+                hits = np.count_nonzero(np.all(np.abs(image - rgb) < 0.06, axis=-1))
+                check(hits > 200, f"{name} outlines missing ({hits} pixels)")
+    result = run_tool(tool_path, run_dir, "--step", 0, "-o", run_dir / "first.png")
+    check(result.returncode == 0 and (run_dir / "first.png").is_file(), f"--step 0: {result.stderr}")
+    result = run_tool(tool_path, run_dir, "--step", 5)
+    check(result.returncode != 0 and "steps present: 0, 100" in result.stderr,
+          f"--step 5 must fail and list the steps: {result.returncode} {result.stderr}")
+
+
+def main():
+    tool_path, run_dir = Path(sys.argv[1]), Path(sys.argv[2])
+    tool = load_tool(tool_path)
+    test_silhouette(tool)
+    test_end_to_end(tool_path, run_dir)
+    if failures:
+        print(f"{len(failures)} failure(s)")
+        sys.exit(1)
+    print("all checks passed")
+
+
+if __name__ == "__main__":
+    main()
