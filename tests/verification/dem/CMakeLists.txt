@@ -1,0 +1,2 @@
+sqdem_add_test(dem_dynamics SOURCES test_dem_dynamics.cpp)
+add_dependencies(test_dem_dynamics sqdem_contact_linear_spring_dashpot sqdem_contact_hertz_mindlin)

@@ -1,0 +1,246 @@
+// DEM dynamics through the whole DemSolver step (detection, contact law,
+// scatter, integration), against independent references:
+//  - Hertz sphere-wall impact (Chung & Ooi 2011, test 2): contact time and
+//    peak overlap from Hertz theory (Johnson 1985);
+//  - ellipsoid wall impacts along each principal axis (central impacts):
+//    restitution equals the linear law's e, no spin is created;
+//  - a dropped ellipsoid comes to rest on its flattest side (least potential energy);
+//  - a super-quadric sphere through Newton equals the sphere short path;
+//  - a settled packing is static.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sqdem/deck.hpp"
+#include "sqdem/dem/dem_solver.hpp"
+#include "sqdem/dem/insertion.hpp"
+#include "sqdem/dem/time_step.hpp"
+#include "sqdem/registry.hpp"
+
+namespace {
+
+using namespace sqdem;
+
+std::shared_ptr<ContactLaw> law(const std::string& name) {
+  Schema wrapper("test", "test");
+  wrapper.model("contact", "contact", std::nullopt, "law").is_required();
+  const Deck deck =
+      Deck::load_string("contact: {model: " + name + "}", "test.yaml", wrapper, Registry::global());
+  return Registry::global().create<ContactLaw>("contact", deck.root().section("contact"));
+}
+
+struct Body {
+  geometry::SuperQuadric shape;
+  Vec3 x, v, omega;
+  Quat q;
+};
+
+// A solver for the given bodies of one material, with the given walls.
+std::unique_ptr<dem::DemSolver> make_solver(const std::vector<Body>& bodies, const ContactMaterial& material,
+                                            const std::string& law_name, std::vector<dem::Wall> walls,
+                                            double dt, const Vec3& gravity, const Box& box,
+                                            bool sphere_short_path = true) {
+  dem::ShapeTable shapes;
+  dem::ParticleState state(bodies.size());
+  auto pos = Kokkos::create_mirror_view(state.position);
+  auto vel = Kokkos::create_mirror_view(state.velocity);
+  auto omega = Kokkos::create_mirror_view(state.angular_velocity);
+  auto q = Kokkos::create_mirror_view(state.orientation);
+  auto mass = Kokkos::create_mirror_view(state.mass);
+  auto inertia = Kokkos::create_mirror_view(state.inertia);
+  auto shape = Kokkos::create_mirror_view(state.shape);
+  auto id = Kokkos::create_mirror_view(state.id);
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    shape(i) = shapes.add(bodies[i].shape);
+    const auto& p = shapes.properties[static_cast<std::size_t>(shape(i))];
+    pos(i) = bodies[i].x;
+    vel(i) = bodies[i].v;
+    omega(i) = bodies[i].omega;
+    q(i) = bodies[i].q;
+    mass(i) = material.density * p.volume;
+    inertia(i) = material.density * p.inertia;
+    id(i) = static_cast<std::int64_t>(i);
+  }
+  Kokkos::deep_copy(state.position, pos);
+  Kokkos::deep_copy(state.velocity, vel);
+  Kokkos::deep_copy(state.angular_velocity, omega);
+  Kokkos::deep_copy(state.orientation, q);
+  Kokkos::deep_copy(state.mass, mass);
+  Kokkos::deep_copy(state.inertia, inertia);
+  Kokkos::deep_copy(state.shape, shape);
+  Kokkos::deep_copy(state.id, id);
+  dem::DemOptions o;
+  o.dt = dt;
+  o.gravity = gravity;
+  o.skin = 0.2 * shapes.properties[0].bounding_radius;
+  o.box = box;
+  o.newton.sphere_short_path = sphere_short_path;
+  return std::make_unique<dem::DemSolver>(state, shapes, std::vector<ContactMaterial>{material},
+                                          law(law_name), walls, o);
+}
+
+dem::Wall floor_wall() {
+  dem::Wall w;
+  w.point = {0, 0, 0};
+  w.normal = {0, 0, 1};
+  dem::plane_axes(w.normal, w.u, w.v);
+  return w;
+}
+
+Box big_box() { return Box{{-1, -1, -1}, {1, 1, 1}, {false, false, false}}; }
+
+Vec3 host_velocity(const dem::DemSolver& s, int i) {
+  auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.state().velocity);
+  return v(i);
+}
+Vec3 host_position(const dem::DemSolver& s, int i) {
+  auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.state().position);
+  return v(i);
+}
+Vec3 host_omega(const dem::DemSolver& s, int i) {
+  auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.state().angular_velocity);
+  return v(i);
+}
+
+TEST(DemDynamics, HertzSphereWallImpactMatchesHertzTheory) {
+  // Chung & Ooi (2011) test 2 material (Al alloy sphere R = 0.1 m on a rigid
+  // wall, approximated by an identical wall material), no damping (e = 1):
+  // t_c = 2.868 (m^2 / (R Y*^2 v))^(1/5), delta_max = (15 m v^2 / (16 Y* sqrt(R)))^(2/5).
+  const ContactMaterial al{2699.0, 7.0e10, 0.3, 1.0, 0.0, 0.0};
+  const double R = 0.1, v0 = 0.2;
+  Body b{{R, R, R, 2, 2}, {0, 0, R + 1e-6}, {0, 0, -v0}, {}, Quat{}};
+  const double Ystar = 1.0 / (2.0 * (1.0 - 0.09) / 7.0e10);
+  const double m = 2699.0 * 4.0 / 3.0 * M_PI * R * R * R;
+  const double tc = 2.868 * std::pow(m * m / (R * Ystar * Ystar * v0), 0.2);
+  const double dmax = std::pow(15.0 * m * v0 * v0 / (16.0 * Ystar * std::sqrt(R)), 0.4);
+  const double dt = tc / 2000.0;  // resolves the contact: the discrete error is ~ (dt/t_c)^2
+  auto s = make_solver({b}, al, "hertz-mindlin", {floor_wall()}, dt, {0, 0, 0}, big_box());
+  double first = -1, last = -1, deepest = 0;
+  for (int k = 0; k < 6000; ++k) {
+    s->step();
+    const double overlap = R - host_position(*s, 0).z;
+    if (overlap > 0) {
+      if (first < 0) first = s->time();
+      last = s->time();
+      deepest = std::max(deepest, overlap);
+    }
+  }
+  EXPECT_NEAR(last - first, tc, 0.01 * tc);  // 1%: Chung & Ooi's own agreement band
+  EXPECT_NEAR(deepest, dmax, 0.01 * dmax);
+  EXPECT_NEAR(host_velocity(*s, 0).z, v0, 1e-3 * v0);  // elastic: the speed comes back
+}
+
+TEST(DemDynamics, EllipsoidCentralWallImpactsRestoreE) {
+  // Along a principal axis the wall normal passes through the centroid: the
+  // linear law then gives exactly e (its damping is derived from e) and no spin.
+  const ContactMaterial m{1338.0, 1.0e7, 0.29, 0.5, 0.5, 0.0};
+  const geometry::SuperQuadric shape{0.00678, 0.00678 * 0.75, 0.003595, 2, 2};
+  const Quat axis_up[] = {Quat{}, Quat::from_axis_angle({1, 0, 0}, M_PI / 2),
+                          Quat::from_axis_angle({0, 1, 0}, M_PI / 2)};
+  for (const Quat& q : axis_up) {
+    const double half_height =
+        geometry::support_function(shape, transpose_times(rotation_matrix(q), {0, 0, -1}));
+    Body b{shape, {0, 0, half_height + 1e-5}, {0, 0, -0.5}, {}, q};
+    const double t_ray = dem::rayleigh_time(dem::rayleigh_diameter(shape), m.density, m.young, m.poisson);
+    auto s = make_solver({b}, m, "linear-spring-dashpot", {floor_wall()}, 0.02 * t_ray, {0, 0, 0}, big_box());
+    for (int k = 0; k < 4000; ++k) s->step();
+    // Tolerance 1e-3: the velocity-Verlet error of a damped oscillator at
+    // dt = 0.02 t_Rayleigh, well below the 1% the issue asks for.
+    EXPECT_NEAR(host_velocity(*s, 0).z / 0.5, 0.5, 1e-3);
+    EXPECT_LT(norm(host_omega(*s, 0)), 1e-9);
+  }
+}
+
+TEST(DemDynamics, DroppedEllipsoidRestsOnItsFlattestSide) {
+  // A triaxial ellipsoid (c > a > b) dropped tilted comes to rest on its
+  // flattest side: the shortest (body y) axis vertical and the centre at
+  // height b, the state of least potential energy. (A spheroid would not:
+  // lying down it can roll about its circular section for ever.) Rolling
+  // resistance mu_r = 0.1 stands for the losses that stop a real body
+  // rocking; without it only the normal dashpot acts and rest takes long.
+  // On the way the total energy never increases (no spurious work).
+  const ContactMaterial m{1000.0, 1.0e6, 0.3, 0.3, 0.5, 0.1};
+  const geometry::SuperQuadric shape{0.002, 0.0014, 0.004, 2, 2};
+  Body b{shape, {0, 0, 0.012}, {}, {0.3, 0.0, 0.0}, Quat::from_axis_angle({1, 1, 0}, 0.6)};
+  const double t_ray = dem::rayleigh_time(dem::rayleigh_diameter(shape), m.density, m.young, m.poisson);
+  auto s = make_solver({b}, m, "hertz-mindlin", {floor_wall()}, 0.2 * t_ray, {0, 0, -9.81}, big_box());
+  const double mass = 1000.0 * 4.0 / 3.0 * M_PI * 0.002 * 0.0014 * 0.004;
+  double previous = INFINITY, next = 0.0;
+  while (s->time() < 3.0) {
+    s->step();
+    if (s->time() < next) continue;
+    next += 0.05;
+    const double energy =
+        s->translational_energy() + s->rotational_energy() + mass * 9.81 * host_position(*s, 0).z;
+    // Elastic energy stored in the contact is below 1% of m g b here.
+    EXPECT_LT(energy, previous + 0.01 * mass * 9.81 * 0.0014) << "t = " << s->time();
+    previous = energy;
+  }
+  auto q = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s->state().orientation);
+  const Vec3 short_axis = rotation_matrix(q(0)) * Vec3{0, 1, 0};
+  EXPECT_GT(std::abs(short_axis.z), 0.999);  // within ~2.5 degrees of vertical
+  // Centre height b less the static Hertz overlap (mg / k ~ 1e-6 m here).
+  EXPECT_NEAR(host_position(*s, 0).z, 0.0014, 0.0014 * 0.01);
+  EXPECT_LT(norm(host_velocity(*s, 0)), 1e-4);
+}
+
+TEST(DemDynamics, SuperquadricSphereThroughNewtonEqualsSpherePath) {
+  // Two spheres collide obliquely with friction, once through the sphere
+  // short path and once forced through the super-quadric Newton solver:
+  // the trajectories agree to the narrow phase's tolerance.
+  const ContactMaterial m{2500.0, 1.0e7, 0.25, 0.7, 0.4, 0.0};
+  const double R = 0.002;
+  std::vector<Body> bodies = {{{R, R, R, 2, 2}, {0, 0, 0}, {0.2, 0, 0}, {0, 0, 0}, Quat{}},
+                              {{R, R, R, 2, 2}, {0.0045, 0.0, 0.0012}, {-0.2, 0, 0}, {0, 3.0, 0}, Quat{}}};
+  const double t_ray = dem::rayleigh_time(2 * R, m.density, m.young, m.poisson);
+  auto fast = make_solver(bodies, m, "hertz-mindlin", {}, 0.1 * t_ray, {0, 0, 0}, big_box(), true);
+  auto newton = make_solver(bodies, m, "hertz-mindlin", {}, 0.1 * t_ray, {0, 0, 0}, big_box(), false);
+  for (int k = 0; k < 3000; ++k) {
+    fast->step();
+    newton->step();
+  }
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_LT(norm(host_velocity(*fast, i) - host_velocity(*newton, i)), 1e-6 * 0.2);
+    EXPECT_LT(norm(host_omega(*fast, i) - host_omega(*newton, i)), 1e-6 * 3.0);
+    EXPECT_LT(norm(host_position(*fast, i) - host_position(*newton, i)), 1e-9);
+  }
+  EXPECT_GT(norm(host_omega(*fast, 0)), 1e-3);  // the collision did transfer spin
+}
+
+TEST(DemDynamics, SettledPackingIsStatic) {
+  // 60 ellipsoids settle in a box; afterwards the bed is static: rms speed
+  // far below sqrt(g d) and centres moving less than 1e-4 d_v over a
+  // further 0.1 s.
+  const ContactMaterial m{1500.0, 1.0e6, 0.3, 0.4, 0.5, 0.0};
+  const geometry::SuperQuadric shape{0.0015, 0.0015, 0.003, 2, 2};
+  std::mt19937_64 rng(7);
+  dem::InsertionRequest request{
+      {-0.01, -0.01, 0.0}, {0.01, 0.01, 0.1}, 60, geometry::bounding_radius(shape), true, {}, {}};
+  const auto placed = dem::insert_random(request, {}, {}, rng, true);
+  std::vector<Body> bodies;
+  for (const auto& p : placed) bodies.push_back({shape, p.position, {}, {}, p.orientation});
+  std::vector<dem::Wall> walls = {floor_wall()};
+  for (const Vec3 n : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0}}) {
+    dem::Wall w;
+    w.point = -0.01 * n;
+    w.normal = n;
+    dem::plane_axes(n, w.u, w.v);
+    walls.push_back(w);
+  }
+  const double t_ray = dem::rayleigh_time(dem::rayleigh_diameter(shape), m.density, m.young, m.poisson);
+  auto s = make_solver(bodies, m, "hertz-mindlin", walls, 0.2 * t_ray, {0, 0, -9.81}, big_box());
+  while (s->time() < 1.0) s->step();
+  const Vec3 before = host_position(*s, 0);
+  const double t_settled = s->time();
+  while (s->time() < t_settled + 0.1) s->step();
+  // Static relative to the free-fall speed over one particle size, sqrt(g d):
+  // rms speed below 1e-3 of it (Hertz contacts keep micro-vibrating at ~1e-5 m/s).
+  const double mass = 1500.0 * 4.0 / 3.0 * M_PI * 0.0015 * 0.0015 * 0.003;
+  const double rms = std::sqrt(2.0 * s->translational_energy() / (60 * mass));
+  EXPECT_LT(rms, 1e-3 * std::sqrt(9.81 * 0.0038));
+  EXPECT_LT(norm(host_position(*s, 0) - before), 1e-4 * 0.0038);
+  EXPECT_EQ(s->counters().failures, 0);
+  EXPECT_GT(s->contacts(), 30);  // a packed bed: particles touch each other
+}
+
+}  // namespace
