@@ -1,4 +1,4 @@
-#!/ usr / bin / python3
+#!/usr/bin/python3
 """Hopper discharge report: fraction remaining against time for one or more
 runs (the paper's Fig. 4) and their steady rates beside Beverloo's
 correlation. Usage: hopper_report.py OUT_PNG RUN_DIR [RUN_DIR ...]
@@ -50,8 +50,8 @@ def main(out_png, run_dirs):
     for summary, obs in rows:
         rate = obs["discharge_rate_kg_s"]
         dem = summary["dem"]
-#Bulk density of a random loose packing(solid fraction 0.6 assumed,
-#stated in the report), d_v from the particle mass.
+        # Bulk density of a random loose packing (solid fraction 0.6 assumed,
+        # stated in the report), d_v from the particle mass.
         m = obs["initial_mass_kg"] / max(obs["initial_particles"], 1)
         rho_p = 1338.0
         d = (6.0 * m / (math.pi * rho_p)) ** (1.0 / 3.0)
