@@ -23,14 +23,22 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def to_float(value: str) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan  # text columns of other monitors (e.g. dem.csv's phase)
+
+
 def read_monitor(path: Path) -> dict:
-    """Columns by name; the units row (starting with '#') is skipped."""
+    """Columns by name as floats; the units row (starting with '#') is skipped."""
     with open(path, newline="") as f:
         reader = csv.DictReader(line for line in f if not line.startswith("#"))
         columns = {name: [] for name in reader.fieldnames or []}
         for row in reader:
             for name, value in row.items():
-                columns[name].append(float(value))
+                if name in columns:
+                    columns[name].append(to_float(value))
     return columns
 
 

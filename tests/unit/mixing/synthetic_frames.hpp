@@ -5,6 +5,7 @@
 #include <unistd.h>
 #include <Kokkos_Core.hpp>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -93,13 +94,32 @@ inline std::unique_ptr<sqdem::Observer> make_observer(const std::string& body) {
   return sqdem::Registry::global().create<sqdem::Observer>("observer", deck.root().section("observer"));
 }
 
-// A fresh run directory under the system temporary directory.
-inline std::unique_ptr<sqdem::io::RunDirectory> temporary_run(const std::string& tag) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("sqdem_mixing_" + tag + "_" + std::to_string(static_cast<long>(::getpid())));
-  std::filesystem::remove_all(dir);
-  return std::make_unique<sqdem::io::RunDirectory>(dir, true);
-}
+// A fresh run directory under the system temporary directory, removed
+// afterwards unless SQDEM_KEEP_TEST_OUTPUT is set (to look at the CSVs).
+class TemporaryRun {
+ public:
+  explicit TemporaryRun(const std::string& tag)
+      : dir_(std::filesystem::temp_directory_path() /
+             ("sqdem_mixing_" + tag + "_" + std::to_string(static_cast<long>(::getpid())))) {
+    std::filesystem::remove_all(dir_);
+    run_ = std::make_unique<sqdem::io::RunDirectory>(dir_, true);
+  }
+  ~TemporaryRun() {
+    run_.reset();
+    std::error_code ignored;
+    if (std::getenv("SQDEM_KEEP_TEST_OUTPUT") == nullptr) std::filesystem::remove_all(dir_, ignored);
+  }
+  TemporaryRun(const TemporaryRun&) = delete;
+  TemporaryRun& operator=(const TemporaryRun&) = delete;
+  sqdem::io::RunDirectory& operator*() { return *run_; }
+  sqdem::io::RunDirectory* operator->() { return run_.get(); }
+
+ private:
+  std::filesystem::path dir_;
+  std::unique_ptr<sqdem::io::RunDirectory> run_;
+};
+
+inline TemporaryRun temporary_run(const std::string& tag) { return TemporaryRun(tag); }
 
 // monitors CSV: columns by name (units row skipped).
 inline std::map<std::string, std::vector<double>> read_csv(const std::filesystem::path& file) {

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "sqdem/analysis/dispersion.hpp"
@@ -93,6 +94,8 @@ TEST(Dispersion, GaussianRandomWalkGivesItsDiffusivityBack) {
       const std::string axis(1, "xyz"[k]);
       const double mean = summary["dispersion_m2_s"][axis].as<double>();
       EXPECT_NEAR(mean / diffusivity[k], 1.0, 4 * sd) << "m = " << m << ", axis " << axis << ", sd " << sd;
+      std::printf("[measured] walk m=%d axis %s: D/D_true = %.5f (relative sd of the estimator %.5f)\n", m,
+                  axis.c_str(), mean / diffusivity[k], sd);
       // Every single window: chi-square(1) mean over N, sd sqrt(2/N) = 2.2%; 5 sd.
       for (double d : csv.at("D_" + axis))
         ASSERT_NEAR(d / diffusivity[k], 1.0, 5 * std::sqrt(2.0 / static_cast<double>(particles))) << axis;

@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <random>
 
@@ -117,6 +118,8 @@ TEST(LaceyIndex, RandomLabellingIsOneWithinBinomialSpread) {
   ASSERT_EQ(r.cells_used, 1000u);
   EXPECT_DOUBLE_EQ(r.n_mean, 27.0);
   EXPECT_NEAR(r.mixing_index, expected_random_mi(1000, 27), 4 * sd_random_mi(1000, 27));
+  std::printf("[measured] random bed N=1000 n=27: MI = %.5f (expected %.5f, sd %.5f)\n", r.mixing_index,
+              expected_random_mi(1000, 27), sd_random_mi(1000, 27));
   // sigma_r^2 is the variance of c_i for binomial cells: S^2 / sigma_r^2 ~ 1.
   EXPECT_NEAR(r.s2 / r.sigmar_2, 999.0 / 1000.0, 4 * std::sqrt(2.0 / 999.0));
 }
@@ -186,6 +189,8 @@ TEST(LaceyObserver, SweepOfCellSizesStaysFlatOnARandomBed) {
     EXPECT_DOUBLE_EQ(csv.at("cells_" + label)[0], cells);
     const double mi = csv.at("MI_" + label)[0];
     EXPECT_NEAR(mi, expected_random_mi(cells, n), 4 * sd_random_mi(cells, n)) << label;
+    std::printf("[measured] sweep %s: N=%g n=%g MI = %.5f (expected %.5f, sd %.5f)\n", label.c_str(), cells,
+                n, mi, expected_random_mi(cells, n), sd_random_mi(cells, n));
     EXPECT_NEAR(summary["mean_mixing_index_by_cell_size"][label].as<double>(), mi, 1e-9 * mi) << label;
     EXPECT_NEAR(summary["cell_edges_m"][label][0].as<double>(), k * h, 1e-15);
   }
@@ -227,6 +232,7 @@ TEST(LaceyObserver, IndependentOfParticleOrder) {
   ASSERT_EQ(a.size(), 2u);
   EXPECT_NEAR(a[0], 0.0, 1e-12);  // median split of a lattice falls on a cell face
   EXPECT_GT(a[1], 0.2);           // the jitter has mixed the layers
+  std::printf("[measured] jittered lattice MI = %.6f, shuffled %.6f / %.6f\n", a[1], b[1], c[1]);
   for (std::size_t s = 0; s < 2; ++s) {
     EXPECT_NEAR(b[s], a[s], 1e-9);  // CSV carries 10 significant digits
     EXPECT_NEAR(c[s], a[s], 1e-9);
