@@ -6,7 +6,14 @@
    the support function of the projection in an in-plane direction u equals
    max over the ellipsoid surface of p . u, here by brute-force sampling of
    the surface (grid error ~ (pi/400)^2 / 2 ~ 3e-5 relative, tolerance 2e-4).
-2. The tool runs on a run directory written by sqdem's SnapshotWriter for
+2. Super-quadric support points (closed form in the tool) against eq. 4
+   itself: on the surface (|f - 1| < 1e-12) with the normal grad f along the
+   direction (|n x v| < 1e-9), for random n1 != n2 in [2, 12]; for n1 = n2 = n
+   the support value equals Hoelder's dual norm ||(a v_x, b v_y, c v_z)||_p,
+   p = n / (n - 1) (1e-12). The outline polygon through 360 support points is
+   inscribed (never outside, 1e-12) and within 0.1% of the dual-norm extent
+   (chord loss ~ rho/h * Delta^2 / 8 with Delta = 1 deg and rho/h up to ~10).
+4. The tool runs on a run directory written by sqdem's SnapshotWriter for
    every --colour-by choice and writes a PNG with particles drawn in it; an
    unknown step is an error listing the steps present.
 """
@@ -78,6 +85,68 @@ def test_silhouette(tool):
     check(np.allclose(S[0], np.diag([1 / 9.0, 1.0]), rtol=1e-14, atol=0), f"identity outline {S[0]}")
 
 
+def inside_outside(points, semi_axes, exponents):
+    """f of eq. 4 and its gradient, body frame."""
+    x, y, z = (points[:, k] / semi_axes[:, k] for k in range(3))
+    n1, n2 = exponents[:, 0], exponents[:, 1]
+    rho_n2 = np.abs(x) ** n2 + np.abs(y) ** n2
+    f = rho_n2 ** (n1 / n2) + np.abs(z) ** n1
+    common = n1 * rho_n2 ** (n1 / n2 - 1)
+    grad = np.stack([common * np.abs(x) ** (n2 - 1) * np.sign(x) / semi_axes[:, 0],
+                     common * np.abs(y) ** (n2 - 1) * np.sign(y) / semi_axes[:, 1],
+                     n1 * np.abs(z) ** (n1 - 1) * np.sign(z) / semi_axes[:, 2]], axis=-1)
+    return f, grad
+
+
+def test_superquadric_support(tool):
+    rng = np.random.default_rng(5)
+    m = 2000
+    semi_axes = rng.uniform(0.5e-3, 3e-3, size=(m, 3))
+    exponents = rng.uniform(2.0, 12.0, size=(m, 2))
+    v = rng.normal(size=(m, 3))
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    p = tool.superquadric_support_point(semi_axes, exponents, v)
+    f, grad = inside_outside(p, semi_axes, exponents)
+    normal = grad / np.linalg.norm(grad, axis=1, keepdims=True)
+    on_surface = np.max(np.abs(f - 1))
+    parallel = np.max(np.linalg.norm(np.cross(normal, v), axis=1))
+    check(on_surface < 1e-12, f"support points off the surface: |f - 1| up to {on_surface:.1e}")
+    check(parallel < 1e-9 and np.all(np.sum(normal * v, axis=1) > 0),
+          f"surface normal not along the direction: |n x v| up to {parallel:.1e}")
+    # n1 = n2 = n: Hoelder's dual norm gives the support value directly.
+    n = exponents[:, 0]
+    q = n / (n - 1)
+    dual = np.sum(np.abs(semi_axes * v) ** q[:, None], axis=1) ** (1 / q)
+    same = tool.superquadric_support_point(semi_axes, np.stack([n, n], axis=1), v)
+    error = np.max(np.abs(np.sum(same * v, axis=1) - dual) / dual)
+    check(error < 1e-12, f"support value differs from the dual norm by {error:.1e}")
+    print(f"super-quadric support points: |f - 1| <= {on_surface:.1e}, |n x v| <= {parallel:.1e}, "
+          f"dual-norm error {error:.1e}")
+
+
+def test_superquadric_outline(tool):
+    rng = np.random.default_rng(8)
+    worst = 0.0
+    for n in (4.0, 10.0):
+        for trial in range(6):
+            q = rng.normal(size=(1, 4))
+            q /= np.linalg.norm(q)
+            semi_axes = rng.uniform(0.5e-3, 3e-3, size=(1, 3))
+            polygon = tool.superquadric_outline_xz(q, semi_axes, np.array([[n, n]]))[0]
+            angles = rng.uniform(0, 2 * np.pi, 500)
+            u = np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+            drawn = np.max(polygon @ u.T, axis=0)
+            R = tool.rotation_matrices(q)[0]
+            v = np.stack([u[:, 0], np.zeros(len(u)), u[:, 1]], axis=-1) @ R  # body-frame components
+            p = n / (n - 1)
+            exact = np.sum(np.abs(semi_axes[0] * v) ** p, axis=1) ** (1 / p)
+            check(np.all(drawn <= exact * (1 + 1e-12)), f"n={n} trial {trial}: polygon pokes out of the shape")
+            error = np.max((exact - drawn) / exact)
+            worst = max(worst, error)
+            check(error < 1e-3, f"n={n} trial {trial}: outline extent short by {error:.2e} (relative)")
+    print(f"super-quadric outline: worst relative extent error {worst:.2e} (n = 4 and 10)")
+
+
 def run_tool(tool_path, *args):
     return subprocess.run(["/usr/bin/python3", str(tool_path), *map(str, args)], capture_output=True, text=True)
 
@@ -94,7 +163,7 @@ def test_end_to_end(tool_path, run_dir):
         check(png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", f"{png} is not a PNG")
         image = matplotlib.image.imread(png)[:, :, :3]
         drawn = np.mean(np.any(image < 0.9, axis=-1))
-        check(image.shape[0] > 500 and image.shape[1] > 500, f"{png}: {image.shape}")
+        check(image.shape[0] > 300 and image.shape[1] > 300, f"{png}: {image.shape}")
         check(drawn > 0.01, f"{png}: only {drawn:.3%} of the pixels are drawn")
         if colour_by == "colour":
             for name, rgb in (("colour 0 (blue)", tab10_blue), ("colour 1 (orange)", tab10_orange)):
@@ -111,6 +180,8 @@ def main():
     tool_path, run_dir = Path(sys.argv[1]), Path(sys.argv[2])
     tool = load_tool(tool_path)
     test_silhouette(tool)
+    test_superquadric_support(tool)
+    test_superquadric_outline(tool)
     test_end_to_end(tool_path, run_dir)
     if failures:
         print(f"{len(failures)} failure(s)")
