@@ -4,3 +4,7 @@ target_sources(sqdem_core PRIVATE structured_grid.cpp pressure_solver.cpp)
 target_sources(sqdem_core PRIVATE pressure_solver_schema.cpp)
 # Volume-averaged Navier-Stokes on a MAC grid with PISO (gas_solver.hpp).
 target_sources(sqdem_core PRIVATE gas_solver.cpp)
+# Deck section `gas` and the solver factory (no Trilinos headers).
+target_sources(sqdem_core PRIVATE gas_schema.cpp)
+# HDF5 + XDMF snapshots of the gas fields.
+target_sources(sqdem_core PRIVATE gas_output.cpp)

@@ -1,0 +1,29 @@
+#pragma once
+// HDF5 snapshots of the gas fields for ParaView: <run_dir>/fields/fields_<step>.h5
+// with cell-centred datasets eps_g (nz, ny, nx), u_g (nz, ny, nx, 3; face
+// velocities averaged to the centres) and p (nz, ny, nx), plus the XDMF index
+// <run_dir>/fields.xmf (a temporal collection of 3DCoRectMesh grids with
+// Center="Cell" attributes), rewritten after every snapshot so a run that
+// stops early still opens. Rank 0 gathers the slabs and writes (the grids of
+// these beds are small); write() is collective.
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <sqdem/gas/gas_solver.hpp>
+
+namespace sqdem::gas {
+
+class GasFieldWriter {
+ public:
+  explicit GasFieldWriter(std::string run_dir);
+  // Writes one snapshot; throws std::runtime_error (on every rank) when HDF5 fails.
+  void write(const GasSolver& solver, long step);
+  const std::vector<std::pair<long, double>>& snapshots() const { return snapshots_; }
+
+ private:
+  std::string dir_;
+  std::vector<std::pair<long, double>> snapshots_;  // (step, time)
+};
+
+}  // namespace sqdem::gas
