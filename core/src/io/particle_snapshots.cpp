@@ -168,6 +168,16 @@ void SnapshotWriter::write_xdmf() const {
 }
 
 fs::path SnapshotWriter::write(const dem::ParticleState& state, double time, long step) {
+  // ParaView plays a temporal collection in document order, so times must
+  // rise; snapshots from this step on are being replaced (see below).
+  for (auto e = entries_.rbegin(); e != entries_.rend(); ++e) {
+    if (e->step >= step) continue;
+    if (!(time > e->time))
+      throw std::runtime_error("particle snapshot at step " + std::to_string(step) + ": time " + exact(time) +
+                               " s does not follow the " + exact(e->time) + " s of step " +
+                               std::to_string(e->step));
+    break;
+  }
   const std::size_t n = state.size();
   const auto h_shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.shape);
   const auto h_id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.id);

@@ -294,6 +294,9 @@ TEST(Snapshots, XdmfSeriesIsConsistentAfterEveryWrite) {
     check_xdmf(dir, writer.snapshots());
     EXPECT_TRUE(files_ending_with(dir, ".tmp").empty());
   }
+  // A time that does not increase would make the series play backwards.
+  EXPECT_THROW(writer.write(awkward_state(2, 9, 3), 1e-3 * 5.0 / 3.0, 5000), std::runtime_error);
+  EXPECT_FALSE(fs::exists(sqdem::io::snapshot_path(dir, 5000)));
   const auto listed = sqdem::io::list_snapshots(dir);
   ASSERT_EQ(listed.size(), 5u);
   for (std::size_t k = 0; k < 5; ++k) {

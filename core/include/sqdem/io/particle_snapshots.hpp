@@ -45,7 +45,8 @@ class SnapshotWriter {
   // Writes particles/snapshot_<step>.h5 and rewrites particles.xmf.
   // Snapshots at this step or later (left by a run that is being redone
   // from a checkpoint) are deleted first, so the series stays ordered in
-  // time. A shape index outside the table is an error naming the particle.
+  // time. A shape index outside the table is an error naming the particle;
+  // so is a time not later than the previous snapshot's.
   // Returns the snapshot's path.
   std::filesystem::path write(const dem::ParticleState& state, double time, long step);
 
