@@ -12,6 +12,12 @@ namespace gas_cases {
 using sqdem::Vec3;
 using namespace sqdem::gas;
 
+// Reports are printed by rank 0 only.
+inline bool root() {
+  int r = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &r);
+  return r == 0;
+}
 inline double global_max(double v) {
   MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
   return v;

@@ -47,8 +47,9 @@ TEST(GasChannel, PoiseuilleProfile) {
   double ux = 0.0;
   for (const FaceSample& f : s.face_velocities(0)) ux = std::max(ux, std::abs(f.value));
   err_parabola = global_max(err_parabola), err_discrete = global_max(err_discrete);
-  std::printf("Poiseuille nx=%d: max |w - parabola| / w_max = %.3e, vs discrete solution %.3e\n", nx,
-              err_parabola, err_discrete);
+  if (root())
+    std::printf("Poiseuille nx=%d: max |w - parabola| / w_max = %.3e, vs discrete solution %.3e\n", nx,
+                err_parabola, err_discrete);
   EXPECT_LT(err_parabola, 0.01);  // (h/H)^2 = 3.9e-3 expected
   EXPECT_LT(err_discrete, 1e-8);
   EXPECT_LT(global_max(ux), 1e-10);  // no cross flow
@@ -88,8 +89,9 @@ TEST(GasChannel, DarcyPressureDrop) {
   err = global_max(err) / (slope * L);
   double werr = 0.0;
   for (const FaceSample& f : s.face_velocities(2)) werr = std::max(werr, std::abs(f.value - U / eps));
-  std::printf("Darcy: pressure drop %.1f Pa over the block, max relative error %.2e, velocity error %.2e\n",
-              slope * L, err, global_max(werr));
+  if (root())
+    std::printf("Darcy: pressure drop %.1f Pa over the block, max relative error %.2e, velocity error %.2e\n",
+                slope * L, err, global_max(werr));
   EXPECT_LT(err, 1e-9);  // solver tolerance 1e-12 on a 16-cell problem with condition ~ nz^2
   EXPECT_LT(global_max(werr), 1e-9 * U / eps);
 }

@@ -64,8 +64,9 @@ TEST(GasConservation, MovingVoidageBlob) {
     EXPECT_NEAR(in - out, dvol, 1e-8 * std::abs(in)) << "step " << k;
     EXPECT_NEAR(s.boundary_flux(BoxFace::x_minus), 0.0, 1e-15);
   }
-  std::printf("moving blob: worst ||div(eps u) + deps/dt|| / ||rhs|| = %.2e (tolerance %.0e)\n", worst,
-              bc.tol);
+  if (root())
+    std::printf("moving blob: worst ||div(eps u) + deps/dt|| / ||rhs|| = %.2e (tolerance %.0e)\n", worst,
+                bc.tol);
 }
 
 // The inlet schedule: the inflow (superficial velocity times area, eps = 1
@@ -130,7 +131,7 @@ TEST(GasConservation, RankCountInvariance) {
   }
   du = global_max(du) / global_max(umax);
   dp = global_max(dp) / global_max(pmax);
-  std::printf("rank invariance: relative velocity difference %.2e, pressure %.2e\n", du, dp);
+  if (root()) std::printf("rank invariance: relative velocity difference %.2e, pressure %.2e\n", du, dp);
   EXPECT_LT(du, 1e-7);
   EXPECT_LT(dp, 1e-7);
 }

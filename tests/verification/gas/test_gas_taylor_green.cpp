@@ -20,7 +20,9 @@ using namespace gas_cases;
 TEST(GasTaylorGreen, SecondOrderInSpace) {
   const TaylorGreenResult c = run_taylor_green(16, 0.01, 1.0), f = run_taylor_green(32, 0.01, 1.0);
   const double order = std::log2(c.error / f.error);
-  std::printf("Taylor-Green space: n=16 error %.3e, n=32 error %.3e, order %.2f\n", c.error, f.error, order);
+  if (root())
+    std::printf("Taylor-Green space: n=16 error %.3e, n=32 error %.3e, order %.2f\n", c.error, f.error,
+                order);
   EXPECT_GT(order, 1.8);
   EXPECT_LT(order, 2.3);
   EXPECT_LT(f.error, 1e-3);  // (h^2 / 12) scale: (2 pi / 32)^2 / 12 = 3e-3 bounds the leading term
@@ -64,12 +66,13 @@ TEST(GasTaylorGreen, SecondOrderInTime) {
     for (std::size_t i = 0; i < r.first.size(); ++i) e = std::max(e, std::abs(r.first[i] - ref.first[i]));
     temporal[q] = global_max(e) / tg.F(t_end);
     exact[q] = r.second;
-    std::printf("Taylor-Green time: dt=%.3f temporal error %.3e, error vs exact %.3e\n", dts[q], temporal[q],
-                exact[q]);
+    if (root())
+      std::printf("Taylor-Green time: dt=%.3f temporal error %.3e, error vs exact %.3e\n", dts[q],
+                  temporal[q], exact[q]);
   }
   for (int q = 0; q < 2; ++q) {
     const double order = std::log2(temporal[q] / temporal[q + 1]);
-    std::printf("  order %.2f\n", order);
+    if (root()) std::printf("  order %.2f\n", order);
     // At least second order; the observed 2.2-2.5 exceeds 2 because the
     // PISO splitting error (third order per step) still adds at dt = 0.2.
     EXPECT_GT(order, 1.8);
@@ -86,8 +89,9 @@ TEST(GasTaylorGreen, BoundedSchemesConverge) {
     const TaylorGreenResult c = run_taylor_green(16, 0.02, 0.5, scheme),
                             f = run_taylor_green(32, 0.02, 0.5, scheme);
     const double order = std::log2(c.error / f.error);
-    std::printf("Taylor-Green %s: n=16 %.3e, n=32 %.3e, order %.2f\n", to_string(scheme).c_str(), c.error,
-                f.error, order);
+    if (root())
+      std::printf("Taylor-Green %s: n=16 %.3e, n=32 %.3e, order %.2f\n", to_string(scheme).c_str(), c.error,
+                  f.error, order);
     EXPECT_GT(order, scheme == ConvectionScheme::upwind ? 0.7 : 1.6);
   }
 }
