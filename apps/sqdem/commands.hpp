@@ -18,5 +18,6 @@ Action add_plugins_command(CLI::App& app);
 Action add_describe_command(CLI::App& app);
 Action add_drag_command(CLI::App& app);
 Action add_shape_command(CLI::App& app);
+Action add_analyze_command(CLI::App& app);
 
 }  // namespace sqdem::app

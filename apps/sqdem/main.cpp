@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
     using Adder = sqdem::app::Action (*)(CLI::App&);
     const Adder adders[] = {
         sqdem::app::add_run_command,      sqdem::app::add_check_command, sqdem::app::add_plugins_command,
-        sqdem::app::add_describe_command, sqdem::app::add_drag_command,  sqdem::app::add_shape_command,
+        sqdem::app::add_describe_command, sqdem::app::add_drag_command,  sqdem::app::add_shape_command, sqdem::app::add_analyze_command,
     };
     std::vector<std::pair<CLI::App*, sqdem::app::Action>> commands;
     for (Adder add : adders) {

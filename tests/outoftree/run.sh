@@ -28,7 +28,7 @@ assert abs(d["cd"] / d["cd0"] - 0.6 ** (1 - chi)) < 1e-12, d
 print("out-of-tree plugin: cd0 =", d["cd0"], "chi =", d["chi"])
 PY
 # The plugin's schema is validated like any other.
-if "$app" drag --model stokes-example --param voidage_fn=false 2>"$work/err.txt"; then exit 1; fi
+if "$app" drag --model stokes-example --param voidage_functon=false 2>"$work/err.txt"; then exit 1; fi
 grep -q "did you mean 'voidage_function'" "$work/err.txt"
 core_after=$(stat -c %Y "$build/lib/libsqdem_core.so."*.*.* | head -1)
 [[ "$core_before" == "$core_after" ]]   # the core was not rebuilt

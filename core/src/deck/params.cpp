@@ -36,12 +36,14 @@ std::vector<std::string> Params::strings(const std::string& key) const {
 }
 
 namespace {
+// The input node of a defaulted key does not exist (an invalid node, on
+// which yaml-cpp throws), hence the IsDefined() guards.
 YAML::Node child_of(const YAML::Node& node, const std::string& key) {
-  if (!node.IsMap()) return YAML::Node();
+  if (!node.IsDefined() || !node.IsMap()) return YAML::Node();
   return node[key];
 }
 YAML::Node element_of(const YAML::Node& node, std::size_t i) {
-  if (!node.IsSequence() || i >= node.size()) return YAML::Node();
+  if (!node.IsDefined() || !node.IsSequence() || i >= node.size()) return YAML::Node();
   return node[i];
 }
 }  // namespace
@@ -61,7 +63,7 @@ std::vector<Params> Params::list(const std::string& key) const {
 
 std::string Params::where(const std::string& key) const {
   YAML::Node at = key.empty() ? input_ : child_of(input_, key);
-  if (!at.IsDefined() || at.IsNull() || at.Mark().line < 0) at = input_;
+  if (!at.IsDefined() || at.IsNull() || at.Mark().line < 0) at.reset(input_);
   std::string loc = file_ ? *file_ : std::string("<deck>");
   if (at.IsDefined() && !at.IsNull() && at.Mark().line >= 0)
     loc += ":" + std::to_string(at.Mark().line + 1) + ":" + std::to_string(at.Mark().column + 1);

@@ -10,6 +10,7 @@
 #include "sqdem/dem/insertion.hpp"
 #include "sqdem/dem/time_step.hpp"
 #include "sqdem/geometry/shape_validation.hpp"
+#include "sqdem/io/particle_snapshots.hpp"
 
 namespace sqdem::sim {
 
@@ -116,6 +117,9 @@ Schema output_schema() {
   Schema s("output", "what a run writes and how often");
   s.real("monitor_interval", 0.01, "s", "interval of monitors/dem.csv rows").greater_than(0.0);
   s.real("progress_interval", 10.0, "s", "wall-clock seconds between progress lines").greater_than(0.0);
+  s.real("snapshot_interval", 0.0, "s",
+         "interval of particle snapshots (HDF5 + particles.xmf for ParaView) in the main phase; 0 = none")
+      .at_least(0.0);
   return s;
 }
 
@@ -549,7 +553,17 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   for (auto& o : observers) o->start(run);
   std::vector<double> next_sample(observers.size(), 0.0);
   const double end_time = dem_p.real("end_time");
+  // Snapshots carry main-phase time, the clock observers see, so that
+  // `sqdem analyze` on them reproduces the in-run observers.
+  const double snapshot_interval = out_p.real("snapshot_interval");
+  std::unique_ptr<io::SnapshotWriter> snapshots;
+  if (snapshot_interval > 0.0) snapshots = std::make_unique<io::SnapshotWriter>(run.path(), solver.shapes().shapes);
+  double next_snapshot = 0.0;
   auto sample_due = [&]() {
+    if (snapshots && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
+      snapshots->write(solver.state(), solver.time() - t0, solver.steps());
+      next_snapshot += snapshot_interval;
+    }
     bool any = false;
     for (std::size_t k = 0; k < observers.size(); ++k)
       any = any || solver.time() - t0 >= next_sample[k] - 1e-12 * dt;
@@ -592,6 +606,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   summary["main_phase_s"] = solver.time() - t0;
   summary["particle_steps"] = particle_steps;
   summary["particle_steps_per_s"] = wall_time > 0.0 ? static_cast<double>(particle_steps) / wall_time : 0.0;
+  summary["snapshots"] = snapshots ? static_cast<long>(snapshots->snapshots().size()) : 0L;
   const auto& c = solver.counters();
   YAML::Node contact;
   contact["narrow_phase_pairs"] = c.pairs;

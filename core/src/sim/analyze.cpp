@@ -1,0 +1,68 @@
+#include "sqdem/sim/analyze.hpp"
+
+#include <chrono>
+
+#include "sqdem/deck.hpp"
+#include "sqdem/io/particle_snapshots.hpp"
+#include "sqdem/io/run_directory.hpp"
+#include "sqdem/observer.hpp"
+#include "sqdem/sim/deck_schema.hpp"
+#include "sqdem/version.hpp"
+
+namespace sqdem::sim {
+
+int analyze(const AnalyzeOptions& options, Registry& registry) {
+  const auto start = std::chrono::steady_clock::now();
+  const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
+  const Params& root = deck.root();
+  std::vector<std::unique_ptr<Observer>> observers;
+  for (const Params& o : root.list("observers")) observers.push_back(registry.create<Observer>("observer", o));
+  if (observers.empty()) throw ParamError(root.where() + ": the deck names no observers to run");
+  if (!root.has("domain")) throw ParamError(root.where() + ": analysis needs the deck's 'domain' (the box)");
+  const auto snapshots = io::list_snapshots(options.from);
+  if (snapshots.empty())
+    throw std::runtime_error(options.from + " holds no particle snapshots (particles/snapshot_*.h5); run with "
+                             "output.snapshot_interval > 0");
+
+  const Params domain = root.section("domain");
+  Box box;
+  const auto lo = domain.reals("lower"), hi = domain.reals("upper");
+  box.lower = {lo[0], lo[1], lo[2]};
+  box.upper = {hi[0], hi[1], hi[2]};
+  for (const auto& d : domain.strings("periodic")) box.periodic[static_cast<std::size_t>(d[0] - 'x')] = true;
+
+  const std::string out_dir = options.out_dir.empty() ? options.from + "/analysis" : options.out_dir;
+  io::RunDirectory out(out_dir, options.overwrite);
+  out.write_file("deck.resolved.yaml", "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
+  out.log().line("sqdem " SQDEM_VERSION_STRING ": analysing " + std::to_string(snapshots.size()) +
+                 " snapshots of " + options.from);
+  for (auto& o : observers) o->start(out);
+  // The same schedule as in a run: an observer samples the first snapshot
+  // at or after each of its due times (main-phase time starts at 0).
+  std::vector<double> next(observers.size(), 0.0);
+  const double eps = 1e-9;
+  for (const auto& entry : snapshots) {
+    bool due = false;
+    for (std::size_t k = 0; k < observers.size(); ++k) due = due || entry.time >= next[k] - eps * observers[k]->interval();
+    if (!due) continue;
+    const io::Snapshot snapshot = io::read_snapshot(entry.file);
+    const ParticleFrame frame = snapshot.frame(box);
+    for (std::size_t k = 0; k < observers.size(); ++k)
+      if (entry.time >= next[k] - eps * observers[k]->interval()) {
+        observers[k]->sample(frame);
+        while (next[k] <= entry.time + eps * observers[k]->interval()) next[k] += observers[k]->interval();
+      }
+  }
+  YAML::Node summary(YAML::NodeType::Map);
+  summary["sqdem_version"] = SQDEM_VERSION_STRING;
+  summary["case"] = root.string("name");
+  summary["analysed_run"] = options.from;
+  summary["snapshots"] = static_cast<long>(snapshots.size());
+  for (auto& o : observers) summary["observers"][o->name()] = o->finish();
+  summary["wall_time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.write_summary(summary);
+  out.log().line("analysis written to " + out.path().string());
+  return 0;
+}
+
+}  // namespace sqdem::sim
