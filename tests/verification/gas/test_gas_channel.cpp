@@ -89,11 +89,12 @@ TEST(GasChannel, DarcyPressureDrop) {
   err = global_max(err) / (slope * L);
   double werr = 0.0;
   for (const FaceSample& f : s.face_velocities(2)) werr = std::max(werr, std::abs(f.value - U / eps));
+  werr = global_max(werr);  // collective: outside the rank-0 report
   if (root())
     std::printf("Darcy: pressure drop %.1f Pa over the block, max relative error %.2e, velocity error %.2e\n",
-                slope * L, err, global_max(werr));
+                slope * L, err, werr);
   EXPECT_LT(err, 1e-9);  // solver tolerance 1e-12 on a 16-cell problem with condition ~ nz^2
-  EXPECT_LT(global_max(werr), 1e-9 * U / eps);
+  EXPECT_LT(werr, 1e-9 * U / eps);
 }
 
 }  // namespace
