@@ -6,9 +6,12 @@
 namespace sqdem::app {
 
 Action add_analyze_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("analyze", "Run a deck's observers on the particle snapshots of an earlier run");
+  auto* cmd =
+      app.add_subcommand("analyze", "Run a deck's observers on the particle snapshots of an earlier run");
   auto o = std::make_shared<sim::AnalyzeOptions>();
-  cmd->add_option("deck", o->deck_file, "deck whose observers to run (YAML)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("deck", o->deck_file, "deck whose observers to run (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
   cmd->add_option("--from", o->from, "run directory holding particles/snapshot_*.h5")
       ->required()
       ->check(CLI::ExistingDirectory);

@@ -16,12 +16,14 @@ int analyze(const AnalyzeOptions& options, Registry& registry) {
   const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
   const Params& root = deck.root();
   std::vector<std::unique_ptr<Observer>> observers;
-  for (const Params& o : root.list("observers")) observers.push_back(registry.create<Observer>("observer", o));
+  for (const Params& o : root.list("observers"))
+    observers.push_back(registry.create<Observer>("observer", o));
   if (observers.empty()) throw ParamError(root.where() + ": the deck names no observers to run");
   if (!root.has("domain")) throw ParamError(root.where() + ": analysis needs the deck's 'domain' (the box)");
   const auto snapshots = io::list_snapshots(options.from);
   if (snapshots.empty())
-    throw std::runtime_error(options.from + " holds no particle snapshots (particles/snapshot_*.h5); run with "
+    throw std::runtime_error(options.from +
+                             " holds no particle snapshots (particles/snapshot_*.h5); run with "
                              "output.snapshot_interval > 0");
 
   const Params domain = root.section("domain");
@@ -33,7 +35,8 @@ int analyze(const AnalyzeOptions& options, Registry& registry) {
 
   const std::string out_dir = options.out_dir.empty() ? options.from + "/analysis" : options.out_dir;
   io::RunDirectory out(out_dir, options.overwrite);
-  out.write_file("deck.resolved.yaml", "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
+  out.write_file("deck.resolved.yaml",
+                 "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
   out.log().line("sqdem " SQDEM_VERSION_STRING ": analysing " + std::to_string(snapshots.size()) +
                  " snapshots of " + options.from);
   for (auto& o : observers) o->start(out);
@@ -43,7 +46,8 @@ int analyze(const AnalyzeOptions& options, Registry& registry) {
   const double eps = 1e-9;
   for (const auto& entry : snapshots) {
     bool due = false;
-    for (std::size_t k = 0; k < observers.size(); ++k) due = due || entry.time >= next[k] - eps * observers[k]->interval();
+    for (std::size_t k = 0; k < observers.size(); ++k)
+      due = due || entry.time >= next[k] - eps * observers[k]->interval();
     if (!due) continue;
     const io::Snapshot snapshot = io::read_snapshot(entry.file);
     const ParticleFrame frame = snapshot.frame(box);

@@ -557,7 +557,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   // `sqdem analyze` on them reproduces the in-run observers.
   const double snapshot_interval = out_p.real("snapshot_interval");
   std::unique_ptr<io::SnapshotWriter> snapshots;
-  if (snapshot_interval > 0.0) snapshots = std::make_unique<io::SnapshotWriter>(run.path(), solver.shapes().shapes);
+  if (snapshot_interval > 0.0)
+    snapshots = std::make_unique<io::SnapshotWriter>(run.path(), solver.shapes().shapes);
   double next_snapshot = 0.0;
   auto sample_due = [&]() {
     if (snapshots && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
@@ -594,6 +595,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
   }
   write_monitor("main");
+  const double main_wall = std::chrono::duration<double>(Clock::now() - main_start).count();
+  const double main_particle_steps =
+      static_cast<double>(main_steps) * static_cast<double>(solver.state().size());
 
   YAML::Node summary(YAML::NodeType::Map);
   const double wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();
@@ -606,6 +610,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   summary["main_phase_s"] = solver.time() - t0;
   summary["particle_steps"] = particle_steps;
   summary["particle_steps_per_s"] = wall_time > 0.0 ? static_cast<double>(particle_steps) / wall_time : 0.0;
+  // The main phase alone (what bench/dem compares): no insertion or settling.
+  summary["main_wall_time_s"] = main_wall;
+  summary["main_particle_steps_per_s"] = main_wall > 0.0 ? main_particle_steps / main_wall : 0.0;
   summary["snapshots"] = snapshots ? static_cast<long>(snapshots->snapshots().size()) : 0L;
   const auto& c = solver.counters();
   YAML::Node contact;
