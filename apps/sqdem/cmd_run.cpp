@@ -3,6 +3,7 @@
 
 #include "app_support.hpp"
 #include "commands.hpp"
+#include "sqdem/sim/dem_scene.hpp"
 #include "sqdem/sim/run.hpp"
 
 namespace sqdem::app {
@@ -14,11 +15,19 @@ Action add_run_command(CLI::App& app) {
   cmd->add_option("--out,-o", o->out_dir, "output directory")->required();
   cmd->add_option("--set", o->overrides, "override a deck value: key.path=value (repeatable)");
   cmd->add_flag("--overwrite", o->overwrite, "allow writing into a non-empty output directory");
-  return [o]() {
+  auto latest = std::make_shared<bool>(false);
+  cmd->add_flag("--restart", *latest, "continue from the newest checkpoint in the output directory");
+  cmd->add_option("--restart-from", o->restart, "continue from this checkpoint file")
+      ->check(CLI::ExistingFile);
+  return [o, latest]() {
+    if (*latest && o->restart.empty()) o->restart = "latest";
     try {
       return sim::run(*o, Registry::global());
     } catch (const DeckError& e) {
       return report_deck_error(e);
+    } catch (const sim::RunInterrupted& e) {
+      std::cerr << "sqdem run: " << e.what() << "\n";
+      return 130;
     }
   };
 }

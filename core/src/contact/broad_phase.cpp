@@ -18,6 +18,16 @@ CellListBroadPhase::CellListBroadPhase(const BroadPhaseOptions& options) : optio
   }
 }
 
+void CellListBroadPhase::restore(const Kokkos::View<const Vec3*>& reference_positions,
+                                 const Kokkos::View<const CandidatePair*>& pairs, int num_pairs) {
+  reference_positions_ = Kokkos::View<Vec3*>("reference_positions", reference_positions.extent(0));
+  Kokkos::deep_copy(reference_positions_, reference_positions);
+  pairs_ = PairView("pairs", static_cast<std::size_t>(num_pairs));
+  if (num_pairs > 0) Kokkos::deep_copy(pairs_, Kokkos::subview(pairs, std::make_pair(0, num_pairs)));
+  num_pairs_ = num_pairs;
+  builds_ = std::max(builds_, 1);
+}
+
 bool CellListBroadPhase::needs_rebuild(const PositionView& positions) const {
   if (builds_ == 0 || positions.extent(0) != reference_positions_.extent(0)) return true;
   const auto ref = reference_positions_;

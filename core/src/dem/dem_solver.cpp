@@ -3,7 +3,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
+#include <type_traits>
 #include <unordered_map>
 
 #include "sqdem/contact/broad_phase.hpp"
@@ -455,6 +457,85 @@ void DemSolver::step() {
   t0 = Clock::now();
   second_half_kick(state_, options_.dt, options_.gravity);
   timers_.integration += seconds_since(t0);
+}
+
+namespace {
+
+// Trivially copyable records as raw 64-bit words.
+template <class T>
+std::vector<std::int64_t> to_words(const Kokkos::View<T*>& view) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
+  const std::size_t words = (sizeof(T) + 7) / 8;
+  std::vector<std::int64_t> out(words * h.extent(0), 0);
+  for (std::size_t i = 0; i < h.extent(0); ++i) std::memcpy(&out[i * words], &h(i), sizeof(T));
+  return out;
+}
+
+template <class T>
+void from_words(const std::vector<std::int64_t>& words_in, Kokkos::View<T*>& view, const std::string& name) {
+  const std::size_t words = (sizeof(T) + 7) / 8;
+  if (words_in.size() % words != 0)
+    throw std::runtime_error("checkpoint array " + name + " has a wrong size");
+  const std::size_t n = words_in.size() / words;
+  view = Kokkos::View<T*>(name, n);
+  auto h = Kokkos::create_mirror_view(view);
+  for (std::size_t i = 0; i < n; ++i) std::memcpy(static_cast<void*>(&h(i)), &words_in[i * words], sizeof(T));
+  Kokkos::deep_copy(view, h);
+}
+
+io::ExtraArray words_array(const std::string& name, std::vector<std::int64_t> words) {
+  const std::size_t n = words.size();
+  return io::ExtraArray::integers(name, {n}, std::move(words));
+}
+
+const io::ExtraArray& need(const io::CheckpointData& c, const std::string& name) {
+  const io::ExtraArray* a = c.find_extra(name);
+  if (!a) throw std::runtime_error("checkpoint lacks the DEM array '" + name + "'");
+  return *a;
+}
+
+}  // namespace
+
+std::vector<io::ExtraArray> DemSolver::history() const {
+  const Impl& m = *impl_;
+  const int n = m.broad.num_pairs();
+  Kokkos::View<contact::CandidatePair*> pairs("pairs", static_cast<std::size_t>(n));
+  if (n > 0) Kokkos::deep_copy(pairs, Kokkos::subview(m.broad.pairs(), std::make_pair(0, n)));
+  Kokkos::View<Vec3*> ref("ref", m.broad.reference_positions().extent(0));
+  Kokkos::deep_copy(ref, m.broad.reference_positions());
+  return {words_array("dem_pairs", to_words(pairs)),
+          words_array("dem_reference_positions", to_words(ref)),
+          words_array("dem_pair_state", to_words(m.pair_state)),
+          words_array("dem_pair_spring", to_words(m.pair_spring)),
+          words_array("dem_wall_spring", to_words(m.wall_spring)),
+          words_array("dem_external_force", to_words(external_force_)),
+          words_array("dem_rebuilds", {rebuilds_, deleted_})};
+}
+
+void DemSolver::restore_history(const io::CheckpointData& c) {
+  Impl& m = *impl_;
+  Kokkos::View<contact::CandidatePair*> pairs;
+  Kokkos::View<Vec3*> ref;
+  from_words(need(c, "dem_pairs").as_integers(), pairs, "dem_pairs");
+  from_words(need(c, "dem_reference_positions").as_integers(), ref, "dem_reference_positions");
+  m.broad.restore(ref, pairs, static_cast<int>(pairs.extent(0)));
+  from_words(need(c, "dem_pair_state").as_integers(), m.pair_state, "pair_state");
+  from_words(need(c, "dem_pair_spring").as_integers(), m.pair_spring, "pair_spring");
+  from_words(need(c, "dem_wall_spring").as_integers(), m.wall_spring, "wall_spring");
+  from_words(need(c, "dem_external_force").as_integers(), external_force_, "external_force");
+  m.pair_geometry = Kokkos::View<contact::ContactGeometry*>("pair_geometry", pairs.extent(0));
+  m.radius = Kokkos::View<double*>("bounding_radius", state_.size());
+  const auto radius = m.radius;
+  const auto shape = state_.shape;
+  const auto bounding = shapes_.bounding_radius;
+  Kokkos::parallel_for(
+      "sqdem::dem::radii", state_.size(), KOKKOS_LAMBDA(const int i) { radius(i) = bounding(shape(i)); });
+  const auto& counts = need(c, "dem_rebuilds").as_integers();
+  rebuilds_ = counts.at(0);
+  deleted_ = counts.at(1);
+  if (pairs.extent(0) != m.pair_state.extent(0) || m.wall_spring.extent(0) != state_.size() * walls_.size())
+    throw std::runtime_error("checkpoint DEM history does not match its particles");
 }
 
 double DemSolver::translational_energy() const {

@@ -66,9 +66,15 @@ void RunDirectory::write_summary(const YAML::Node& summary) const {
 }
 
 CsvWriter::CsvWriter(const fs::path& file, const std::vector<std::string>& columns,
-                     const std::vector<std::string>& units)
+                     const std::vector<std::string>& units, bool append)
     : file_(file), temporary_(file.string() + ".tmp"), out_(temporary_) {
   if (!out_) throw std::runtime_error("cannot write " + temporary_.string());
+  std::error_code ec;
+  if (append && fs::exists(file, ec)) {
+    std::ifstream previous(file);
+    out_ << previous.rdbuf();
+    return;
+  }
   for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
   out_ << "\n#";
   for (std::size_t i = 0; i < units.size(); ++i) out_ << (i ? "," : "") << units[i];

@@ -3,13 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "sqdem/dem/insertion.hpp"
 #include "sqdem/dem/time_step.hpp"
 #include "sqdem/geometry/shape_validation.hpp"
+#include "sqdem/io/checkpoint.hpp"
 #include "sqdem/io/particle_snapshots.hpp"
 
 namespace sqdem::sim {
@@ -119,6 +122,10 @@ Schema output_schema() {
   s.real("progress_interval", 10.0, "s", "wall-clock seconds between progress lines").greater_than(0.0);
   s.real("snapshot_interval", 0.0, "s",
          "interval of particle snapshots (HDF5 + particles.xmf for ParaView) in the main phase; 0 = none")
+      .at_least(0.0);
+  s.real("checkpoint_interval", 0.0, "s",
+         "interval of checkpoints in the main phase (also one at its end); 0 = none. SIGINT/SIGTERM always "
+         "write one and stop")
       .at_least(0.0);
   return s;
 }
@@ -281,7 +288,7 @@ bool has_dem_scene(const Params& root) { return root.has("particles") && !root.l
 
 namespace {
 
-Scene build_scene(const Params& root, Registry& registry) {
+Scene build_scene(const Params& root, Registry& registry, const io::CheckpointData* restart) {
   Scene scene;
   if (!root.has("domain"))
     throw ParamError(root.where() + ": a deck with particles needs a 'domain' section");
@@ -359,6 +366,29 @@ Scene build_scene(const Params& root, Registry& registry) {
   options.box = box;
   options.delete_below_z = dem_p.real("delete_below_z") > -1e29 ? dem_p.real("delete_below_z")
                                                                 : -std::numeric_limits<double>::infinity();
+
+  if (restart) {
+    // Checkpoints are written in the main phase, after every pour. The
+    // solver's constructor recomputes forces and history; both are put back
+    // from the checkpoint so the continuation is bit for bit.
+    for (auto& pour : scene.pours) pour.remaining = 0;
+    dem::ParticleState saved = restart->particles;
+    Kokkos::View<Vec3*> force("force", saved.size()), torque("torque", saved.size());
+    Kokkos::deep_copy(force, saved.force);
+    Kokkos::deep_copy(torque, saved.torque);
+    auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), saved.id);
+    for (std::size_t i = 0; i < ids.extent(0); ++i)
+      scene.next_id = std::max<std::int64_t>(scene.next_id, ids(i) + 1);
+    auto law = registry.create<ContactLaw>("contact", root.section("contact"));
+    scene.solver = std::make_unique<dem::DemSolver>(saved, shapes, materials, std::move(law), walls, options);
+    Kokkos::deep_copy(scene.solver->state().force, force);
+    Kokkos::deep_copy(scene.solver->state().torque, torque);
+    scene.solver->restore_history(*restart);
+    scene.solver->set_clock(restart->time, restart->step);
+    std::istringstream rng(restart->rng_state);
+    rng >> scene.rng;
+    return scene;
+  }
 
   // The first insertion: every fill group, and the first layer of pours.
   std::vector<Vec3> centres;
@@ -456,11 +486,14 @@ std::string fixed(double v, int digits) {
 struct PreparedDemScene {
   Scene scene;
   std::vector<std::unique_ptr<Observer>> observers;
+  std::optional<io::CheckpointData> restart;
 };
 
-std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry& registry) {
+std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry& registry,
+                                                    const std::string& restart_from) {
   auto prepared = std::make_shared<PreparedDemScene>();
-  prepared->scene = build_scene(root, registry);
+  if (!restart_from.empty()) prepared->restart = io::read_checkpoint(restart_from);
+  prepared->scene = build_scene(root, registry, prepared->restart ? &*prepared->restart : nullptr);
   for (const Params& o : root.list("observers"))
     prepared->observers.push_back(registry.create<Observer>("observer", o));
   return prepared;
@@ -483,10 +516,11 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
              " s exceeds the safe limit 0.5 x Rayleigh time = " +
              io::CsvWriter::number(0.5 * scene.rayleigh_time) + " s; contacts may gain energy");
 
+  const bool restarting = prepared.restart.has_value();
   io::CsvWriter monitor(run.monitor_path("dem"),
                         {"time", "phase", "particles", "kinetic_translational", "kinetic_rotational",
                          "contacts", "wall_contacts", "rms_speed"},
-                        {"s", "-", "-", "J", "J", "-", "-", "m/s"});
+                        {"s", "-", "-", "J", "J", "-", "-", "m/s"}, restarting);
   const double monitor_interval = out_p.real("monitor_interval");
   const double progress_interval = out_p.real("progress_interval");
   double next_monitor = 0.0;
@@ -512,7 +546,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   double settle_time = 0.0;
   std::size_t pending = 0;
   for (const auto& p : scene.pours) pending += p.remaining;
-  if (pending > 0 || settle.boolean("enabled")) {
+  if (!restarting && (pending > 0 || settle.boolean("enabled"))) {
     double next_check = settle.real("check_interval");
     const double max_time = settle.real("max_time");
     double settle_start = INFINITY;
@@ -548,10 +582,28 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   }
 
   // Main phase: orifices open at their times; observers sample.
-  const double t0 = solver.time();
+  auto restored = [&](const char* name, std::size_t k) {
+    const io::ExtraArray* a = prepared.restart->find_extra(name);
+    if (!a) throw std::runtime_error(std::string("checkpoint lacks '") + name + "'");
+    return a->as_doubles().at(k);
+  };
+  const double t0 = restarting ? restored("main_schedule", 0) : solver.time();
+  const long first_step = restarting ? static_cast<long>(restored("main_schedule", 1)) : 0;
+  if (restarting) {
+    next_monitor = restored("main_schedule", 2);
+    log.line("restarted from the checkpoint at t = " + fixed(solver.time(), 6) + " s, step " +
+             std::to_string(solver.steps()) + "; observers start again from here");
+    // Earlier observer output is kept beside the new one, never overwritten.
+    for (auto& o : observers) {
+      const auto csv = run.monitor_path(o->name());
+      if (std::filesystem::exists(csv))
+        std::filesystem::rename(
+            csv, run.monitor_path(o->name() + ".before-step-" + std::to_string(solver.steps())));
+    }
+  }
   for (const auto& [wall, open_at] : scene.orifices) solver.walls()[wall].orifice_open_time = t0 + open_at;
   for (auto& o : observers) o->start(run);
-  std::vector<double> next_sample(observers.size(), 0.0);
+  std::vector<double> next_sample(observers.size(), restarting ? solver.time() - t0 : 0.0);
   const double end_time = dem_p.real("end_time");
   // Snapshots carry main-phase time, the clock observers see, so that
   // `sqdem analyze` on them reproduces the in-run observers.
@@ -559,7 +611,27 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   std::unique_ptr<io::SnapshotWriter> snapshots;
   if (snapshot_interval > 0.0)
     snapshots = std::make_unique<io::SnapshotWriter>(run.path(), solver.shapes().shapes);
-  double next_snapshot = 0.0;
+  double next_snapshot = restarting ? restored("main_schedule", 3) : 0.0;
+  const double checkpoint_interval = out_p.real("checkpoint_interval");
+  double next_checkpoint = checkpoint_interval;
+  if (restarting) next_checkpoint = restored("main_schedule", 4);
+  io::install_checkpoint_signal_handlers();
+  auto write_checkpoint = [&](long main_step) {
+    io::CheckpointData c;
+    c.particles = solver.state();
+    c.time = solver.time();
+    c.step = solver.steps();
+    std::ostringstream rng;
+    rng << scene.rng;
+    c.rng_state = rng.str();
+    c.extras = solver.history();
+    c.extras.push_back(io::ExtraArray::doubles(
+        "main_schedule", {5},
+        {t0, static_cast<double>(main_step), next_monitor, next_snapshot, next_checkpoint}));
+    const auto path = io::checkpoint_path(run.path(), solver.steps());
+    io::write_checkpoint(path, c);
+    return path;
+  };
   auto sample_due = [&]() {
     if (snapshots && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
       snapshots->write(solver.state(), solver.time() - t0, solver.steps());
@@ -578,12 +650,23 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
         next_sample[k] += observers[k]->interval();
       }
   };
-  sample_due();
+  if (!restarting) sample_due();
   const auto main_start = Clock::now();
   const long main_steps = static_cast<long>(std::ceil(end_time / dt - 1e-9));
-  for (long s = 0; s < main_steps; ++s) {
+  for (long s = first_step; s < main_steps; ++s) {
     advance("main");
     sample_due();
+    if (checkpoint_interval > 0.0 && solver.time() - t0 >= next_checkpoint - 1e-12 * dt) {
+      next_checkpoint += checkpoint_interval;
+      log.line("checkpoint " + write_checkpoint(s + 1).string());
+    }
+    if (io::checkpoint_requested()) {
+      const auto path = write_checkpoint(s + 1);
+      log.line("signal " + std::to_string(io::checkpoint_signal()) + ": checkpoint " + path.string() +
+               "; continue with: sqdem run DECK --out " + run.path().string() + " --restart");
+      throw RunInterrupted("interrupted by signal " + std::to_string(io::checkpoint_signal()) +
+                           "; checkpoint written to " + path.string());
+    }
     if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
       last_progress = Clock::now();
       const double done = static_cast<double>(s + 1) / static_cast<double>(main_steps);
@@ -595,9 +678,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
   }
   write_monitor("main");
+  if (checkpoint_interval > 0.0) log.line("final checkpoint " + write_checkpoint(main_steps).string());
   const double main_wall = std::chrono::duration<double>(Clock::now() - main_start).count();
   const double main_particle_steps =
-      static_cast<double>(main_steps) * static_cast<double>(solver.state().size());
+      static_cast<double>(main_steps - first_step) * static_cast<double>(solver.state().size());
 
   YAML::Node summary(YAML::NodeType::Map);
   const double wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();

@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "sqdem/io/checkpoint.hpp"
 #include "sqdem/io/run_directory.hpp"
 #include "sqdem/sim/deck_schema.hpp"
 #include "sqdem/sim/dem_scene.hpp"
@@ -17,10 +18,23 @@ int run(const RunOptions& options, Registry& registry) {
   const Params& root = deck.root();
   // Scene construction checks what the schema cannot (regions, names) and
   // also fails before the output directory is created.
+  std::string checkpoint;
+  if (!options.restart.empty()) {
+    if (!has_dem_scene(root))
+      throw std::runtime_error("--restart: " + options.deck_file + " has no DEM scene");
+    if (options.restart == "latest") {
+      const auto latest = io::latest_checkpoint(options.out_dir);
+      if (!latest)
+        throw std::runtime_error("--restart: no checkpoint in " + options.out_dir + "/checkpoints");
+      checkpoint = latest->string();
+    } else {
+      checkpoint = options.restart;
+    }
+  }
   std::shared_ptr<PreparedDemScene> dem_scene;
-  if (has_dem_scene(root)) dem_scene = prepare_dem_scene(root, registry);
+  if (has_dem_scene(root)) dem_scene = prepare_dem_scene(root, registry, checkpoint);
 
-  io::RunDirectory out(options.out_dir, options.overwrite);
+  io::RunDirectory out(options.out_dir, options.overwrite || !checkpoint.empty());
   out.write_file("deck.resolved.yaml",
                  "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
   out.log().line("sqdem " SQDEM_VERSION_STRING ": case '" + root.string("name") + "' from " +

@@ -54,6 +54,13 @@ class CellListBroadPhase {
     return d;
   }
   Vec3 box_length() const { return length_; }
+  // Positions at the last build (what needs_rebuild() compares against).
+  Kokkos::View<const Vec3*> reference_positions() const { return reference_positions_; }
+  // Restores a list built earlier (restart from a checkpoint): the pairs in
+  // their original order and the positions they were built at, so that the
+  // next needs_rebuild() and every later step match an uninterrupted run.
+  void restore(const Kokkos::View<const Vec3*>& reference_positions,
+               const Kokkos::View<const CandidatePair*>& pairs, int num_pairs);
   const BroadPhaseOptions& options() const { return options_; }
 
  private:

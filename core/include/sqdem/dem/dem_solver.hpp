@@ -16,6 +16,7 @@
 #include "sqdem/dem/particle_state.hpp"
 #include "sqdem/dem/shape_table.hpp"
 #include "sqdem/dem/walls.hpp"
+#include "sqdem/io/checkpoint.hpp"
 #include "sqdem/observer.hpp"
 
 namespace sqdem::dem {
@@ -67,6 +68,12 @@ class DemSolver {
   // Appends particles (host arrays of the new ones, same layout as the
   // state) and rebuilds the neighbour list. Their ids must be new.
   void add_particles(const ParticleState& more);
+
+  // Contact history and neighbour list as checkpoint arrays, and back: with
+  // the particle state (forces included) this is all a step reads, so a
+  // restored solver continues bit for bit as an uninterrupted one.
+  std::vector<io::ExtraArray> history() const;
+  void restore_history(const io::CheckpointData& checkpoint);
 
   // Restores time and step (restart); the state is set through state().
   void set_clock(double time, long steps) {

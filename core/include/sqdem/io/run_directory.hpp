@@ -50,8 +50,10 @@ class RunDirectory {
 // CSV with a header row of column names and a comment row of units.
 class CsvWriter {
  public:
+  // With `append`, an existing file's rows are kept and new rows follow
+  // them (a restarted run); the header is written only for a new file.
   CsvWriter(const std::filesystem::path& file, const std::vector<std::string>& columns,
-            const std::vector<std::string>& units);
+            const std::vector<std::string>& units, bool append = false);
   ~CsvWriter();  // renames the temporary file into place
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;

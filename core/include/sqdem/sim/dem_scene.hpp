@@ -5,6 +5,8 @@
 // snapshots and checkpoints.
 #include <memory>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "sqdem/dem/dem_solver.hpp"
 #include "sqdem/io/run_directory.hpp"
@@ -25,8 +27,16 @@ bool has_dem_scene(const Params& root);
 // materials, walls, shapes, the first insertion, the contact law and the
 // observers. Problems found here (a region too small, an unknown material)
 // are ParamErrors located in the deck.
+// With `restart_from` (a checkpoint file) the scene is rebuilt from it
+// instead of inserting particles, and the run continues its main phase.
 struct PreparedDemScene;
-std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry& registry);
+std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry& registry,
+                                                    const std::string& restart_from = "");
+
+// Thrown when SIGINT/SIGTERM stopped a run after writing a checkpoint.
+struct RunInterrupted : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 // Runs a prepared scene; returns its summary entries. Progress goes to the log.
 YAML::Node run_dem_scene(PreparedDemScene& scene, const Params& root, io::RunDirectory& run);

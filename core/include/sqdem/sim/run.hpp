@@ -13,6 +13,9 @@ struct RunOptions {
   std::string out_dir;
   std::vector<std::string> overrides;  // --set key.path=value
   bool overwrite = false;
+  // Continue a run from a checkpoint: "latest" takes the newest one in
+  // out_dir/checkpoints; the run directory is reused and its files kept.
+  std::string restart;
 };
 
 // Loads, validates and runs; throws DeckError before anything is written if

@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# Usage: restart_test.sh SQDEM DECK WORK_DIR
+# A restarted run must continue exactly as the uninterrupted one: the final
+# particle state (every array, every bit) equals the reference's.
+set -euo pipefail
+sqdem="$1"; deck="$2"; work="$3"
+rm -rf "$work"; mkdir -p "$work"
+compare() {  # compare FINAL_A FINAL_B
+  /usr/bin/python3 - "$1" "$2" <<'PY'
+import sys, h5py, numpy as np
+a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
+names = sorted(a["particles"].keys())
+assert names == sorted(b["particles"].keys()), names
+for n in names:
+    x, y = a["particles"][n][()], b["particles"][n][()]
+    assert x.shape == y.shape and x.tobytes() == y.tobytes(), f"{n} differs"
+assert a.attrs["step"] == b.attrs["step"] and a.attrs["time"] == b.attrs["time"]
+print(f"bit-identical: {len(names)} particle arrays of {a['particles']['id'].shape[0]} particles at step {a.attrs['step']}")
+PY
+}
+# Reference: uninterrupted. Checkpoints at 0.1, 0.2 and the end.
+"$sqdem" run "$deck" --out "$work/ref" >/dev/null
+mapfile -t cps < <(ls "$work/ref/checkpoints"/checkpoint_*.h5 | sort)
+(( ${#cps[@]} >= 3 )) || { echo "expected 3 checkpoints, got ${#cps[@]}"; exit 1; }
+final="${cps[-1]}"
+
+# 1. Restart from the first checkpoint in a copy of the run directory.
+cp -r "$work/ref" "$work/resumed"
+rm "$work/resumed/checkpoints/$(basename "${cps[1]}")" "$work/resumed/checkpoints/$(basename "$final")"
+"$sqdem" run "$deck" --out "$work/resumed" --restart-from "$work/resumed/checkpoints/$(basename "${cps[0]}")" >/dev/null
+compare "$final" "$work/resumed/checkpoints/$(basename "$final")"
+# The monitor kept its first rows and continued after them.
+[[ $(grep -c ',main,' "$work/resumed/monitors/dem.csv") -ge $(grep -c ',main,' "$work/ref/monitors/dem.csv") ]]
+
+# 2. SIGINT in the main phase: a checkpoint, exit code 130, then --restart finishes the run.
+"$sqdem" run "$deck" --out "$work/interrupted" --set output.checkpoint_interval=0.05 >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  ls "$work/interrupted/checkpoints"/checkpoint_*.h5 >/dev/null 2>&1 && break
+  sleep 0.05
+done
+kill -INT "$pid"
+set +e; wait "$pid"; code=$?; set -e
+if [[ $code -eq 0 ]]; then
+  echo "note: the run finished before the signal; the restart below continues from its last checkpoint"
+elif [[ $code -ne 130 ]]; then
+  echo "interrupted run exited $code, expected 130"; exit 1
+fi
+latest=$(ls "$work/interrupted/checkpoints"/checkpoint_*.h5 | sort | tail -1)
+# Continue from the latest (the signal's) checkpoint, with the reference's checkpoint plan.
+rm -f "$work/interrupted/checkpoints/$(basename "$final")"
+"$sqdem" run "$deck" --out "$work/interrupted" --restart-from "$latest" >/dev/null
+compare "$final" "$work/interrupted/checkpoints/$(basename "$final")"
+echo "1 passed, 0 failed"
