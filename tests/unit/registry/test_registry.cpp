@@ -40,7 +40,7 @@ TEST(Registry, UnknownCategoryIsAnError) {
 TEST(Registry, AbiMismatchIsRefused) {
   sqdem::Registry r({SQDEM_BAD_PLUGIN_DIR});
   const std::string message = failure(r, "abi-mismatch");
-  EXPECT_NE(message.find("plugin ABI version 2 (core has 1)"), std::string::npos) << message;
+  EXPECT_NE(message.find("plugin ABI version 3 (core has 2)"), std::string::npos) << message;
 }
 
 TEST(Registry, DlopenFailureCarriesDlerror) {
