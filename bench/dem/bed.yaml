@@ -9,7 +9,7 @@ walls:
   - {type: plane, point: [0, 0, 0], normal: [0, 0, 1], material: glass}
 particles:
   - {count: 5000, semi_axes: [0.002, 0.002, 0.002], material: glass,
-     region: {lower: [0, 0, 0], upper: [0.1, 0.1, 0.12]}}
+     region: {lower: [0, 0, 0.02], upper: [0.1, 0.1, 0.14]}, insertion: pour, pour_interval: 0.04}
 contact: {model: hertz-mindlin}
 dem:
   dt: 3.5e-5

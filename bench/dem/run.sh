@@ -44,12 +44,12 @@ print(f"| {sys.argv[2]} | {d['main_particle_steps_per_s']:.3g} | {int(last['cont
 PY
 done
 if command -v lmp >/dev/null; then
-  (cd "$work" && lmp -in "$here/in.bed" -var N "$n" -var SETTLE 15000 -log lammps.log >/dev/null)
+  (cd "$work" && lmp -in "$here/in.bed" -var SETTLE 15000 -log lammps.log >/dev/null)
   /usr/bin/python3 - "$work/lammps.log" "$n" >>"$out" <<'PY'
 import re, sys
 loops = re.findall(r"Loop time of ([0-9.e+-]+) on \d+ procs for (\d+) steps with (\d+) atoms", open(sys.argv[1]).read())
 t, steps, atoms = loops[-1]
-print(f"| LAMMPS granular (spheres) | {int(steps) * int(atoms) / float(t):.3g} | | | | | | | |")
+print(f"| LAMMPS granular, {atoms} spheres | {int(steps) * int(atoms) / float(t):.3g} | | | | | | | |")
 PY
 fi
 echo "bench/dem: wrote $out"
