@@ -53,14 +53,17 @@ struct Pair {
   double width;  // exact width along the constructed common normal
 };
 
-std::vector<Pair> make_pairs(const Family& f, int n, std::mt19937_64& rng) {
+// width_lo..width_hi: log-uniform width along the constructed normal;
+// separated pairs (a gap) when `gap` is set.
+std::vector<Pair> make_pairs(const Family& f, int n, std::mt19937_64& rng, double width_lo = 1e-4,
+                             double width_hi = 5e-2, bool gap = false) {
   std::vector<Pair> v(n);
   std::uniform_real_distribution<double> P(-1.0, 1.0);
   for (auto& p : v) {
     p.A = make_posed(draw(f, rng), Vec3{P(rng), P(rng), P(rng)},
                      rotation_matrix(testing::random_rotation(rng)));
     p.B = make_posed(draw(f, rng), Vec3{}, rotation_matrix(testing::random_rotation(rng)));
-    p.width = testing::log_uniform(rng, 1e-4, 5e-2);
+    p.width = (gap ? -1.0 : 1.0) * testing::log_uniform(rng, width_lo, width_hi);
     testing::place_pair(p.A, p.B, testing::random_unit(rng), p.width);
   }
   return v;
@@ -70,6 +73,7 @@ struct Stats {
   double ns = 0.0, mean_it = 0.0, fallback_rate = 0.0, failure_rate = 0.0, max_err = 0.0;
   double polish_rate = 0.0,
          miss_rate = 0.0;  // warm: resolved by the warm polish alone / sent on to the full method
+  double certificate_rate = 0.0, obb_rate = 0.0, contact_rate = 0.0;
   long calls = 0;
 };
 
@@ -146,6 +150,9 @@ Stats run_warm(std::vector<Pair> pairs, const NewtonOptions& opt, double angle, 
   s.failure_rate = static_cast<double>(c.failures) / c.pairs;
   s.polish_rate = static_cast<double>(c.warm_polish) / c.pairs;
   s.miss_rate = static_cast<double>(c.warm_misses) / c.pairs;
+  s.certificate_rate = static_cast<double>(c.separation_certificates) / c.pairs;
+  s.obb_rate = static_cast<double>(c.obb_rejects) / c.pairs;
+  s.contact_rate = static_cast<double>(c.contacts) / c.pairs;
   return s;
 }
 
@@ -207,6 +214,27 @@ int main(int argc, char** argv) {
       std::printf("%-26s %10.0f %8.2f %10.1e %10.1e %7.1f%% %9.1e %10.1e\n", f.name, warm.ns, warm.mean_it,
                   warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate,
                   warm.max_err);
+    }
+    // Candidates of a skin list that do not touch: gap 1e-4..1e-1 d_v along
+    // the constructed normal, DEM-like motion (some pairs close up and touch).
+    // Without the certificate each such call is an OBB test and, when the
+    // boxes overlap, a cold midway solve that proves the separation again.
+    std::printf(
+        "\n== Separated candidates (gap 1e-4..1e-1 d_v), 20 steps of 2e-4 rad and 1e-4 d_v: separation "
+        "certificate off / on ==\n");
+    std::printf("%-26s %9s %7s %7s | %9s %7s %7s %7s | %8s %9s\n", "family", "off ns", "off it", "OBB",
+                "on ns", "on it", "OBB", "cert", "contact", "warm-cold");
+    for (const auto& f : families) {
+      if (f.base.kind() == geometry::ShapeKind::Sphere && !f.random_sq) continue;
+      auto pairs = make_pairs(f, npairs, rng, 1e-4, 1e-1, true);
+      NewtonOptions off;
+      off.use_separation_certificate = false;
+      std::mt19937_64 rng_off(7), rng_on(7);  // same motion for both runs
+      const Stats a = run_warm(pairs, off, 2e-4, 1e-4, 20, rng_off);
+      const Stats b = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng_on);
+      std::printf("%-26s %9.0f %7.2f %6.1f%% | %9.0f %7.2f %6.1f%% %6.1f%% | %7.2f%% %9.1e\n", f.name, a.ns,
+                  a.mean_it, 100.0 * a.obb_rate, b.ns, b.mean_it, 100.0 * b.obb_rate,
+                  100.0 * b.certificate_rate, 100.0 * b.contact_rate, b.max_err);
     }
     if (quick) {
       std::printf("\n(sink %g)\n", sink);

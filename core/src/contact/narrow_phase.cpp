@@ -48,6 +48,7 @@ struct NarrowPhaseKernel {
     dst.contacts += src.contacts;
     dst.warm_polish += src.warm_polish;
     dst.warm_misses += src.warm_misses;
+    dst.separation_certificates += src.separation_certificates;
   }
 };
 

@@ -17,14 +17,15 @@ namespace sqdem::contact {
 // produced a trustworthy answer, so it is neither a contact nor a miss.
 enum ContactStatus : unsigned {
   kConverged = 0u,
-  kWarmStarted = 1u << 0,     // Newton started from the stored pair state
-  kRejectedByObb = 1u << 1,   // separating axis found, no Newton run
-  kFallbackCold = 1u << 2,    // warm start failed, restarted cold
-  kFallbackMorph = 1u << 3,   // continuation from volume-equivalent spheres
-  kFallbackRobust = 1u << 4,  // slow damped method
-  kUnresolved = 1u << 5,      // nothing converged: flag, never a silent miss
-  kWarmPolish = 1u << 6,      // resolved from the stored normal alone (no midway solve)
-  kWarmMiss = 1u << 7,        // the warm polish could not decide; the full method ran
+  kWarmStarted = 1u << 0,            // Newton started from the stored pair state
+  kRejectedByObb = 1u << 1,          // separating axis found, no Newton run
+  kFallbackCold = 1u << 2,           // warm start failed, restarted cold
+  kFallbackMorph = 1u << 3,          // continuation from volume-equivalent spheres
+  kFallbackRobust = 1u << 4,         // slow damped method
+  kUnresolved = 1u << 5,             // nothing converged: flag, never a silent miss
+  kWarmPolish = 1u << 6,             // resolved from the stored normal alone (no midway solve)
+  kWarmMiss = 1u << 7,               // the warm polish could not decide; the full method ran
+  kSeparationCertificate = 1u << 8,  // separated along the stored direction: no solve run
 };
 
 struct ContactGeometry {
@@ -39,7 +40,8 @@ struct ContactGeometry {
 
 // Per-pair state the caller keeps between steps (contact history keyed by
 // the pair): the last midway point (in both body frames, so it moves with the bodies) and multiplier for the
-// warm start and the OBB axis that separated the pair last time.
+// warm start, the OBB axis that separated the pair last time, and a
+// separating direction found by the last solve that proved separation.
 struct PairState {
   Vec3 midway_in_a;          // last midway point in A's body frame ...
   Vec3 midway_in_b;          // ... and in B's: both follow their body's rigid motion
@@ -48,6 +50,12 @@ struct PairState {
   double lambda = 1.0;       // multiplier of the last solve (> 0)
   int separating_axis = -1;  // 0..14, -1 = none cached
   bool valid = false;        // midway/lambda hold a converged solve
+  // Separation certificate: a direction (in both body frames, carried by the
+  // rotations like the normal) along which the last solve found a gap.
+  // Re-checked exactly on the next call (superquadric_contact.hpp).
+  Vec3 separation_in_a;
+  Vec3 separation_in_b;
+  bool has_separation = false;
 };
 
 // Counters a run reports at its end (summary.json "contact" block).
@@ -62,11 +70,14 @@ struct ContactCounters {
   long contacts = 0;     // pairs with in_contact
   long warm_polish = 0;  // pairs resolved by the warm polish alone
   long warm_misses = 0;  // warm polish tried, full method needed (not a fallback: no accuracy lost)
+  long separation_certificates = 0;  // pairs proved separated by the stored direction (no OBB, no Newton)
 
   KOKKOS_INLINE_FUNCTION void add(const ContactGeometry& g) {
     ++pairs;
     if (g.status & kRejectedByObb) {
       ++obb_rejects;
+    } else if (g.status & kSeparationCertificate) {
+      ++separation_certificates;
     } else {
       ++newton_solves;
     }
@@ -89,6 +100,7 @@ struct ContactCounters {
     contacts += o.contacts;
     warm_polish += o.warm_polish;
     warm_misses += o.warm_misses;
+    separation_certificates += o.separation_certificates;
     return *this;
   }
 };

@@ -6,7 +6,9 @@
 // Pair state is indexed like the candidate list. When the broad phase
 // rebuilds, the caller (contact history keyed by global id pairs) must carry
 // the states over to the new indices or reset them (state.valid = false
-// only costs a cold start).
+// only costs a cold start). Separated pairs with state.has_separation are
+// worth carrying too: their certificate skips the solve (~50 ns instead of
+// ~1 us for AR-2 ellipsoids).
 #include <sqdem/contact/broad_phase.hpp>
 #include <sqdem/contact/superquadric_contact.hpp>
 

@@ -19,6 +19,15 @@
 // points s_A(n) and s_B(-n). Using X tangentially keeps the point stable on
 // nearly parallel flat faces, where the support points slide fast.
 //
+// Separation certificate: a solve that proves a pair separated stores a
+// separating direction in both body frames (PairState::separation_in_a/b).
+// The next call first evaluates the gap n.(x_B - x_A) - h_A(n) - h_B(-n)
+// along that direction, carried by the rotations, with the exact support
+// functions: a positive gap along any direction proves separation, so the
+// pair is reported apart (kSeparationCertificate) without OBB or Newton.
+// In a settled DEM bed about a third of the skin-list candidates are such
+// pairs (bench/contact/RESULTS.md).
+//
 // Warm polish (warm_polish_contact): a pair in contact last call skips the
 // midway solve; its stored normal is polished directly and contact is
 // certified by a point inside both bodies. Anything undecided goes on to the
@@ -54,6 +63,9 @@ struct NewtonOptions {
   bool use_warm_polish = true;
   int warm_polish_iterations = 4;
   bool sphere_short_path = true;  // false forces spheres through Newton (tests)
+  // Separated pairs: re-check the stored separating direction before any
+  // solve (false: every separated candidate goes through OBB and Newton).
+  bool use_separation_certificate = true;
 };
 
 namespace detail {
@@ -317,13 +329,19 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
 // `start` (unit, or zero) is the previous contact normal carried with the
 // bodies: the polish starts there when it is closer to optimal (lower width)
 // than the midway normal.
+// A separated pair (s >= 1) gets the midway normal in `separating`: the
+// common normal of the scaled copies touching at X, a separating direction
+// up to the midway tolerance (the certificate re-checks it exactly).
 KOKKOS_INLINE_FUNCTION void midway_to_contact(const PosedShape& A, const PosedShape& B,
                                               const MidwayIterate& it, const Vec3& start, double tol,
-                                              ContactGeometry& g) {
+                                              ContactGeometry& g, Vec3& separating) {
   const GaugeEval ea = eval_gauge(A.shape, A, it.X), eb = eval_gauge(B.shape, B, it.X);
   const double s = 0.5 * (ea.G + eb.G);
-  if (!(s < 1.0)) return;  // scaled copies touch at s >= 1: no common interior point
   Vec3 n0 = normalized(ea.g / norm(ea.g) - eb.g / norm(eb.g));
+  if (!(s < 1.0)) {  // scaled copies touch at s >= 1: no common interior point
+    separating = n0;
+    return;
+  }
   if (A.shape.kind() != geometry::ShapeKind::SuperQuadric &&
       B.shape.kind() != geometry::ShapeKind::SuperQuadric) {
     // Ellipsoids: closed-form Newton; the contact point is the middle of the
@@ -360,6 +378,26 @@ KOKKOS_INLINE_FUNCTION void store_state(const PosedShape& A, const PosedShape& B
   state.normal_in_b = transpose_times(B.R, g.normal);
   state.lambda = lambda;
   state.valid = g.in_contact;
+  state.has_separation = false;  // the caller stores a separating direction for a separated pair
+}
+
+// Remember n (world, any length > 0) as the pair's separating direction.
+KOKKOS_INLINE_FUNCTION void store_separation(const PosedShape& A, const PosedShape& B, const Vec3& n,
+                                             PairState& state) {
+  state.separation_in_a = transpose_times(A.R, n);
+  state.separation_in_b = transpose_times(B.R, n);
+  state.has_separation = true;
+}
+
+// True when the stored direction, carried by both rotations, still shows a
+// gap. Exact up to round-off of the support functions (closed form, ~1e-16
+// relative), hence the 1e-12 relative margin; the gap is positively
+// homogeneous in n, so the direction needs no exact normalisation.
+KOKKOS_INLINE_FUNCTION bool separation_certified(const PosedShape& A, const PosedShape& B,
+                                                 const PairState& state) {
+  const Vec3 n = A.R * state.separation_in_a + B.R * state.separation_in_b;
+  const double ha = A.support(n), hb = B.support(-n);
+  return dot(n, B.x - A.x) - ha - hb > 1e-12 * (ha + hb);
 }
 
 // Warm polish: for a pair in contact last call, polish the stored normal
@@ -385,6 +423,7 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
     if (!(e.width > 0.0)) {  // n separates the bodies: exact no-contact certificate
       state.valid = false;
       state.separating_axis = -1;
+      store_separation(A, B, e.n, state);
       return true;
     }
     const Vec3 m = 0.5 * (e.support_a + e.support_b);
@@ -454,6 +493,13 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
   if (opt.sphere_short_path && A.shape.kind() == geometry::ShapeKind::Sphere &&
       B.shape.kind() == geometry::ShapeKind::Sphere)
     return sphere_sphere(A.x, A.shape.a, B.x, B.shape.a);
+  if (opt.use_separation_certificate && state.has_separation && !state.valid) {
+    if (detail::separation_certified(A, B, state)) {
+      g.status = kSeparationCertificate;
+      return g;
+    }
+    state.has_separation = false;  // the full method below finds a new one if still apart
+  }
   // As in LIGGGHTS: a pair in contact last time skips the OBB test.
   if (opt.use_obb && !state.valid) {
     const Obb oa{A.x, A.R, geometry::obb_half_extents(A.shape)};
@@ -516,10 +562,12 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
     state.valid = false;
     return g;
   }
-  detail::midway_to_contact(A, B, it, start_normal, opt.polish_tolerance, g);
-  // Keep the warm start only for pairs in contact: a separated pair goes
-  // back through the OBB test next time.
+  Vec3 separating;
+  detail::midway_to_contact(A, B, it, start_normal, opt.polish_tolerance, g, separating);
+  // Keep the warm start only for pairs in contact: a separated pair keeps
+  // its separating direction for the certificate instead.
   detail::store_state(A, B, it.X, it.lambda, g, state);
+  if (!g.in_contact) detail::store_separation(A, B, separating, state);
   return g;
 }
 
