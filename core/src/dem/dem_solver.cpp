@@ -97,7 +97,7 @@ void DemSolver::rebuild_neighbours() {
     old_spring = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_spring);
     old_index.reserve(static_cast<std::size_t>(old_count));
     for (int p = 0; p < old_count; ++p)
-      if (old_state(p).valid || norm2(old_spring(p)) > 0.0)
+      if (old_state(p).valid || old_state(p).has_separation || norm2(old_spring(p)) > 0.0)
         old_index.emplace(pair_key(ids(old_pairs(p).i), ids(old_pairs(p).j)), p);
   }
 

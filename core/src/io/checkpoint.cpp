@@ -45,32 +45,12 @@ void validate(const std::vector<ExtraArray>& extras) {
   }
 }
 
-template <class View>
-std::vector<double> flatten_vec3(const View& device) {
-  const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), device);
-  std::vector<double> out(3 * v.extent(0));
-  for (std::size_t i = 0; i < v.extent(0); ++i) {
-    out[3 * i] = v(i).x;
-    out[3 * i + 1] = v(i).y;
-    out[3 * i + 2] = v(i).z;
-  }
-  return out;
-}
-
-template <class T, class View>
-std::vector<T> flatten_scalars(const View& device) {
-  const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), device);
-  std::vector<T> out(v.extent(0));
-  for (std::size_t i = 0; i < v.extent(0); ++i) out[i] = static_cast<T>(v(i));
-  return out;
-}
-
 void write_particles(hid_t file, const dem::ParticleState& p) {
   Hid group = detail::create_group(file, "particles", false);
   const hid_t g = group.get();
   const hsize_t n = p.size();
   const auto vec3 = [&](const char* name, const auto& view) {
-    const std::vector<double> v = flatten_vec3(view);
+    const std::vector<double> v = detail::flatten_vec3(view);
     detail::write_array(g, name, {n, 3}, v.data());
   };
   vec3("position", p.position);
@@ -97,15 +77,15 @@ void write_particles(hid_t file, const dem::ParticleState& p) {
       for (int d = 0; d < 3; ++d) v[3 * i + static_cast<std::size_t>(d)] = im(i, d);
     detail::write_array(g, "image", {n, 3}, v.data());
   }
-  const std::vector<double> mass = flatten_scalars<double>(p.mass);
+  const std::vector<double> mass = detail::flatten_scalars<double>(p.mass);
   detail::write_array(g, "mass", {n}, mass.data());
-  const std::vector<std::int32_t> shape = flatten_scalars<std::int32_t>(p.shape);
+  const std::vector<std::int32_t> shape = detail::flatten_scalars<std::int32_t>(p.shape);
   detail::write_array(g, "shape", {n}, shape.data());
-  const std::vector<std::int32_t> material = flatten_scalars<std::int32_t>(p.material);
+  const std::vector<std::int32_t> material = detail::flatten_scalars<std::int32_t>(p.material);
   detail::write_array(g, "material", {n}, material.data());
-  const std::vector<std::int32_t> colour = flatten_scalars<std::int32_t>(p.colour);
+  const std::vector<std::int32_t> colour = detail::flatten_scalars<std::int32_t>(p.colour);
   detail::write_array(g, "colour", {n}, colour.data());
-  const std::vector<std::int64_t> id = flatten_scalars<std::int64_t>(p.id);
+  const std::vector<std::int64_t> id = detail::flatten_scalars<std::int64_t>(p.id);
   detail::write_array(g, "id", {n}, id.data());
 }
 

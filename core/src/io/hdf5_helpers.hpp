@@ -19,6 +19,8 @@
 #include <system_error>
 #include <vector>
 
+#include <Kokkos_Core.hpp>
+
 namespace sqdem::io::detail {
 
 // Owns one HDF5 identifier and closes it with the matching H5?close.
@@ -384,6 +386,28 @@ inline void write_text_atomically(const std::filesystem::path& path, const std::
     }
   }
   commit_file(temporary, path, false);
+}
+
+// Device or host views of Vec3 / scalars as flat host vectors for HDF5
+// (create_mirror_view_and_copy of a host view is a no-op).
+template <class View>
+std::vector<double> flatten_vec3(const View& view) {
+  const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
+  std::vector<double> out(3 * v.extent(0));
+  for (std::size_t i = 0; i < v.extent(0); ++i) {
+    out[3 * i] = v(i).x;
+    out[3 * i + 1] = v(i).y;
+    out[3 * i + 2] = v(i).z;
+  }
+  return out;
+}
+
+template <class T, class View>
+std::vector<T> flatten_scalars(const View& view) {
+  const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
+  std::vector<T> out(v.extent(0));
+  for (std::size_t i = 0; i < v.extent(0); ++i) out[i] = static_cast<T>(v(i));
+  return out;
 }
 
 }  // namespace sqdem::io::detail

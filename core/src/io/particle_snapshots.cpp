@@ -34,24 +34,6 @@ std::string exact(double v) {
   return buf;
 }
 
-template <class View>
-std::vector<double> flatten_vec3(const View& v) {
-  std::vector<double> out(3 * v.extent(0));
-  for (std::size_t i = 0; i < v.extent(0); ++i) {
-    out[3 * i] = v(i).x;
-    out[3 * i + 1] = v(i).y;
-    out[3 * i + 2] = v(i).z;
-  }
-  return out;
-}
-
-template <class T, class View>
-std::vector<T> flatten_1d(const View& v) {
-  std::vector<T> out(v.extent(0));
-  for (std::size_t i = 0; i < v.extent(0); ++i) out[i] = static_cast<T>(v(i));
-  return out;
-}
-
 // One XDMF DataItem naming dataset `name` of snapshot `file` (relative to
 // the run directory, where particles.xmf lives).
 std::string data_item(const std::string& file, const std::string& name, std::size_t n, int components,
@@ -226,7 +208,7 @@ fs::path SnapshotWriter::write(const dem::ParticleState& state, double time, lon
     detail::write_attribute(f, "step", static_cast<std::int64_t>(step));
     const auto vec3 = [&](const char* name, const auto& view) {
       const std::vector<double> v =
-          flatten_vec3(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view));
+          detail::flatten_vec3(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view));
       detail::write_array(f, name, {hn, 3}, v.data());
     };
     vec3("position", state.position);
@@ -235,12 +217,12 @@ fs::path SnapshotWriter::write(const dem::ParticleState& state, double time, lon
     detail::write_array(f, "quaternion", {hn, 4}, quaternion.data());
     detail::write_array(f, "semi_axes", {hn, 3}, semi_axes.data());
     detail::write_array(f, "exponents", {hn, 2}, exponents.data());
-    const std::vector<std::int64_t> id = flatten_1d<std::int64_t>(h_id);
+    const std::vector<std::int64_t> id = detail::flatten_scalars<std::int64_t>(h_id);
     detail::write_array(f, "id", {hn}, id.data());
-    const std::vector<std::int32_t> colour =
-        flatten_1d<std::int32_t>(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.colour));
+    const std::vector<std::int32_t> colour = detail::flatten_scalars<std::int32_t>(
+        Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.colour));
     detail::write_array(f, "colour", {hn}, colour.data());
-    const std::vector<std::int32_t> shape = flatten_1d<std::int32_t>(h_shape);
+    const std::vector<std::int32_t> shape = detail::flatten_scalars<std::int32_t>(h_shape);
     detail::write_array(f, "shape", {hn}, shape.data());
     detail::write_array(f, "image", {hn, 3}, image.data());
     detail::write_array(f, "shape_table", {shapes_.size(), 5}, table.data());

@@ -705,6 +705,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   contact["newton_solves"] = c.newton_solves;
   contact["mean_newton_iterations"] =
       c.newton_solves > 0 ? static_cast<double>(c.iterations) / static_cast<double>(c.newton_solves) : 0.0;
+  contact["separation_certificates"] = c.separation_certificates;
   contact["fallbacks"] = c.fallbacks;
   contact["failures"] = c.failures;
   contact["neighbour_rebuilds"] = solver.rebuilds();

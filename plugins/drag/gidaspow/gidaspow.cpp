@@ -56,19 +56,13 @@ class GidaspowDrag : public sqdem::DragLaw {
     const auto rel = in.relative_velocity;
     const auto eps = in.voidage;
     const auto dv = in.dv;
-    const auto K = out.coefficient;
-    const auto force = out.force;
-    const bool write_force = force.extent(0) == K.extent(0);
+    const sqdem::DragOutput result = out;
+    const bool write_force = out.force.extent(0) == out.coefficient.extent(0);
     Kokkos::parallel_for(
-        "sqdem::GidaspowDrag", Kokkos::RangePolicy<>(0, K.extent(0)), KOKKOS_LAMBDA(const int i) {
-          const double w = std::sqrt(rel(i, 0) * rel(i, 0) + rel(i, 1) * rel(i, 1) + rel(i, 2) * rel(i, 2));
-          const double k = law(eps(i), rho, mu, dv(i), w);
-          K(i) = k;
-          if (write_force) {
-            force(i, 0) = k * rel(i, 0);
-            force(i, 1) = k * rel(i, 1);
-            force(i, 2) = k * rel(i, 2);
-          }
+        "sqdem::GidaspowDrag", Kokkos::RangePolicy<>(0, out.coefficient.extent(0)),
+        KOKKOS_LAMBDA(const int i) {
+          sqdem::store_drag(result, write_force, rel, i,
+                            law(eps(i), rho, mu, dv(i), sqdem::relative_speed(rel, i)));
         });
   }
 

@@ -35,12 +35,12 @@ class DiFeliceDragLaw : public DragLaw {
     const auto dv = in.dv;
     const auto phi = in.sphericity;
     const auto phi_perp = in.crosswise_sphericity;
-    const auto K = out.coefficient;
-    const auto force = out.force;
-    const bool write_force = force.extent(0) == K.extent(0);
+    const DragOutput result = out;
+    const bool write_force = out.force.extent(0) == out.coefficient.extent(0);
     Kokkos::parallel_for(
-        "sqdem::DiFeliceDragLaw", Kokkos::RangePolicy<>(0, K.extent(0)), KOKKOS_LAMBDA(const int i) {
-          const double w = std::sqrt(rel(i, 0) * rel(i, 0) + rel(i, 1) * rel(i, 1) + rel(i, 2) * rel(i, 2));
+        "sqdem::DiFeliceDragLaw", Kokkos::RangePolicy<>(0, out.coefficient.extent(0)),
+        KOKKOS_LAMBDA(const int i) {
+          const double w = relative_speed(rel, i);
           const double e = eps(i);
           const double d = dv(i);
           const double re = e * rho * d * w / mu;
@@ -49,12 +49,7 @@ class DiFeliceDragLaw : public DragLaw {
           const double area = 0.25 * M_PI * d * d;
           const double k =
               0.5 * area * corr.cd0_times_re(re, phi(i), phi_perp(i)) * mu / (e * d) * correction;
-          K(i) = k;
-          if (write_force) {
-            force(i, 0) = k * rel(i, 0);
-            force(i, 1) = k * rel(i, 1);
-            force(i, 2) = k * rel(i, 2);
-          }
+          store_drag(result, write_force, rel, i, k);
         });
   }
 

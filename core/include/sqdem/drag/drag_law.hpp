@@ -12,6 +12,7 @@
 // particles that calls an inline per-particle function; there is no
 // virtual call inside the kernel.
 #include <Kokkos_Core.hpp>
+#include <cmath>
 #include <optional>
 
 #include "sqdem/model.hpp"
@@ -50,6 +51,19 @@ class DragLaw : public Model {
   // compute(), so the CLI and tests exercise the same kernel as a run.
   DragPoint evaluate(double reynolds, double sphericity, double crosswise_sphericity, double voidage) const;
 };
+
+// |u_g - v_p| of particle i.
+KOKKOS_INLINE_FUNCTION double relative_speed(const Kokkos::View<const double* [3]>& rel, int i) {
+  return std::sqrt(rel(i, 0) * rel(i, 0) + rel(i, 1) * rel(i, 1) + rel(i, 2) * rel(i, 2));
+}
+
+// Stores K of particle i and, if `write_force`, f = K (u_g - v_p).
+KOKKOS_INLINE_FUNCTION void store_drag(const DragOutput& out, bool write_force,
+                                       const Kokkos::View<const double* [3]>& rel, int i, double k) {
+  out.coefficient(i) = k;
+  if (write_force)
+    for (int c = 0; c < 3; ++c) out.force(i, c) = k * rel(i, c);
+}
 
 // beta of the paper's eq. 13-14 from K.
 KOKKOS_INLINE_FUNCTION double momentum_exchange_beta(double K, double voidage, double volume) {
