@@ -35,7 +35,10 @@ contact: {model: hertz-mindlin}
 dem:
   rayleigh_fraction: 0.2
   end_time: 12.0
-  delete_below_z: -0.2
+  # Particles leave the scene 3 cm below the outlet: in free fall they move
+  # more than the half skin every few steps, and a 20 cm drop made neighbour
+  # rebuilds cost 4x the whole discharge (measured: 56 vs 229 steps/s).
+  delete_below_z: -0.03
   settle: {speed_threshold: 0.005, max_time: 3.0, check_interval: 0.02}
 output: {monitor_interval: 0.02, progress_interval: 30}
 observers:
