@@ -16,7 +16,8 @@ class Params {
   Params() = default;
   // `resolved` holds every key of the schema (defaults filled); `input` is the
   // node as written (for locations); `path` the dotted key path of this node.
-  Params(YAML::Node resolved, YAML::Node input, std::string path, std::shared_ptr<const std::string> file);
+  Params(YAML::Node resolved, YAML::Node input, std::string path, std::shared_ptr<const std::string> file,
+         std::shared_ptr<const std::vector<std::string>> overridden = nullptr);
 
   bool has(const std::string& key) const;  // present in the resolved node (given or defaulted)
   double real(const std::string& key) const;
@@ -39,6 +40,7 @@ class Params {
   YAML::Node resolved_, input_;
   std::string path_;
   std::shared_ptr<const std::string> file_;
+  std::shared_ptr<const std::vector<std::string>> overridden_;  // key paths set by --set
 };
 
 // Thrown by a model's constructor or a later check for a semantically bad

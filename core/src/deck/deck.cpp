@@ -436,7 +436,8 @@ Deck Deck::from_node(YAML::Node input, const std::string& name, const Schema& sc
   if (!issues.empty()) throw DeckError(issues);
   Deck deck;
   deck.file_ = name;
-  deck.root_ = Params(resolved, input, "", std::make_shared<const std::string>(name));
+  deck.root_ = Params(resolved, input, "", std::make_shared<const std::string>(name),
+                      std::make_shared<const std::vector<std::string>>(overridden));
   return deck;
 }
 

@@ -3,11 +3,13 @@
 namespace sqdem {
 
 Params::Params(YAML::Node resolved, YAML::Node input, std::string path,
-               std::shared_ptr<const std::string> file)
+               std::shared_ptr<const std::string> file,
+               std::shared_ptr<const std::vector<std::string>> overridden)
     : resolved_(std::move(resolved)),
       input_(std::move(input)),
       path_(std::move(path)),
-      file_(std::move(file)) {}
+      file_(std::move(file)),
+      overridden_(std::move(overridden)) {}
 
 YAML::Node Params::lookup(const std::string& key) const {
   const YAML::Node& const_node = resolved_;  // const access never inserts
@@ -49,7 +51,7 @@ YAML::Node element_of(const YAML::Node& node, std::size_t i) {
 }  // namespace
 
 Params Params::section(const std::string& key) const {
-  return Params(lookup(key), child_of(input_, key), key_path(key), file_);
+  return Params(lookup(key), child_of(input_, key), key_path(key), file_, overridden_);
 }
 
 std::vector<Params> Params::list(const std::string& key) const {
@@ -57,11 +59,17 @@ std::vector<Params> Params::list(const std::string& key) const {
   const YAML::Node written = child_of(input_, key);
   std::vector<Params> out;
   for (std::size_t i = 0; i < items.size(); ++i)
-    out.emplace_back(items[i], element_of(written, i), key_path(key) + "." + std::to_string(i), file_);
+    out.emplace_back(items[i], element_of(written, i), key_path(key) + "." + std::to_string(i), file_,
+                     overridden_);
   return out;
 }
 
 std::string Params::where(const std::string& key) const {
+  // A value given with --set has no place in the deck file.
+  const std::string full = key.empty() ? path_ : key_path(key);
+  if (overridden_)
+    for (const auto& o : *overridden_)
+      if (full == o || full.rfind(o + ".", 0) == 0) return "--set " + o + ": " + full;
   YAML::Node at = key.empty() ? input_ : child_of(input_, key);
   if (!at.IsDefined() || at.IsNull() || at.Mark().line < 0) at.reset(input_);
   std::string loc = file_ ? *file_ : std::string("<deck>");

@@ -132,6 +132,10 @@ TEST(Deck, WhereGivesTheInputLocationForLaterChecks) {
   const Deck deck = Deck::load_string("dt: 1\nsolver:\n  tolerance: 1e-3\n", "case.yaml", test_schema(),
                                       sqdem::Registry::global());
   EXPECT_EQ(deck.root().section("solver").where("tolerance"), "case.yaml:3:14: solver.tolerance");
+  // A value set on the command line is located there, not at some deck line.
+  const Deck set = Deck::load_string("dt: 1\n", "case.yaml", test_schema(), sqdem::Registry::global(),
+                                     {"solver.tolerance=1e-3"});
+  EXPECT_EQ(set.root().section("solver").where("tolerance"), "--set solver.tolerance: solver.tolerance");
 }
 
 TEST(Deck, NearestMatch) {
