@@ -12,6 +12,7 @@ n="${1:-5000}"
 sqdem="${SQDEM_BUILD_DIR:-$root/build}/bin/sqdem"
 work="$root/runs/bench-dem"
 mkdir -p "$work"
+source "$here/shapes.sh"
 out="$here/RESULTS.md"
 {
   echo "# DEM throughput, settled bed of $n particles (d_v = 4 mm, Hertz-Mindlin, dt = 3.5e-5 s)"
@@ -22,12 +23,8 @@ out="$here/RESULTS.md"
   echo "| shape | particle-steps/s | contacts/particle | mean Newton its | fallbacks | broad | narrow | forces | integration |"
   echo "|---|---|---|---|---|---|---|---|---|"
 } > "$out"
-for shape in sphere ellipsoid-ar2 superquadric-n4; do
-  case "$shape" in
-    sphere) axes="[0.002, 0.002, 0.002]"; blk="[2, 2]" ;;
-    ellipsoid-ar2) axes="[0.0015874, 0.0015874, 0.0031748]"; blk="[2, 2]" ;;
-    superquadric-n4) axes="[0.0014050, 0.0014050, 0.0028100]"; blk="[4, 4]" ;;
-  esac
+for shape in "${bench_shapes[@]}"; do
+  bench_shape "$shape"
   "$sqdem" run "$here/bed.yaml" --out "$work/$shape" --overwrite --set "particles.0.count=$n" \
     --set "particles.0.semi_axes=$axes" --set "particles.0.blockiness=$blk" >"$work/$shape.log"
   /usr/bin/python3 - "$work/$shape" "$shape" >>"$out" <<'PY'

@@ -10,6 +10,7 @@ root="$here/../.."
 sqdem="${SQDEM_BUILD_DIR:-$root/build}/bin/sqdem"
 work="$root/runs/bench-stability"
 mkdir -p "$work"
+source "$here/shapes.sh"
 out="$here/STABILITY.md"
 {
   echo "# DEM stability against the time step"
@@ -21,12 +22,8 @@ out="$here/STABILITY.md"
   echo "| shape | alpha | e measured | e error % | bed rms speed [m/s] | bed |"
   echo "|---|---|---|---|---|---|"
 } > "$out"
-for shape in sphere ellipsoid-ar2 superquadric-n4; do
-  case "$shape" in
-    sphere) axes="[0.002, 0.002, 0.002]"; blk="[2, 2]" ;;
-    ellipsoid-ar2) axes="[0.0015874, 0.0015874, 0.0031748]"; blk="[2, 2]" ;;
-    superquadric-n4) axes="[0.0014050, 0.0014050, 0.0028100]"; blk="[4, 4]" ;;
-  esac
+for shape in "${bench_shapes[@]}"; do
+  bench_shape "$shape"
   for alpha in 0.1 0.2 0.3 0.5 0.7 1.0; do
     set +e
     "$sqdem" run "$here/impact.yaml" --out "$work/$shape-$alpha-impact" --overwrite \

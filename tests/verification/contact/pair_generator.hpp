@@ -49,6 +49,18 @@ struct Family {
   double exponent = 2.0;  // not random: n1 = n2 = exponent (2: ellipsoid)
 };
 
+// The families the warm-start and separation-certificate tests sweep.
+inline const std::vector<Family>& warm_path_families() {
+  static const std::vector<Family> f = {{"ellipsoid AR 0.5", 0.5, false},
+                                        {"ellipsoid AR 2", 2.0, false},
+                                        {"ellipsoid AR 3", 3.0, false},
+                                        {"super-quadric n=4 AR 2", 2.0, false, 4.0},
+                                        {"super-quadric n=8 AR 1", 1.0, false, 8.0},
+                                        {"super-quadric n=8 AR 2", 2.0, false, 8.0},
+                                        {"super-quadric n<=8 AR<=4", 0.0, true}};
+  return f;
+}
+
 inline geometry::SuperQuadric draw_shape(const Family& f, std::mt19937_64& rng) {
   geometry::SuperQuadric q;
   if (!f.superquadric) {

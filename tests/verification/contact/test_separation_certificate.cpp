@@ -19,16 +19,7 @@ namespace {
 
 using testing::Family;
 
-const std::vector<Family>& families() {
-  static const std::vector<Family> f = {{"ellipsoid AR 0.5", 0.5, false},
-                                        {"ellipsoid AR 2", 2.0, false},
-                                        {"ellipsoid AR 3", 3.0, false},
-                                        {"super-quadric n=4 AR 2", 2.0, false, 4.0},
-                                        {"super-quadric n=8 AR 1", 1.0, false, 8.0},
-                                        {"super-quadric n=8 AR 2", 2.0, false, 8.0},
-                                        {"super-quadric n<=8 AR<=4", 0.0, true}};
-  return f;
-}
+const std::vector<Family>& families() { return testing::warm_path_families(); }
 
 void turn(PosedShape& b, double angle, std::mt19937_64& rng) {
   b.R = rotation_matrix(Quat::from_axis_angle(testing::random_unit(rng), angle)) * b.R;

@@ -17,16 +17,7 @@ namespace {
 
 using testing::Family;
 
-const std::vector<Family>& families() {
-  static const std::vector<Family> f = {{"ellipsoid AR 0.5", 0.5, false},
-                                        {"ellipsoid AR 2", 2.0, false},
-                                        {"ellipsoid AR 3", 3.0, false},
-                                        {"super-quadric n=4 AR 2", 2.0, false, 4.0},
-                                        {"super-quadric n=8 AR 1", 1.0, false, 8.0},
-                                        {"super-quadric n=8 AR 2", 2.0, false, 8.0},
-                                        {"super-quadric n<=8 AR<=4", 0.0, true}};
-  return f;
-}
+const std::vector<Family>& families() { return testing::warm_path_families(); }
 
 double angle_between(const Vec3& u, const Vec3& v) { return std::atan2(norm(cross(u, v)), dot(u, v)); }
 
