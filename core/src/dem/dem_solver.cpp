@@ -56,6 +56,7 @@ struct DemSolver::Impl {
   // Batch handed to the contact law: pair contacts first, then wall contacts.
   Kokkos::View<int*> batch_source;  // pair index p >= 0, or -(i * walls + w) - 1
   Kokkos::View<ContactKinematics*> kinematics;
+  Kokkos::View<Wall*> walls;  // device copy of walls_, refreshed each step without reallocating
   Kokkos::View<double*[3]> spring, force, rolling;
 };
 
@@ -262,10 +263,12 @@ void DemSolver::compute_forces() {
   if (m.wall_geometry.extent(0) != n * static_cast<std::size_t>(num_walls))
     m.wall_geometry = Kokkos::View<contact::ContactGeometry*>("wall_geometry", n * num_walls);
   if (num_walls > 0) {
-    Kokkos::View<Wall*> walls("walls", num_walls);
-    auto h_walls = Kokkos::create_mirror_view(walls);
+    // walls() may have changed them (an orifice opening): refresh, but never reallocate in the step.
+    if (static_cast<int>(m.walls.extent(0)) != num_walls) m.walls = Kokkos::View<Wall*>("walls", num_walls);
+    auto h_walls = Kokkos::create_mirror_view(m.walls);
     for (int w = 0; w < num_walls; ++w) h_walls(w) = walls_[static_cast<std::size_t>(w)];
-    Kokkos::deep_copy(walls, h_walls);
+    Kokkos::deep_copy(m.walls, h_walls);
+    const auto walls = m.walls;
     const auto pos = state_.position;
     const auto q = state_.orientation;
     const auto shape = state_.shape;
@@ -332,12 +335,7 @@ void DemSolver::compute_forces() {
   const auto material = state_.material;
   const auto shape = state_.shape;
   const auto contact_radius = shapes_.contact_radius;
-  Kokkos::View<int*> wall_material("wall_material", num_walls > 0 ? num_walls : 1);
-  {
-    auto h = Kokkos::create_mirror_view(wall_material);
-    for (int w = 0; w < num_walls; ++w) h(w) = walls_[static_cast<std::size_t>(w)].material;
-    Kokkos::deep_copy(wall_material, h);
-  }
+  const auto walls = m.walls;
   Kokkos::parallel_for(
       "sqdem::dem::kinematics", num_contacts, KOKKOS_LAMBDA(const int k) {
         const int s = source(k);
@@ -370,7 +368,7 @@ void DemSolver::compute_forces() {
           c.effective_mass = mass(i);
           c.effective_radius = contact_radius(shape(i));
           c.material_a = material(i);
-          c.material_b = wall_material(w);
+          c.material_b = walls(w).material;
           xi = wall_spring(slot);
         }
         kin(k) = c;

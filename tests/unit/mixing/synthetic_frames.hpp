@@ -20,25 +20,11 @@
 
 namespace mixing_test {
 
-struct OwnedFrame {
-  using Host = Kokkos::HostSpace;
-  Kokkos::View<double*[3], Host> position, velocity, angular_velocity;
-  Kokkos::View<double* [4], Host> orientation;
-  Kokkos::View<int* [3], Host> image;
-  Kokkos::View<int*, Host> shape, colour;
-  Kokkos::View<std::int64_t*, Host> id;
-  std::vector<double> shape_volume{1.0};
-  sqdem::Box box;
-
-  explicit OwnedFrame(std::size_t n)
-      : position("x", n),
-        velocity("v", n),
-        angular_velocity("w", n),
-        orientation("q", n),
-        image("image", n),
-        shape("shape", n),
-        colour("colour", n),
-        id("id", n) {
+// The core's owner of frame arrays, with test conveniences: ids 0..n-1,
+// identity orientations, unit shape volume.
+struct OwnedFrame : sqdem::ParticleFrameData {
+  explicit OwnedFrame(std::size_t n) : sqdem::ParticleFrameData(n) {
+    shape_volume = {1.0};
     for (std::size_t i = 0; i < n; ++i) {
       id(i) = static_cast<std::int64_t>(i);
       orientation(i, 0) = 1.0;
@@ -50,20 +36,10 @@ struct OwnedFrame {
     position(i, 1) = x.y;
     position(i, 2) = x.z;
   }
-  sqdem::ParticleFrame frame(double time, long step = 0) const {
-    sqdem::ParticleFrame f;
-    f.time = time;
-    f.step = step;
-    f.box = box;
-    f.position = position;
-    f.velocity = velocity;
-    f.angular_velocity = angular_velocity;
-    f.orientation = orientation;
-    f.image = image;
-    f.shape = shape;
-    f.colour = colour;
-    f.id = id;
-    f.shape_volume = shape_volume;
+  sqdem::ParticleFrame frame(double t, long s = 0) const {
+    sqdem::ParticleFrame f = sqdem::ParticleFrameData::frame();
+    f.time = t;
+    f.step = s;
     return f;
   }
   // Copy with particle k of the copy being particle order[k] of this one.
