@@ -26,6 +26,30 @@ struct Box {
   Vec3 length() const { return upper - lower; }
 };
 
+// Host copy of the gas fields at one sample time (coupled runs only), over
+// ALL cells of the grid in global order g = i + nx (j + ny k), z vertical.
+// Cell (i, j, k) spans origin + (i, j, k) * spacing to one spacing more.
+struct GasFrame {
+  Vec3 origin;                      // lower corner of the grid [m]
+  Vec3 spacing;                     // cell edge lengths [m]
+  std::array<int, 3> cells{};       // nx, ny, nz
+  std::vector<double> voidage;      // eps_g [-]
+  std::vector<double> pressure;     // p [Pa]
+  std::vector<Vec3> velocity;       // interstitial gas velocity u_g at cell centres [m/s]
+  Vec3 inlet_superficial_velocity;  // eps u_g averaged over the inlet face (zero if none) [m/s]
+  std::size_t size() const { return voidage.size(); }
+  std::size_t index(int i, int j, int k) const {
+    return static_cast<std::size_t>(i) +
+           static_cast<std::size_t>(cells[0]) *
+               (static_cast<std::size_t>(j) +
+                static_cast<std::size_t>(cells[1]) * static_cast<std::size_t>(k));
+  }
+  Vec3 centre(int i, int j, int k) const {
+    return {origin.x + (i + 0.5) * spacing.x, origin.y + (j + 0.5) * spacing.y,
+            origin.z + (k + 0.5) * spacing.z};
+  }
+};
+
 // Host copy of the particle state at one sample time.
 struct ParticleFrame {
   using Host = Kokkos::HostSpace;
@@ -39,6 +63,7 @@ struct ParticleFrame {
   Kokkos::View<const std::int64_t*, Host> id;
   Kokkos::View<const double*, Host> mass;  // [kg]
   std::vector<double> shape_volume;        // per shape id [m^3]
+  const GasFrame* gas = nullptr;           // null when the scene has no gas phase
   std::size_t size() const { return id.extent(0); }
   Vec3 unwrapped(std::size_t i) const {
     const Vec3 L = box.length();
@@ -102,6 +127,9 @@ class Observer : public Model {
   // Opens outputs; called once before the first sample.
   virtual void start(const io::RunDirectory& run) = 0;
   virtual void sample(const ParticleFrame& frame) = 0;
+  // True when sample() needs frame.gas; such an observer in a scene
+  // without a gas section is a deck error.
+  virtual bool needs_gas() const { return false; }
   // Flushes outputs and returns the headline results.
   virtual YAML::Node finish() = 0;
 };

@@ -14,7 +14,7 @@ namespace sqdem {
 class Registrar;
 
 // Bump whenever a plugin-visible interface or struct layout changes.
-inline constexpr std::uint32_t kPluginAbiVersion = 2;  // 2: CsvWriter append mode
+inline constexpr std::uint32_t kPluginAbiVersion = 3;  // 2: CsvWriter append mode; 3: GasFrame, Observer::needs_gas
 
 using Scalar = double;
 using Ordinal = std::int64_t;
