@@ -1,0 +1,1 @@
+sqdem_add_plugin(bed-height CATEGORY observer SOURCES bed_height.cpp)

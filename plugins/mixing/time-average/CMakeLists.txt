@@ -1,0 +1,1 @@
+sqdem_add_plugin(time-average CATEGORY observer SOURCES time_average.cpp)
