@@ -23,6 +23,16 @@ using sqdem::Schema;
 using sqdem::Vec3;
 using sqdem::gas_probe::RunningStats;
 
+// Params::where(key) of a key that was not written (defaulted) throws
+// YAML::InvalidNode in this core version; fall back to the section's place.
+std::string located(const Params& p, const std::string& key) {
+  try {
+    return p.where(key);
+  } catch (const YAML::Exception&) {
+    return p.where() + "." + key;
+  }
+}
+
 class PressureProbes : public sqdem::Observer {
  public:
   static Schema schema() {
@@ -61,7 +71,7 @@ class PressureProbes : public sqdem::Observer {
       probe_names.push_back(probe.name);
       probes_.push_back(probe);
     }
-    if (probes_.empty()) throw ParamError(p.where("probes") + ": give at least one probe {name, point}");
+    if (probes_.empty()) throw ParamError(located(p, "probes") + ": give at least one probe {name, point}");
     for (const auto& item : p.list("drops")) {
       Drop drop;
       drop.name = item.string("name");

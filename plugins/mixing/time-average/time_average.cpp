@@ -73,7 +73,8 @@ class TimeAverage : public sqdem::Observer {
         start_(p.real("start")),
         end_(p.has("end") ? p.real("end") : std::numeric_limits<double>::infinity()),
         heights_(p.reals("profile_heights")),
-        heights_where_(p.where("profile_heights")) {
+        // Only a written key has a location (Params::where throws on a defaulted one).
+        heights_where_(heights_.empty() ? p.where() : p.where("profile_heights")) {
     if (!(end_ > start_))
       throw ParamError(p.where("end") + ": the window end (" + std::to_string(end_) +
                        " s) must come after its start (" + std::to_string(start_) + " s)");
