@@ -123,7 +123,7 @@ TEST(PressureProbes, BadInputIsLocated) {
       "  model: pressure-probes\n"
       "  probes: [{name: bottom, point: [0, 0, 0.01]}, {name: top, point: [0, 0, 0.1]}]\n"
       "  drops: [{name: bed, lower: botom, upper: top}]\n");
-  EXPECT_NE(unknown.find("test.yaml:4:"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("test.yaml:4:30: observer.drops.0.lower"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("observer.drops.0.lower"), std::string::npos) << unknown;
   EXPECT_NE(unknown.find("did you mean 'bottom'"), std::string::npos) << unknown;
   EXPECT_NE(
@@ -140,7 +140,7 @@ TEST(PressureProbes, BadInputIsLocated) {
         gas_test::OwnedFrame particles(0);
         o.sample(gas_test::with_gas(particles, gas, 0.0));
       });
-  EXPECT_NE(outside.find("test.yaml:3:"), std::string::npos) << outside;
+  EXPECT_NE(outside.find("test.yaml:3:29: observer.probes.0.point"), std::string::npos) << outside;
   EXPECT_NE(outside.find("outside the gas grid"), std::string::npos) << outside;
 }
 
