@@ -78,6 +78,13 @@ class TimeAverage : public sqdem::Observer {
     if (!(end_ > start_))
       throw ParamError(p.where("end") + ": the window end (" + std::to_string(end_) +
                        " s) must come after its start (" + std::to_string(start_) + " s)");
+    // File names carry the height in mm to 6 digits: two heights must not share one.
+    for (std::size_t a = 0; a < heights_.size(); ++a)
+      for (std::size_t b = 0; b < a; ++b)
+        if (profile_name(heights_[a]) == profile_name(heights_[b]))
+          throw ParamError(heights_where_ + ": profile heights " + std::to_string(heights_[b]) + " and " +
+                           std::to_string(heights_[a]) + " m would both write monitors/" +
+                           profile_name(heights_[a]) + ".csv");
   }
 
   std::string name() const override { return name_; }

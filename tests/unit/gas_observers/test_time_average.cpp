@@ -198,6 +198,9 @@ TEST(TimeAverage, BadWindowAndHeightsAreLocated) {
   EXPECT_NE(window.find("must come after its start"), std::string::npos) << window;
   EXPECT_NE(gas_test::param_error("  model: time-average\n  start: 1.0\n  end: 1.0\n").find("observer.end"),
             std::string::npos);
+  EXPECT_NE(gas_test::param_error("  model: time-average\n  profile_heights: [0.0164, 0.01640000001]\n")
+                .find("would both write monitors/time_average_profile_z16.4.csv"),
+            std::string::npos);
   const std::string height = gas_test::param_error(
       "  model: time-average\n  profile_heights: [0.01, 0.5]\n", [](sqdem::Observer& o) {
         auto gas = gas_test::grid({0.0, 0.0, 0.0}, {0.01, 0.01, 0.01}, {2, 2, 4});
