@@ -21,6 +21,9 @@ Schema boundary_schema() {
   entry.real("time", std::nullopt, "s", "the velocity applies from this time on").is_required();
   entry.reals("velocity", 3, std::nullopt, "m/s", "gas velocity on the face").is_required();
   s.section_list("schedule", entry, "inlet: piecewise-constant velocity in time (overrides velocity)");
+  s.boolean("superficial", true,
+            "inlet: the normal velocity is superficial (eps u, as fluidization experiments quote it); false: "
+            "the gas velocity itself");
   s.real("pressure", 0.0, "Pa", "outlet: pressure on the face");
   return s;
 }
@@ -91,7 +94,8 @@ GasOptions gas_options(const Params& p) {
           s.velocities.push_back({v[0], v[1], v[2]});
         }
       }
-      gb = GasBoundary::velocity_inlet(std::move(s));
+      gb = b.boolean("superficial") ? GasBoundary::superficial_inlet(std::move(s))
+                                    : GasBoundary::velocity_inlet(std::move(s));
     }
   }
   const Params t = p.section("time");
@@ -118,8 +122,13 @@ GasOptions gas_options(const Params& p) {
   return o;
 }
 
-std::unique_ptr<GasSolver> make_gas_solver(const Params& p, const Box& domain, MPI_Comm comm) {
-  const GasOptions o = gas_options(p);
+std::unique_ptr<GasSolver> make_gas_solver(const Params& p, const Box& domain, MPI_Comm comm,
+                                           double fixed_dt) {
+  GasOptions o = gas_options(p);
+  if (fixed_dt > 0.0) {
+    o.dt = fixed_dt;
+    o.adaptive_dt = false;
+  }
   const auto cells = p.reals("cells");
   int n[3];
   for (int d = 0; d < 3; ++d) {

@@ -291,7 +291,18 @@ struct GasSolver::Impl {
           if (normal) {
             const int bf = side == 0 ? 0 : n_local;
             if (b.type == GasBoundaryType::wall) at(bf) = 0.0;
-            if (b.type == GasBoundaryType::inlet) at(bf) = b.schedule.at(time)[a];
+            if (b.type == GasBoundaryType::inlet) {
+              at(bf) = b.schedule.at(time)[a];
+              if (b.superficial && face_voidage) {
+                const Idx inner = [&] {
+                  Idx c = idx(bf);
+                  int* comps[3] = {&c.i, &c.j, &c.k};
+                  *comps[a] = side == 0 ? 0 : n_local - 1;
+                  return c;
+                }();
+                at(bf) /= get(*face_voidage, inner);
+              }
+            }
             for (int m = 1; m <= G; ++m) at(side == 0 ? -m : n_local + m) = at(bf);
           } else {
             for (int m = 0; m < G + (side == 1 ? 1 : 0); ++m) {
@@ -335,7 +346,11 @@ struct GasSolver::Impl {
     exchange_z(f);
     if (!periodic[2]) fill_axis(f, 2, kind, comp, time);
   }
-  void fill_velocity(double time) {
+  // Velocity ghosts at `time`; superficial inlets divide by the voidage of
+  // that time level (eps_old for the old level, else eps).
+  const Padded* face_voidage = nullptr;
+  void fill_velocity(double time, const Padded* voidage = nullptr) {
+    face_voidage = voidage ? voidage : &eps;
     for (int d = 0; d < 3; ++d) fill(u[d], Kind::velocity, d, time);
   }
 
@@ -455,7 +470,7 @@ GasStepStats GasSolver::Impl::step() {
   fill(beta, Kind::scalar, 0, t);
   for (int d = 0; d < 3; ++d) fill(fx[d], Kind::scalar, 0, t);
   fill(p, Kind::pressure, 0, t);
-  fill_velocity(t);
+  fill_velocity(t, &eps_old);
   for (int d = 0; d < 3; ++d) u_old[d].v = u[d].v;
   mass_flux(eps_old, u_old, E_old);
   // Convecting mass flux at t + dt/2: extrapolated (second order) for CN.

@@ -9,8 +9,11 @@
 #include <optional>
 #include <sstream>
 
+#include "sqdem/coupling/coupling_schema.hpp"
 #include "sqdem/dem/insertion.hpp"
 #include "sqdem/dem/time_step.hpp"
+#include "sqdem/gas/gas_output.hpp"
+#include "sqdem/gas/gas_schema.hpp"
 #include "sqdem/geometry/shape_validation.hpp"
 #include "sqdem/io/checkpoint.hpp"
 #include "sqdem/io/particle_snapshots.hpp"
@@ -147,6 +150,11 @@ struct Scene {
   double rayleigh_time = 0.0;
   std::int64_t next_id = 0;
   std::mt19937_64 rng;
+  // CFD-DEM (a `gas:` section): built before the run, coupled from the
+  // start of the main phase (the bed fills and settles without gas).
+  std::unique_ptr<gas::GasSolver> gas;
+  std::shared_ptr<DragLaw> drag;
+  coupling::CouplingOptions coupling;
 };
 
 int material_index(const std::vector<std::string>& names, const Params& p, const std::string& key) {
@@ -281,12 +289,39 @@ void add_dem_schema(Schema& deck) {
   deck.model("contact", "contact", std::string("hertz-mindlin"), "contact law");
   deck.section("dem", dem_schema(), "DEM time stepping (required with particles)");
   deck.section("output", output_schema(), "output intervals").default_value = "{}";
+  deck.section("gas", gas::gas_schema(),
+               "gas phase over the domain (with particles: a CFD-DEM scene; needs 'coupling')");
+  deck.section("coupling", coupling::coupling_schema(),
+               "gas-particle coupling (required with gas and particles)");
   deck.model_list("observers", "observer", "post-processing observers sampled during the main phase");
 }
 
 bool has_dem_scene(const Params& root) { return root.has("particles") && !root.list("particles").empty(); }
 
 namespace {
+
+// The gas solver, drag law and coupling options of a CFD-DEM scene. The gas
+// step is made exactly n DEM steps (n from the deck or round(gas dt / dem dt)).
+void build_gas(const Params& root, Registry& registry, const Box& box, double dem_dt, Scene& scene) {
+  const Params gas_p = root.section("gas");
+  if (!root.has("coupling"))
+    throw ParamError(
+        root.where() +
+        ": a deck with gas and particles needs a 'coupling' section, e.g. coupling: {drag: {model: "
+        "holzer-sommerfeld}}");
+  const Params cp = root.section("coupling");
+  const Params time = gas_p.section("time");
+  if (time.boolean("adaptive"))
+    throw ParamError(time.where("adaptive") +
+                     ": with particles the gas step is a fixed number of DEM steps; set adaptive: false and "
+                     "watch the CFL column of monitors/coupling.csv");
+  scene.coupling = coupling::coupling_options(cp);
+  int n = scene.coupling.dem_steps_per_gas_step;
+  if (n == 0) n = std::max(1, static_cast<int>(std::lround(time.real("dt") / dem_dt)));
+  scene.coupling.dem_steps_per_gas_step = n;
+  scene.gas = gas::make_gas_solver(gas_p, box, MPI_COMM_WORLD, n * dem_dt);
+  scene.drag = registry.create<DragLaw>("drag", cp.section("drag"));
+}
 
 Scene build_scene(const Params& root, Registry& registry, const io::CheckpointData* restart) {
   Scene scene;
@@ -367,7 +402,12 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
   options.delete_below_z = dem_p.real("delete_below_z") > -1e29 ? dem_p.real("delete_below_z")
                                                                 : -std::numeric_limits<double>::infinity();
 
+  if (root.has("gas")) build_gas(root, registry, box, options.dt, scene);
+
   if (restart) {
+    if (scene.gas)
+      throw ParamError(root.section("gas").where() +
+                       ": restarting a CFD-DEM run is not supported yet (checkpoints hold no gas state)");
     // Checkpoints are written in the main phase, after every pour. The
     // solver's constructor recomputes forces and history; both are put back
     // from the checkpoint so the continuation is bit for bit.
@@ -483,6 +523,50 @@ std::string fixed(double v, int digits) {
 
 }  // namespace
 
+// Coupled-step statistics summed over the main phase (summary.json `dem.coupling`).
+struct CouplingTotals {
+  long gas_steps = 0, pressure_iterations = 0, floored_cells = 0, outside_points = 0;
+  double max_mass_residual = 0.0, max_cfl = 0.0, max_drag_number = 0.0, min_voidage = 1.0;
+  double max_momentum_imbalance = 0.0;  // |sum f_particles - sum F_gas| / |sum f_particles|
+  bool warned_cfl = false, warned_drag = false;
+  void add(const coupling::CouplingStepStats& st) {
+    ++gas_steps;
+    pressure_iterations += st.gas.pressure_iterations;
+    floored_cells += st.floored_cells;
+    outside_points = std::max(outside_points, st.outside_points);
+    max_mass_residual = std::max(max_mass_residual, st.gas.mass_residual);
+    max_cfl = std::max(max_cfl, st.gas.cfl);
+    max_drag_number = std::max(max_drag_number, st.max_drag_number);
+    min_voidage = std::min(min_voidage, st.min_voidage);
+    const double scale = norm(st.drag_on_particles);
+    if (scale > 0.0)
+      max_momentum_imbalance =
+          std::max(max_momentum_imbalance, norm(st.drag_on_particles - st.drag_from_gas) / scale);
+  }
+  YAML::Node summary(const coupling::CfdDemCoupler& c, const gas::GasSolver& g) const {
+    YAML::Node n;
+    n["gas_steps"] = gas_steps;
+    n["gas_dt_s"] = g.options().dt;
+    n["dem_steps_per_gas_step"] = c.options().dem_steps_per_gas_step;
+    n["grid"] = std::vector<int>{g.grid().nx(), g.grid().ny(), g.grid().nz()};
+    n["mean_pressure_iterations"] =
+        gas_steps > 0 ? static_cast<double>(pressure_iterations) / static_cast<double>(gas_steps) : 0.0;
+    n["max_mass_residual_per_s"] = max_mass_residual;
+    n["max_cfl"] = max_cfl;
+    n["min_voidage"] = min_voidage;
+    n["floored_cell_steps"] = floored_cells;
+    n["max_dpvm_points_outside"] = outside_points;
+    n["max_drag_number"] = max_drag_number;
+    n["max_relative_momentum_imbalance"] = max_momentum_imbalance;
+    YAML::Node t;
+    t["dem_s"] = c.timers().dem;
+    t["coupling_s"] = c.timers().coupling;
+    t["gas_s"] = c.timers().gas;
+    n["timers"] = t;
+    return n;
+  }
+};
+
 struct PreparedDemScene {
   Scene scene;
   std::vector<std::unique_ptr<Observer>> observers;
@@ -494,8 +578,13 @@ std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry
   auto prepared = std::make_shared<PreparedDemScene>();
   if (!restart_from.empty()) prepared->restart = io::read_checkpoint(restart_from);
   prepared->scene = build_scene(root, registry, prepared->restart ? &*prepared->restart : nullptr);
-  for (const Params& o : root.list("observers"))
+  const auto observers = root.list("observers");
+  for (const Params& o : observers) {
     prepared->observers.push_back(registry.create<Observer>("observer", o));
+    if (prepared->observers.back()->needs_gas() && !prepared->scene.gas)
+      throw ParamError(o.where("model") + ": observer '" + o.string("model") +
+                       "' samples the gas phase, but the deck has no 'gas' section");
+  }
   return prepared;
 }
 
@@ -603,6 +692,33 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   }
   for (const auto& [wall, open_at] : scene.orifices) solver.walls()[wall].orifice_open_time = t0 + open_at;
   for (auto& o : observers) o->start(run);
+  // CFD-DEM: the gas clock starts with the main phase (inlet schedules are
+  // in main-phase time), from the settled bed's voidage.
+  std::unique_ptr<coupling::CfdDemCoupler> coupler;
+  std::unique_ptr<io::CsvWriter> coupling_monitor;
+  std::unique_ptr<gas::GasFieldWriter> fields;
+  CouplingTotals totals;
+  if (scene.gas) {
+    scene.gas->set_time(0.0);
+    coupler = std::make_unique<coupling::CfdDemCoupler>(*scene.gas, solver, scene.drag, scene.coupling);
+    coupler->initialise();
+    const auto& g = scene.gas->grid();
+    log.line("CFD-DEM: grid " + std::to_string(g.nx()) + " x " + std::to_string(g.ny()) + " x " +
+             std::to_string(g.nz()) + ", gas dt = " + std::to_string(scene.coupling.dem_steps_per_gas_step) +
+             " x DEM dt = " + io::CsvWriter::number(scene.gas->options().dt) + " s, drag '" +
+             root.section("coupling").section("drag").string("model") + "', DPVM " +
+             std::to_string(scene.coupling.sub_boxes[0]) + "x" + std::to_string(scene.coupling.sub_boxes[1]) +
+             "x" + std::to_string(scene.coupling.sub_boxes[2]) + " sub-boxes" +
+             (scene.coupling.move_particles ? "" : ", particles held fixed"));
+    coupling_monitor = std::make_unique<io::CsvWriter>(
+        run.monitor_path("coupling"),
+        std::vector<std::string>{"time", "gas_dt", "cfl", "pressure_iterations", "mass_residual",
+                                 "min_voidage", "floored_cells", "max_drag_number", "drag_on_particles_z",
+                                 "drag_from_gas_z", "inlet_superficial_velocity_z"},
+        std::vector<std::string>{"s", "s", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"});
+    if (out_p.real("snapshot_interval") > 0.0)
+      fields = std::make_unique<gas::GasFieldWriter>(run.path().string());
+  }
   std::vector<double> next_sample(observers.size(), restarting ? solver.time() - t0 : 0.0);
   const double end_time = dem_p.real("end_time");
   // Snapshots carry main-phase time, the clock observers see, so that
@@ -635,6 +751,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   auto sample_due = [&]() {
     if (snapshots && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
       snapshots->write(solver.state(), solver.time() - t0, solver.steps());
+      if (fields) fields->write(*scene.gas, solver.steps());
       next_snapshot += snapshot_interval;
     }
     bool any = false;
@@ -643,7 +760,12 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     if (!any) return;
     ParticleFrameData data = solver.frame();
     data.time = solver.time() - t0;
-    const ParticleFrame frame = data.frame();
+    ParticleFrame frame = data.frame();
+    GasFrame gas_frame;
+    if (coupler) {
+      gas_frame = coupler->gas_frame();
+      frame.gas = &gas_frame;
+    }
     for (std::size_t k = 0; k < observers.size(); ++k)
       if (data.time >= next_sample[k] - 1e-12 * dt) {
         observers[k]->sample(frame);
@@ -652,11 +774,50 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   };
   if (!restarting) sample_due();
   const auto main_start = Clock::now();
-  const long main_steps = static_cast<long>(std::ceil(end_time / dt - 1e-9));
+  // One main step: a DEM step, or a coupled step (one gas step and its DEM sub-steps).
+  const double main_dt = coupler ? scene.gas->options().dt : dt;
+  const long main_steps = static_cast<long>(std::ceil(end_time / main_dt - 1e-9));
+  auto coupled_step = [&]() {
+    const coupling::CouplingStepStats st = coupler->step();
+    particle_steps += static_cast<long>(st.dem_steps) * static_cast<long>(solver.state().size());
+    totals.add(st);
+    if (solver.time() >= next_monitor) {
+      write_monitor("main");
+      next_monitor += monitor_interval;
+      const Vec3 u_in = coupler->gas_frame().inlet_superficial_velocity;
+      coupling_monitor->row({io::CsvWriter::number(scene.gas->time()), io::CsvWriter::number(st.gas.dt),
+                             io::CsvWriter::number(st.gas.cfl), std::to_string(st.gas.pressure_iterations),
+                             io::CsvWriter::number(st.gas.mass_residual),
+                             io::CsvWriter::number(st.min_voidage), std::to_string(st.floored_cells),
+                             io::CsvWriter::number(st.max_drag_number),
+                             io::CsvWriter::number(st.drag_on_particles.z),
+                             io::CsvWriter::number(st.drag_from_gas.z), io::CsvWriter::number(u_in.z)});
+    }
+    if (st.gas.cfl > 1.0 && !totals.warned_cfl) {
+      totals.warned_cfl = true;
+      log.line("WARNING: gas CFL " + fixed(st.gas.cfl, 2) + " > 1 at t = " + fixed(scene.gas->time(), 4) +
+               " s (eq. 21); lower " + root.section("gas").section("time").where("dt") +
+               " or coupling.dem_steps_per_gas_step");
+    }
+    if (st.max_drag_number > 1.0 && !totals.warned_drag) {
+      totals.warned_drag = true;
+      log.line("WARNING: dt_g K / m = " + fixed(st.max_drag_number, 2) +
+               " > 1: the explicit particle drag over a gas step is inaccurate; lower the gas step");
+    }
+  };
   for (long s = first_step; s < main_steps; ++s) {
-    advance("main");
+    if (coupler)
+      coupled_step();
+    else
+      advance("main");
     sample_due();
-    if (checkpoint_interval > 0.0 && solver.time() - t0 >= next_checkpoint - 1e-12 * dt) {
+    if (coupler) {
+      if (io::checkpoint_requested()) {
+        log.line("signal " + std::to_string(io::checkpoint_signal()) +
+                 ": stopping (CFD-DEM runs write no checkpoint yet)");
+        throw RunInterrupted("interrupted by signal " + std::to_string(io::checkpoint_signal()));
+      }
+    } else if (checkpoint_interval > 0.0 && solver.time() - t0 >= next_checkpoint - 1e-12 * dt) {
       next_checkpoint += checkpoint_interval;
       log.line("checkpoint " + write_checkpoint(s + 1).string());
     }
@@ -678,10 +839,13 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
   }
   write_monitor("main");
-  if (checkpoint_interval > 0.0) log.line("final checkpoint " + write_checkpoint(main_steps).string());
+  if (checkpoint_interval > 0.0 && !coupler)
+    log.line("final checkpoint " + write_checkpoint(main_steps).string());
   const double main_wall = std::chrono::duration<double>(Clock::now() - main_start).count();
   const double main_particle_steps =
-      static_cast<double>(main_steps - first_step) * static_cast<double>(solver.state().size());
+      static_cast<double>(main_steps - first_step) *
+      static_cast<double>(coupler ? scene.coupling.dem_steps_per_gas_step : 1) *
+      static_cast<double>(solver.state().size());
 
   YAML::Node summary(YAML::NodeType::Map);
   const double wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();
@@ -717,6 +881,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   timers["forces_s"] = tm.forces;
   timers["integration_s"] = tm.integration;
   summary["timers"] = timers;
+  if (coupler) summary["coupling"] = totals.summary(*coupler, *scene.gas);
   for (auto& o : observers) summary["observers"][o->name()] = o->finish();
   log.line("DEM done: " + std::to_string(solver.steps()) + " steps, " +
            fixed(summary["particle_steps_per_s"].as<double>(), 0) + " particle-steps/s, " +

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "sqdem/drag/drag_law.hpp"
+#include "sqdem/plugin_abi.hpp"
 #include "sqdem/registry.hpp"
 
 namespace {
@@ -40,7 +41,10 @@ TEST(Registry, UnknownCategoryIsAnError) {
 TEST(Registry, AbiMismatchIsRefused) {
   sqdem::Registry r({SQDEM_BAD_PLUGIN_DIR});
   const std::string message = failure(r, "abi-mismatch");
-  EXPECT_NE(message.find("plugin ABI version 3 (core has 2)"), std::string::npos) << message;
+  EXPECT_NE(message.find("plugin ABI version " + std::to_string(sqdem::kPluginAbiVersion + 1) +
+                         " (core has " + std::to_string(sqdem::kPluginAbiVersion) + ")"),
+            std::string::npos)
+      << message;
 }
 
 TEST(Registry, DlopenFailureCarriesDlerror) {

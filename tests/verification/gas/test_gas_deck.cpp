@@ -39,7 +39,7 @@ const char* const kDarcyDeck = R"(gas:
     x_max: {type: periodic}
     y_min: {type: periodic}
     y_max: {type: periodic}
-    z_min: {type: inlet, schedule: [{time: 0, velocity: [0, 0, 0.5]}]}
+    z_min: {type: inlet, schedule: [{time: 0, velocity: [0, 0, 0.25]}]}
     z_max: {type: outlet, pressure: 100000}
   time: {dt: 1e-3}
   pressure_solver: {relative_tolerance: 1e-12}
@@ -54,7 +54,8 @@ TEST(GasDeck, DarcyFromDeckAndSnapshot) {
   auto s = make_gas_solver(deck.root().section("gas"), box, MPI_COMM_WORLD);
   const StructuredGrid& grid = s->grid();
   const std::size_t n = static_cast<std::size_t>(grid.num_owned_cells());
-  const double eps = 0.5, beta = 1e4, u = 0.5;  // superficial U = eps u = 0.25 m/s
+  // The inlet's 0.25 m/s is superficial (the default): gas velocity u = U / eps.
+  const double eps = 0.5, beta = 1e4, u = 0.5;
   s->reset_voidage(std::vector<double>(n, eps));
   s->set_drag_coefficient(std::vector<double>(n, beta));
   for (int k = 0; k < 3; ++k) s->step();

@@ -37,6 +37,9 @@ GasOptions gas_options(const Params& section);
 
 // The grid over `domain` with gas.cells, and the solver. The domain's
 // periodic flags must agree with the periodic boundaries (ParamError).
-std::unique_ptr<GasSolver> make_gas_solver(const Params& section, const Box& domain, MPI_Comm comm);
+// fixed_dt > 0 replaces gas.time.dt with a fixed step (a CFD-DEM scene
+// makes the gas step a whole number of DEM steps).
+std::unique_ptr<GasSolver> make_gas_solver(const Params& section, const Box& domain, MPI_Comm comm,
+                                           double fixed_dt = 0.0);
 
 }  // namespace sqdem::gas

@@ -57,13 +57,24 @@ std::string to_string(GasBoundaryType t);
 struct GasBoundary {
   GasBoundaryType type = GasBoundaryType::wall;
   InletSchedule schedule;  // inlet only
-  double pressure = 0.0;  // outlet only [Pa]
+  double pressure = 0.0;   // outlet only [Pa]
+  // Inlet only: the schedule's normal component is the SUPERFICIAL velocity
+  // eps u (what fluidization experiments quote): the face velocity is the
+  // schedule value divided by the voidage of the cell next to the face, so
+  // the volume flux in is exactly the schedule's whatever the particles
+  // there. Tangential components stay gas velocities.
+  bool superficial = false;
 
   static GasBoundary wall() { return {}; }
   static GasBoundary periodic() { return {GasBoundaryType::periodic, {}, 0.0}; }
   static GasBoundary outlet(double p) { return {GasBoundaryType::outlet, {}, p}; }
-  static GasBoundary velocity_inlet(const Vec3& u) { return {GasBoundaryType::inlet, InletSchedule{{0.0}, {u}}, 0.0}; }
+  static GasBoundary velocity_inlet(const Vec3& u) {
+    return {GasBoundaryType::inlet, InletSchedule{{0.0}, {u}}, 0.0};
+  }
   static GasBoundary velocity_inlet(InletSchedule s) { return {GasBoundaryType::inlet, std::move(s), 0.0}; }
+  static GasBoundary superficial_inlet(InletSchedule s) {
+    return {GasBoundaryType::inlet, std::move(s), 0.0, true};
+  }
 };
 
 // Convective interpolation of the transported velocity to the momentum

@@ -1,0 +1,101 @@
+#pragma once
+// Divided particle volume method (DPVM, paper eqs. 18-20).
+//
+// Every shape's body-frame bounding box [-a, a] x [-b, b] x [-c, c] is cut
+// into Nx x Ny x Nz sub-boxes; the N_in sub-box centres inside the particle
+// (eq. 4) are kept. Each step they are placed in the world with the
+// particle's position and orientation and sorted into gas cells; particle i
+// gives cell j the weight w_ij = N_ij / N_in (eq. 20). Every kept point
+// carries V_p / N_in, so the solid volume a particle puts on the grid is V_p
+// exactly, whatever the sub-box count (the count only controls how finely it
+// is spread). The same weights map particle forces to cells (eq. 19) and
+// interpolate cell fields to particles (their weighted mean), which makes
+// the two mappings adjoint: sum_j w_ij F_j equals the force sum of the
+// particles it came from, so momentum exchange conserves to round-off.
+//
+// Points outside the grid: periodic directions wrap; in the others the point
+// is put in the boundary cell (a particle pressed against a wall keeps all
+// its volume inside the domain). Those points are counted.
+#include <Kokkos_Core.hpp>
+#include <array>
+#include <cstdint>
+
+#include "sqdem/dem/particle_state.hpp"
+#include "sqdem/dem/shape_table.hpp"
+#include "sqdem/math/vec3.hpp"
+
+namespace sqdem::coupling {
+
+// The gas grid as the particle side sees it: all cells, global index
+// g = i + nx (j + ny k).
+struct GridGeometry {
+  Vec3 origin;   // lower corner [m]
+  Vec3 spacing;  // cell edge lengths [m]
+  int cells[3] = {1, 1, 1};
+  bool periodic[3] = {false, false, false};
+  std::int64_t num_cells() const { return static_cast<std::int64_t>(cells[0]) * cells[1] * cells[2]; }
+  double cell_volume() const { return spacing.x * spacing.y * spacing.z; }
+  // Cell holding world point x (wrapped or clamped as described above);
+  // `outside` is set when the point was outside a non-periodic side.
+  KOKKOS_INLINE_FUNCTION int cell_of(const Vec3& x, bool& outside) const {
+    int idx[3];
+    outside = false;
+    for (int d = 0; d < 3; ++d) {
+      int k = static_cast<int>(std::floor((x[d] - origin[d]) / spacing[d]));
+      if (periodic[d]) {
+        k %= cells[d];
+        if (k < 0) k += cells[d];
+      } else if (k < 0) {
+        k = 0;
+        outside = true;
+      } else if (k >= cells[d]) {
+        k = cells[d] - 1;
+        outside = true;
+      }
+      idx[d] = k;
+    }
+    return idx[0] + cells[0] * (idx[1] + cells[1] * idx[2]);
+  }
+};
+
+class DpvmMap {
+ public:
+  // sub_boxes: Nx, Ny, Nz >= 1 per shape bounding box. Throws
+  // std::invalid_argument when a shape keeps no sub-box centre.
+  DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::array<int, 3> sub_boxes);
+
+  // Sorts every particle's points into cells (call after particles moved).
+  void update(const dem::ParticleState& state);
+
+  // Per cell: sum_i w_ij V_p,i [m^3] (eq. 18 before dividing by V_cell).
+  void solid_volume(Kokkos::View<double*> per_cell) const;
+  // Per cell: sum_i w_ij value_i (eq. 19 before dividing by V_cell). The
+  // output is zeroed first.
+  void spread(Kokkos::View<const double*> per_particle, Kokkos::View<double*> per_cell) const;
+  void spread(Kokkos::View<const Vec3*> per_particle, Kokkos::View<Vec3*> per_cell) const;
+  // Per particle: sum_j w_ij field_j (the weighted mean over its cells).
+  void gather(Kokkos::View<const double*> per_cell, Kokkos::View<double*> per_particle) const;
+  void gather(Kokkos::View<const Vec3*> per_cell, Kokkos::View<Vec3*> per_particle) const;
+
+  const GridGeometry& grid() const { return grid_; }
+  // Kept points of shape s (N_in of eq. 20).
+  int points_of_shape(int s) const;
+  // Points that fell outside a non-periodic side in the last update().
+  long outside_points() const { return outside_; }
+  std::size_t particles() const {
+    return particle_offset_.extent(0) == 0 ? 0 : particle_offset_.extent(0) - 1;
+  }
+
+ private:
+  GridGeometry grid_;
+  Kokkos::View<Vec3*> body_points_;  // all shapes' kept points, body frame
+  Kokkos::View<int*> shape_offset_;  // shape s: points [offset(s), offset(s+1))
+  Kokkos::View<double*> volume_;     // per shape V_p
+  // Per particle: its points' cells in [particle_offset(i), particle_offset(i+1)).
+  Kokkos::View<std::int64_t*> particle_offset_;
+  Kokkos::View<int*> point_cell_;
+  Kokkos::View<int*> particle_shape_;
+  long outside_ = 0;
+};
+
+}  // namespace sqdem::coupling

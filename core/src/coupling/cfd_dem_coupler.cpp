@@ -1,0 +1,338 @@
+#include "sqdem/coupling/cfd_dem_coupler.hpp"
+
+#include <mpi.h>
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "sqdem/geometry/projected_area.hpp"
+
+namespace sqdem::coupling {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Owned slab -> all cells on every rank (slabs are contiguous global ranges).
+template <class T>
+std::vector<T> all_cells(const gas::StructuredGrid& g, const std::vector<T>& owned) {
+  const int per = static_cast<int>(sizeof(T) / sizeof(double));
+  const std::int64_t plane = static_cast<std::int64_t>(g.nx()) * g.ny();
+  std::vector<int> counts(static_cast<std::size_t>(g.num_ranks())), displs(counts.size());
+  for (int r = 0; r < g.num_ranks(); ++r) {
+    counts[static_cast<std::size_t>(r)] =
+        static_cast<int>(plane * (g.k_begin_of(r + 1) - g.k_begin_of(r))) * per;
+    displs[static_cast<std::size_t>(r)] = static_cast<int>(plane * g.k_begin_of(r)) * per;
+  }
+  std::vector<T> all(static_cast<std::size_t>(g.num_global_cells()));
+  MPI_Allgatherv(owned.data(), static_cast<int>(owned.size()) * per, MPI_DOUBLE, all.data(), counts.data(),
+                 displs.data(), MPI_DOUBLE, g.comm());
+  return all;
+}
+
+// The owned slab of a global host array.
+template <class View>
+auto owned_slice(const gas::StructuredGrid& g, const View& global) {
+  using T = typename View::non_const_value_type;
+  auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), global);
+  std::vector<T> out(static_cast<std::size_t>(g.num_owned_cells()));
+  const std::int64_t b = g.owned_global_begin();
+  for (std::size_t l = 0; l < out.size(); ++l) out[l] = host(static_cast<std::size_t>(b) + l);
+  return out;
+}
+
+template <class T, class View>
+void copy_to_view(const std::vector<T>& v, const View& view) {
+  auto host = Kokkos::create_mirror_view(view);
+  for (std::size_t i = 0; i < v.size(); ++i) host(i) = v[i];
+  Kokkos::deep_copy(view, host);
+}
+
+}  // namespace
+
+// Per shape: the drag shape factors and the projected-area table (eq. 17).
+struct CfdDemCoupler::Shapes {
+  std::vector<geometry::ProjectedAreaTable> area;
+  Kokkos::View<double*> dv, sphericity, volume;
+  // Per particle, refreshed each step.
+  Kokkos::View<double*> dv_p, phi_p, phi_perp_p;
+  Kokkos::View<double* [3]> relative;
+};
+
+CfdDemCoupler::CfdDemCoupler(gas::GasSolver& gas, dem::DemSolver& dem, std::shared_ptr<const DragLaw> drag,
+                             const CouplingOptions& options)
+    : gas_(gas), dem_(dem), drag_(std::move(drag)), options_(options), shapes_(std::make_unique<Shapes>()) {
+  if (!drag_) throw std::invalid_argument("coupling: no drag law");
+  if (options_.dem_steps_per_gas_step < 1)
+    throw std::invalid_argument("coupling: dem_steps_per_gas_step < 1");
+  const double dt_g = gas_.options().dt, dt_p = dem_.dt();
+  if (gas_.options().adaptive_dt || std::abs(dt_g - options_.dem_steps_per_gas_step * dt_p) > 1e-9 * dt_g)
+    throw std::invalid_argument(
+        "coupling: the gas step must be fixed and equal dem_steps_per_gas_step x dem dt");
+  const gas::StructuredGrid& g = gas_.grid();
+  geometry_.origin = g.origin();
+  geometry_.spacing = g.spacing();
+  for (int d = 0; d < 3; ++d) {
+    geometry_.cells[d] = g.cells(d);
+    geometry_.periodic[d] =
+        gas_.options().boundaries[static_cast<std::size_t>(2 * d)].type == gas::GasBoundaryType::periodic;
+  }
+  map_ = std::make_unique<DpvmMap>(geometry_, dem_.shapes(), options_.sub_boxes);
+  const std::size_t ns = dem_.shapes().size();
+  shapes_->dv = Kokkos::View<double*>("coupling_dv", ns);
+  shapes_->sphericity = Kokkos::View<double*>("coupling_sphericity", ns);
+  shapes_->volume = Kokkos::View<double*>("coupling_volume", ns);
+  std::vector<double> dv(ns), phi(ns), vol(ns);
+  for (std::size_t s = 0; s < ns; ++s) {
+    const auto& p = dem_.shapes().properties[s];
+    dv[s] = p.dv;
+    phi[s] = p.sphericity;
+    vol[s] = p.volume;
+    shapes_->area.push_back(geometry::make_projected_area_table(
+        dem_.shapes().shapes[s], options_.projected_area_nodes, options_.projected_area_nodes));
+  }
+  copy_to_view(dv, shapes_->dv);
+  copy_to_view(phi, shapes_->sphericity);
+  copy_to_view(vol, shapes_->volume);
+  const std::size_t nc = static_cast<std::size_t>(geometry_.num_cells());
+  eps_ = Kokkos::View<double*>("coupling_eps", nc);
+  solid_ = Kokkos::View<double*>("coupling_solid", nc);
+  beta_ = Kokkos::View<double*>("coupling_beta", nc);
+  ug_ = Kokkos::View<Vec3*>("coupling_ug", nc);
+  gradp_ = Kokkos::View<Vec3*>("coupling_gradp", nc);
+  source_ = Kokkos::View<Vec3*>("coupling_source", nc);
+}
+
+CfdDemCoupler::~CfdDemCoupler() = default;
+
+void CfdDemCoupler::resize(std::size_t n) {
+  if (K_.extent(0) == n) return;
+  K_ = Kokkos::View<double*>("coupling_K", n);
+  eps_p_ = Kokkos::View<double*>("coupling_eps_p", n);
+  ug_p_ = Kokkos::View<Vec3*>("coupling_ug_p", n);
+  gradp_p_ = Kokkos::View<Vec3*>("coupling_gradp_p", n);
+  fd_ = Kokkos::View<Vec3*>("coupling_fd", n);
+  kv_ = Kokkos::View<Vec3*>("coupling_kv", n);
+  shapes_->dv_p = Kokkos::View<double*>("coupling_dv_p", n);
+  shapes_->phi_p = Kokkos::View<double*>("coupling_phi_p", n);
+  shapes_->phi_perp_p = Kokkos::View<double*>("coupling_phi_perp_p", n);
+  shapes_->relative = Kokkos::View<double* [3]>("coupling_relative", n);
+}
+
+void CfdDemCoupler::map_voidage(CouplingStepStats& st) {
+  map_->update(dem_.state());
+  st.outside_points = map_->outside_points();
+  map_->solid_volume(solid_);
+  const double vc = geometry_.cell_volume(), floor = options_.voidage_floor;
+  const auto solid = solid_;
+  const auto eps = eps_;
+  long floored = 0;
+  double min_eps = 1.0;
+  Kokkos::parallel_reduce(
+      "sqdem::coupling::voidage", eps.extent(0),
+      KOKKOS_LAMBDA(const int j, long& nf, double& m) {
+        double e = 1.0 - solid(j) / vc;
+        if (e < floor) {
+          e = floor;
+          ++nf;
+        }
+        eps(j) = e;
+        m = e < m ? e : m;
+      },
+      floored, Kokkos::Min<double>(min_eps));
+  st.floored_cells = floored;
+  st.min_voidage = min_eps;
+  total_floored_ += floored;
+}
+
+void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
+  const dem::ParticleState& s = dem_.state();
+  const std::size_t n = s.size();
+  resize(n);
+  copy_to_view(all_cells(gas_.grid(), gas_.cell_velocity()), ug_);
+  map_->gather(eps_, eps_p_);
+  map_->gather(ug_, ug_p_);
+  Shapes& sh = *shapes_;
+  const auto rel = sh.relative;
+  const auto ug_p = ug_p_;
+  const auto v = s.velocity;
+  const auto shape = s.shape;
+  const auto dv = sh.dv, phi = sh.sphericity;
+  const auto dv_p = sh.dv_p, phi_p = sh.phi_p, phi_perp = sh.phi_perp_p;
+  Kokkos::parallel_for(
+      "sqdem::coupling::relative_velocity", n, KOKKOS_LAMBDA(const int i) {
+        const Vec3 r = ug_p(i) - v(i);
+        rel(i, 0) = r.x;
+        rel(i, 1) = r.y;
+        rel(i, 2) = r.z;
+        dv_p(i) = dv(shape(i));
+        phi_p(i) = phi(shape(i));
+      });
+  // phi_perp = (pi dv^2 / 4) / A_perp(n), n the flow direction in the body
+  // frame (eq. 17). At zero slip the direction is undefined; the sphericity
+  // stands in (the drag force is then zero anyway).
+  const auto q = s.orientation;
+  for (std::size_t k = 0; k < sh.area.size(); ++k) {
+    const geometry::ProjectedAreaTable table = sh.area[k];
+    const int id = static_cast<int>(k);
+    Kokkos::parallel_for(
+        "sqdem::coupling::crosswise_sphericity", n, KOKKOS_LAMBDA(const int i) {
+          if (shape(i) != id) return;
+          const Vec3 r{rel(i, 0), rel(i, 1), rel(i, 2)};
+          const double speed = norm(r);
+          if (!(speed > 0.0)) {
+            phi_perp(i) = phi_p(i);
+            return;
+          }
+          const Vec3 body = transpose_times(rotation_matrix(q(i)), r / speed);
+          phi_perp(i) = 0.78539816339744831 * dv_p(i) * dv_p(i) / table(body);
+        });
+  }
+  DragInput in;
+  in.relative_velocity = rel;
+  in.voidage = eps_p_;
+  in.dv = dv_p;
+  in.sphericity = phi_p;
+  in.crosswise_sphericity = phi_perp;
+  in.gas_density = gas_.options().density;
+  in.gas_viscosity = gas_.options().viscosity;
+  DragOutput out;
+  out.coefficient = K_;
+  drag_->compute(in, out);
+  const double dt_g = gas_.options().dt;
+  const auto K = K_;
+  const auto mass = s.mass;
+  double worst = 0.0;
+  Kokkos::parallel_reduce(
+      "sqdem::coupling::drag_number", n,
+      KOKKOS_LAMBDA(const int i, double& m) {
+        const double x = dt_g * K(i) / mass(i);
+        m = x > m ? x : m;
+      },
+      Kokkos::Max<double>(worst));
+  st.max_drag_number = worst;
+}
+
+void CfdDemCoupler::set_gas_sources() {
+  const auto K = K_;
+  const auto kv = kv_;
+  const auto v = dem_.state().velocity;
+  Kokkos::parallel_for(
+      "sqdem::coupling::kv", K.extent(0), KOKKOS_LAMBDA(const int i) { kv(i) = K(i) * v(i); });
+  map_->spread(Kokkos::View<const double*>(K_), beta_);
+  map_->spread(Kokkos::View<const Vec3*>(kv_), source_);
+  const double inv_vc = 1.0 / geometry_.cell_volume();
+  const auto beta = beta_;
+  const auto source = source_;
+  Kokkos::parallel_for(
+      "sqdem::coupling::cell_sources", beta.extent(0), KOKKOS_LAMBDA(const int j) {
+        beta(j) *= inv_vc;
+        source(j) = -inv_vc * source(j);  // explicit part of F_pg = beta u_g - s
+      });
+  const gas::StructuredGrid& g = gas_.grid();
+  gas_.set_drag_coefficient(owned_slice(g, beta_));
+  gas_.set_momentum_source(owned_slice(g, source_));
+}
+
+void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
+  const gas::StructuredGrid& g = gas_.grid();
+  copy_to_view(all_cells(g, gas_.cell_velocity()), ug_);
+  map_->gather(ug_, ug_p_);
+  const dem::ParticleState& s = dem_.state();
+  const std::size_t n = s.size();
+  const auto K = K_;
+  const auto ug_p = ug_p_;
+  const auto v = s.velocity;
+  const auto fd = fd_;
+  Kokkos::parallel_for(
+      "sqdem::coupling::drag_force", n, KOKKOS_LAMBDA(const int i) { fd(i) = K(i) * (ug_p(i) - v(i)); });
+  const auto ext = dem_.external_force();
+  if (options_.pressure_gradient_force) {
+    copy_to_view(all_cells(g, gas_.pressure_gradient()), gradp_);
+    map_->gather(gradp_, gradp_p_);
+    const auto gp = gradp_p_;
+    const auto volume = shapes_->volume;
+    const auto shape = s.shape;
+    Kokkos::parallel_for(
+        "sqdem::coupling::particle_force", n,
+        KOKKOS_LAMBDA(const int i) { ext(i) = fd(i) - volume(shape(i)) * gp(i); });
+  } else {
+    Kokkos::deep_copy(ext, fd);
+  }
+  // Momentum balance of the exchange: particles against gas cells.
+  Vec3 particles{0.0, 0.0, 0.0}, cells{0.0, 0.0, 0.0};
+  auto hf = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fd_);
+  for (std::size_t i = 0; i < n; ++i) particles += hf(i);
+  auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), beta_);
+  auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), source_);
+  auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ug_);
+  const double vc = geometry_.cell_volume();
+  for (std::size_t j = 0; j < hb.extent(0); ++j) cells += vc * (hb(j) * hu(j) + hs(j));
+  st.drag_on_particles = particles;
+  st.drag_from_gas = cells;
+}
+
+void CfdDemCoupler::initialise() {
+  CouplingStepStats st;
+  map_voidage(st);
+  const gas::StructuredGrid& g = gas_.grid();
+  gas_.reset_voidage(owned_slice(g, eps_));
+  evaluate_drag(st);
+  set_gas_sources();
+  set_particle_forces(st);
+}
+
+CouplingStepStats CfdDemCoupler::step() {
+  CouplingStepStats st;
+  auto t0 = Clock::now();
+  map_voidage(st);
+  gas_.set_voidage(owned_slice(gas_.grid(), eps_));
+  evaluate_drag(st);
+  set_gas_sources();
+  st.seconds_coupling = seconds_since(t0);
+  t0 = Clock::now();
+  st.gas = gas_.step();
+  st.seconds_gas = seconds_since(t0);
+  t0 = Clock::now();
+  set_particle_forces(st);
+  st.seconds_coupling += seconds_since(t0);
+  t0 = Clock::now();
+  const int n = options_.dem_steps_per_gas_step;
+  if (options_.move_particles) {
+    for (int k = 0; k < n; ++k) dem_.step();
+  } else {
+    dem_.set_clock(dem_.time() + n * dem_.dt(), dem_.steps() + n);
+  }
+  st.dem_steps = n;
+  st.seconds_dem = seconds_since(t0);
+  timers_.coupling += st.seconds_coupling;
+  timers_.gas += st.seconds_gas;
+  timers_.dem += st.seconds_dem;
+  return st;
+}
+
+GasFrame CfdDemCoupler::gas_frame() const {
+  const gas::StructuredGrid& g = gas_.grid();
+  GasFrame f;
+  f.origin = g.origin();
+  f.spacing = g.spacing();
+  f.cells = {g.nx(), g.ny(), g.nz()};
+  f.voidage = all_cells(g, gas_.voidage());
+  f.pressure = all_cells(g, gas_.pressure());
+  f.velocity = all_cells(g, gas_.cell_velocity());
+  for (int face = 0; face < gas::kNumBoxFaces; ++face) {
+    const auto bf = static_cast<gas::BoxFace>(face);
+    if (gas_.options().boundaries[static_cast<std::size_t>(face)].type != gas::GasBoundaryType::inlet)
+      continue;
+    const int axis = gas::axis_of(bf);
+    const double area = g.lengths()[(axis + 1) % 3] * g.lengths()[(axis + 2) % 3];
+    const double flux = gas_.boundary_flux(bf);  // outward: inflow is negative
+    f.inlet_superficial_velocity[axis] += (gas::is_upper(bf) ? flux : -flux) / area;
+  }
+  return f;
+}
+
+}  // namespace sqdem::coupling
