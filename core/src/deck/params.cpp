@@ -70,10 +70,14 @@ std::string Params::where(const std::string& key) const {
   if (overridden_)
     for (const auto& o : *overridden_)
       if (full == o || full.rfind(o + ".", 0) == 0) return "--set " + o + ": " + full;
-  YAML::Node at = key.empty() ? input_ : child_of(input_, key);
-  if (!at.IsDefined() || at.IsNull() || at.Mark().line < 0) at.reset(input_);
+  // A key the deck does not write (a default) is located at its section.
+  // (A missing key of a const map is an invalid node that reset() would
+  // throw on, so the two candidates are separate nodes.)
+  const YAML::Node own = key.empty() ? input_ : child_of(input_, key);
+  const auto placed = [](const YAML::Node& n) { return n.IsDefined() && !n.IsNull() && n.Mark().line >= 0; };
+  const YAML::Node& at = placed(own) ? own : input_;
   std::string loc = file_ ? *file_ : std::string("<deck>");
-  if (at.IsDefined() && !at.IsNull() && at.Mark().line >= 0)
+  if (placed(at))
     loc += ":" + std::to_string(at.Mark().line + 1) + ":" + std::to_string(at.Mark().column + 1);
   return loc + ": " + (key.empty() ? path_ : key_path(key));
 }

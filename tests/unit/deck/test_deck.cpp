@@ -136,6 +136,10 @@ TEST(Deck, WhereGivesTheInputLocationForLaterChecks) {
   const Deck set = Deck::load_string("dt: 1\n", "case.yaml", test_schema(), sqdem::Registry::global(),
                                      {"solver.tolerance=1e-3"});
   EXPECT_EQ(set.root().section("solver").where("tolerance"), "--set solver.tolerance: solver.tolerance");
+  // A key left to its default is located at its section (this used to throw YAML::InvalidNode).
+  const Deck defaulted = Deck::load_string("dt: 1\nsolver:\n  method: gmres\n", "case.yaml", test_schema(),
+                                           sqdem::Registry::global());
+  EXPECT_EQ(defaulted.root().section("solver").where("tolerance"), "case.yaml:3:3: solver.tolerance");
 }
 
 TEST(Deck, NearestMatch) {
