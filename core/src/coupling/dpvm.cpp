@@ -25,7 +25,7 @@ DpvmMap::DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::a
         for (int i = 0; i < n[0]; ++i) {
           const Vec3 x{half[0] * (2.0 * (i + 0.5) / n[0] - 1.0), half[1] * (2.0 * (j + 0.5) / n[1] - 1.0),
                        half[2] * (2.0 * (k + 0.5) / n[2] - 1.0)};
-          if (geometry::inside_outside(q, x) <= 1.0) points.push_back(x);
+          if (geometry::inside_outside(q, x) <= 0.0) points.push_back(x);  // f of eq. 4 is < 0 inside
         }
     if (static_cast<int>(points.size()) == offset.back())
       throw std::invalid_argument("DPVM: shape " + std::to_string(s) + " keeps no sub-box centre with " +
