@@ -712,10 +712,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
              (scene.coupling.move_particles ? "" : ", particles held fixed"));
     coupling_monitor = std::make_unique<io::CsvWriter>(
         run.monitor_path("coupling"),
-        std::vector<std::string>{"time", "gas_dt", "cfl", "pressure_iterations", "mass_residual",
+        std::vector<std::string>{"time", "gas_dt", "cfl", "pressure_iterations", "momentum_sweeps", "mass_residual",
                                  "min_voidage", "floored_cells", "max_drag_number", "drag_on_particles_z",
                                  "drag_from_gas_z", "inlet_superficial_velocity_z"},
-        std::vector<std::string>{"s", "s", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"});
+        std::vector<std::string>{"s", "s", "-", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"});
     if (out_p.real("snapshot_interval") > 0.0)
       fields = std::make_unique<gas::GasFieldWriter>(run.path().string());
   }
@@ -786,7 +786,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       next_monitor += monitor_interval;
       const Vec3 u_in = coupler->gas_frame().inlet_superficial_velocity;
       coupling_monitor->row({io::CsvWriter::number(scene.gas->time()), io::CsvWriter::number(st.gas.dt),
-                             io::CsvWriter::number(st.gas.cfl), std::to_string(st.gas.pressure_iterations),
+                             io::CsvWriter::number(st.gas.cfl), std::to_string(st.gas.pressure_iterations), std::to_string(st.gas.momentum_sweeps),
                              io::CsvWriter::number(st.gas.mass_residual),
                              io::CsvWriter::number(st.min_voidage), std::to_string(st.floored_cells),
                              io::CsvWriter::number(st.max_drag_number),

@@ -8,13 +8,18 @@
 //    gas->inlet_superficial_velocity.z (a new step when it changes by more
 //    than 1e-9 relative); the first `discard_fraction` of each step's samples
 //    (rounded down, at least one sample kept) is the transient and is left out;
-//  - peak = the step with the largest mean dp (the interlocking overshoot);
-//    plateau = the mean of the step means after the peak (at least 2 steps);
-//  - packed branch = least-squares line dp = a + b U through the steps
-//    before the peak whose mean dp is below 0.9 plateau (at least 2, b > 0);
+//  - the steps are split at the break b that fits best a line dp = a + b U
+//    through steps [0, b) (the packed bed) and a constant through [b, N)
+//    (the fluidized plateau), at least 2 steps on each side, slope > 0:
+//    least squares on the line, absolute deviations about the median on the
+//    plateau, so an interlocking overshoot (Fig. 7a) or a noisy last step
+//    does not move it; plateau = that median; U_mf must fall between the
+//    last packed and the first fluidized step (half a step of slack);
+//  - peak_step (informative) is the step with the largest mean dp;
 //  - U_mf = (plateau - a) / b. Otherwise umf_m_s is null and `reason` says why.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -164,54 +169,71 @@ class UmfRamp : public sqdem::Observer {
 
   static Fit find_umf(const std::vector<StepMean>& steps) {
     Fit fit;
-    if (steps.size() < 2) {
-      fit.reason = "only " + std::to_string(steps.size()) +
-                   " inlet-velocity step(s) sampled; Rhodes' method needs a ramp of several steps";
+    const std::size_t n = steps.size();
+    if (n < 4) {
+      fit.reason = "only " + std::to_string(n) +
+                   " inlet-velocity step(s) sampled; Rhodes' method needs a ramp of at least 4 (2 packed, 2 "
+                   "fluidized)";
       return fit;
     }
     std::size_t peak = 0;
-    for (std::size_t k = 1; k < steps.size(); ++k)
+    for (std::size_t k = 1; k < n; ++k)
       if (steps[k].mean > steps[peak].mean) peak = k;
     fit.peak = static_cast<long>(peak);
-    fit.plateau_steps = static_cast<long>(steps.size() - peak - 1);
-    if (fit.plateau_steps < 2) {
-      fit.reason = std::to_string(fit.plateau_steps) +
-                   " step(s) after the peak pressure drop (U = " + std::to_string(steps[peak].u) +
-                   " m/s); the fluidized plateau needs at least 2: extend the ramp";
-      return fit;
-    }
-    double plateau = 0.0;
-    for (std::size_t k = peak + 1; k < steps.size(); ++k) plateau += steps[k].mean;
-    plateau /= static_cast<double>(fit.plateau_steps);
-    fit.plateau = plateau;
-    // Least squares dp = a + b U over the packed-bed steps.
-    double n = 0, su = 0, sp = 0, suu = 0, sup = 0;
-    for (std::size_t k = 0; k < peak; ++k)
-      if (steps[k].mean < 0.9 * plateau) {
-        n += 1;
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t b = 2; b + 2 <= n; ++b) {
+      double m = 0, su = 0, sp = 0, suu = 0, sup = 0;
+      for (std::size_t k = 0; k < b; ++k) {
+        m += 1;
         su += steps[k].u;
         sp += steps[k].mean;
         suu += steps[k].u * steps[k].u;
         sup += steps[k].u * steps[k].mean;
       }
-    fit.packed_steps = static_cast<long>(n);
-    const double sxx = suu - su * su / std::max(n, 1.0);
-    if (n < 2 || !(sxx > 0.0)) {
-      fit.reason = std::to_string(fit.packed_steps) +
-                   " packed-bed step(s) (before the peak, dp below 0.9 plateau) at distinct velocities; the "
-                   "line fit needs at least 2: start the ramp lower or use finer steps";
-      return fit;
+      const double sxx = suu - su * su / m;
+      if (!(sxx > 0.0)) continue;
+      const double slope = (sup - su * sp / m) / sxx, intercept = (sp - slope * su) / m;
+      if (!(slope > 0.0)) continue;
+      std::vector<double> rest;
+      for (std::size_t k = b; k < n; ++k) rest.push_back(steps[k].mean);
+      std::sort(rest.begin(), rest.end());
+      const std::size_t h = rest.size() / 2;
+      const double median = rest.size() % 2 ? rest[h] : 0.5 * (rest[h - 1] + rest[h]);
+      // The break must be where the line meets the plateau: U_mf between the
+      // last packed and the first fluidized step (half a step of slack). A
+      // ramp still rising at its end has no such split.
+      const double u_mf = (median - intercept) / slope, du = steps[b].u - steps[b - 1].u;
+      if (u_mf < steps[b - 1].u - 0.5 * du || u_mf > steps[b].u + 0.5 * du) continue;
+      // Cost: squared line residuals plus squared plateau deviations, each
+      // capped at 3 median absolute deviations (one outlier step, e.g. the
+      // interlocking overshoot, does not pull the break).
+      double cost = 0.0;
+      for (std::size_t k = 0; k < b; ++k) {
+        const double r = steps[k].mean - (intercept + slope * steps[k].u);
+        cost += r * r;
+      }
+      std::vector<double> dev;
+      for (double v : rest) dev.push_back(std::abs(v - median));
+      std::sort(dev.begin(), dev.end());
+      const double mad = dev[dev.size() / 2];
+      for (double d : dev) cost += std::min(d, 3.0 * mad + 1e-12) * std::min(d, 3.0 * mad + 1e-12);
+      if (cost < best) {
+        best = cost;
+        fit.plateau = median;
+        fit.slope = slope;
+        fit.intercept = intercept;
+        fit.packed_steps = static_cast<long>(b);
+        fit.plateau_steps = static_cast<long>(n - b);
+      }
     }
-    const double slope = (sup - su * sp / n) / sxx;
-    const double intercept = (sp - slope * su) / n;
-    fit.slope = slope;
-    fit.intercept = intercept;
-    if (!(slope > 0.0)) {
+    if (!fit.plateau) {
       fit.reason =
-          "the packed-bed pressure drop does not rise with U (slope " + std::to_string(slope) + " Pa s/m)";
+          "no split of the " + std::to_string(n) +
+          " steps into a rising packed-bed line (at least 2 steps at distinct velocities) and a plateau "
+          "(at least 2): start the ramp lower or extend it";
       return fit;
     }
-    fit.umf = (plateau - intercept) / slope;
+    fit.umf = (*fit.plateau - *fit.intercept) / *fit.slope;
     return fit;
   }
 

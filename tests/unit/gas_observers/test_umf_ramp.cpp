@@ -61,22 +61,25 @@ TEST(UmfRamp, RecoversTheIntersectionOnANoisyRamp) {
   ASSERT_EQ(summary["steps"].size(), static_cast<std::size_t>(steps));
   EXPECT_EQ(summary["steps"][0]["samples_kept"].as<long>(), per_step / 2);  // discard_fraction 0.5
   EXPECT_EQ(summary["peak_step"].as<long>(), 7);                            // U = 0.32
-  EXPECT_EQ(summary["plateau_steps"].as<long>(), 7);                        // U = 0.36 .. 0.60
-  EXPECT_EQ(summary["packed_steps"].as<long>(), 6);  // U = 0.04 .. 0.24 (0.28: 1400 Pa > 0.9 W)
+  EXPECT_EQ(summary["plateau_steps"].as<long>(), 8);                        // U = 0.32 .. 0.60
+  EXPECT_EQ(summary["packed_steps"].as<long>(), 7);                         // U = 0.04 .. 0.28
 
   // Error budget. Each step mean carries noise s_m = sigma / sqrt(20); the lag
   // has decayed to exp(-10) = 5e-5 of a step change (< 0.02 Pa) by the kept half.
   // U_mf = (P - a) / b, so s_U^2 = [s_P^2 + s_line(U_mf)^2] / b^2 with
-  // s_P^2 = s_m^2 / 7 and s_line^2 = s_m^2 (1/N + (U_mf - Ubar)^2 / Sxx) (least squares).
+  // s_P^2 = (pi/2) s_m^2 / 7 (the median of the 7 plateau steps; the overshoot
+  // step is the eighth, above it) and s_line^2 = s_m^2 (1/N + (U_mf - Ubar)^2 / Sxx)
+  // (least squares over the 7 packed steps).
   const double s_m = sigma / std::sqrt(per_step / 2.0);
   double ubar = 0.0, sxx = 0.0;
-  for (int s = 1; s <= 6; ++s) ubar += du * s / 6.0;
-  for (int s = 1; s <= 6; ++s) sxx += (du * s - ubar) * (du * s - ubar);
+  for (int s = 1; s <= 7; ++s) ubar += du * s / 7.0;
+  for (int s = 1; s <= 7; ++s) sxx += (du * s - ubar) * (du * s - ubar);
   const double s_u =
-      std::sqrt(s_m * s_m / 7.0 + s_m * s_m * (1.0 / 6.0 + (umf - ubar) * (umf - ubar) / sxx)) /
-      k;  // 1.5e-3 m/s
+      std::sqrt(1.5708 * s_m * s_m / 7.0 + s_m * s_m * (1.0 / 7.0 + (umf - ubar) * (umf - ubar) / sxx)) /
+      k;  // 1.6e-3 m/s
   EXPECT_NEAR(summary["umf_m_s"].as<double>(), umf, 4.0 * s_u);
-  EXPECT_NEAR(summary["plateau_pa"].as<double>(), W, 4.0 * s_m / std::sqrt(7.0));
+  // The median of 8 values with one high outlier: within the spread of the 7 noisy plateau steps.
+  EXPECT_NEAR(summary["plateau_pa"].as<double>(), W, 4.0 * s_m);
   EXPECT_NEAR(summary["fit_slope_pa_s_m"].as<double>(), k, 4.0 * s_m / std::sqrt(sxx));
 
   const auto samples = gas_test::read_csv(run->path() / "monitors" / "umf.csv");
@@ -102,7 +105,7 @@ TEST(UmfRamp, DegenerateRampsGiveANullWithAReason) {
   ASSERT_EQ(summary["steps"].size(), 1u);
   EXPECT_NEAR(summary["steps"][0]["mean_dp_pa"].as<double>(), 900.0, 1e-9);
 
-  // A ramp that stops while dp still rises has its peak at the last step.
+  // A ramp that stops while dp still rises has no plateau to meet.
   auto rising = gas_test::make_observer(kUmf);
   for (int s = 1; s <= 5; ++s)
     for (int m = 0; m < 4; ++m) {
@@ -111,7 +114,7 @@ TEST(UmfRamp, DegenerateRampsGiveANullWithAReason) {
     }
   summary = rising->finish();
   EXPECT_TRUE(summary["umf_m_s"].IsNull());
-  EXPECT_NE(summary["reason"].as<std::string>().find("after the peak"), std::string::npos);
+  EXPECT_NE(summary["reason"].as<std::string>().find("no split"), std::string::npos);
   EXPECT_EQ(summary["steps"].size(), 5u);
 
   // Velocity jitter below 1e-9 relative does not start a new step.
