@@ -42,8 +42,8 @@ class UmfRamp : public sqdem::Observer {
   static Schema schema() {
     Schema s("umf-ramp",
              "minimum fluidization velocity by Rhodes' method: pressure drop p(lower) - p(upper) averaged "
-             "per inlet-velocity step, U_mf where the least-squares packed-bed line meets the mean plateau "
-             "after the peak step (observers.<name>.umf_m_s)");
+             "per inlet-velocity step, U_mf where the packed-bed line meets the plateau of the best two-segment fit "
+             "(observers.<name>.umf_m_s)");
     s.string("name", std::string("umf"),
              "instance name: monitors/<name>.csv, monitors/<name>_steps.csv, summary observers.<name>");
     s.real("every", 0.001, "s", "simulated time between samples").greater_than(0.0);
