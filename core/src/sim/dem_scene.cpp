@@ -608,8 +608,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const bool restarting = prepared.restart.has_value();
   io::CsvWriter monitor(run.monitor_path("dem"),
                         {"time", "phase", "particles", "kinetic_translational", "kinetic_rotational",
-                         "contacts", "wall_contacts", "rms_speed"},
-                        {"s", "-", "-", "J", "J", "-", "-", "m/s"}, restarting);
+                         "contacts", "wall_contacts", "rms_speed", "momentum_z", "wall_impulse_z"},
+                        {"s", "-", "-", "J", "J", "-", "-", "m/s", "kg m/s", "N s"}, restarting);
   const double monitor_interval = out_p.real("monitor_interval");
   const double progress_interval = out_p.real("progress_interval");
   double next_monitor = 0.0;
@@ -619,7 +619,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     monitor.row({io::CsvWriter::number(solver.time()), phase, std::to_string(solver.state().size()),
                  io::CsvWriter::number(solver.translational_energy()),
                  io::CsvWriter::number(solver.rotational_energy()), std::to_string(solver.contacts()),
-                 std::to_string(solver.wall_contacts()), io::CsvWriter::number(rms_speed(solver))});
+                 std::to_string(solver.wall_contacts()), io::CsvWriter::number(rms_speed(solver)),
+                 io::CsvWriter::number(solver.momentum().z), io::CsvWriter::number(solver.wall_impulse().z)});
   };
   auto advance = [&](const char* phase) {
     solver.step();
@@ -712,9 +713,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
              (scene.coupling.move_particles ? "" : ", particles held fixed"));
     coupling_monitor = std::make_unique<io::CsvWriter>(
         run.monitor_path("coupling"),
-        std::vector<std::string>{"time", "gas_dt", "cfl", "pressure_iterations", "momentum_sweeps", "mass_residual",
-                                 "min_voidage", "floored_cells", "max_drag_number", "drag_on_particles_z",
-                                 "drag_from_gas_z", "inlet_superficial_velocity_z"},
+        std::vector<std::string>{"time", "gas_dt", "cfl", "pressure_iterations", "momentum_sweeps",
+                                 "mass_residual", "min_voidage", "floored_cells", "max_drag_number",
+                                 "drag_on_particles_z", "drag_from_gas_z", "inlet_superficial_velocity_z"},
         std::vector<std::string>{"s", "s", "-", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"});
     if (out_p.real("snapshot_interval") > 0.0)
       fields = std::make_unique<gas::GasFieldWriter>(run.path().string());
@@ -785,13 +786,13 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       write_monitor("main");
       next_monitor += monitor_interval;
       const Vec3 u_in = coupler->gas_frame().inlet_superficial_velocity;
-      coupling_monitor->row({io::CsvWriter::number(scene.gas->time()), io::CsvWriter::number(st.gas.dt),
-                             io::CsvWriter::number(st.gas.cfl), std::to_string(st.gas.pressure_iterations), std::to_string(st.gas.momentum_sweeps),
-                             io::CsvWriter::number(st.gas.mass_residual),
-                             io::CsvWriter::number(st.min_voidage), std::to_string(st.floored_cells),
-                             io::CsvWriter::number(st.max_drag_number),
-                             io::CsvWriter::number(st.drag_on_particles.z),
-                             io::CsvWriter::number(st.drag_from_gas.z), io::CsvWriter::number(u_in.z)});
+      coupling_monitor->row(
+          {io::CsvWriter::number(scene.gas->time()), io::CsvWriter::number(st.gas.dt),
+           io::CsvWriter::number(st.gas.cfl), std::to_string(st.gas.pressure_iterations),
+           std::to_string(st.gas.momentum_sweeps), io::CsvWriter::number(st.gas.mass_residual),
+           io::CsvWriter::number(st.min_voidage), std::to_string(st.floored_cells),
+           io::CsvWriter::number(st.max_drag_number), io::CsvWriter::number(st.drag_on_particles.z),
+           io::CsvWriter::number(st.drag_from_gas.z), io::CsvWriter::number(u_in.z)});
     }
     if (st.gas.cfl > 1.0 && !totals.warned_cfl) {
       totals.warned_cfl = true;

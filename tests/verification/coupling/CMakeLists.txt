@@ -3,18 +3,19 @@ find_package(nlohmann_json REQUIRED)
 # pressure plateau against the bed weight, single-particle terminal velocity
 # against an independent Hoelzer-Sommerfeld solve, U_mf by Rhodes' ramp
 # against Ergun, momentum exchange
-# audit (in the packed-bed runs). 1 rank only. The fluidized-plateau test
-# (test_fluidized_plateau.cpp) is not registered yet: it measures the mean
-# drop 15% below (W - B)/A and is under investigation.
+# audit (in the packed-bed runs), fluidized plateau and the whole system's
+# momentum balance. 1 rank only.
 sqdem_add_test(coupling_packed_bed SOURCES test_packed_bed.cpp LIBRARIES nlohmann_json::nlohmann_json
   LABELS verification)
 sqdem_add_test(coupling_terminal_velocity SOURCES test_terminal_velocity.cpp
  LIBRARIES nlohmann_json::nlohmann_json LABELS verification)
+sqdem_add_test(coupling_fluidized_plateau SOURCES test_fluidized_plateau.cpp
+  LIBRARIES nlohmann_json::nlohmann_json LABELS verification)
 sqdem_add_test(coupling_umf_ramp SOURCES test_umf_ramp.cpp LIBRARIES nlohmann_json::nlohmann_json
   LABELS verification)
 # Plugins the decks and tests load from the build tree.
 set(_coupling_plugins sqdem_drag_holzer_sommerfeld sqdem_drag_gidaspow sqdem_contact_hertz_mindlin
   sqdem_observer_pressure_probes sqdem_observer_umf_ramp)
-foreach(t coupling_packed_bed coupling_terminal_velocity coupling_umf_ramp)
+foreach(t coupling_packed_bed coupling_terminal_velocity coupling_umf_ramp coupling_fluidized_plateau)
   add_dependencies(test_${t} ${_coupling_plugins})
 endforeach()

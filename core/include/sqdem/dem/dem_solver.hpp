@@ -60,6 +60,13 @@ class DemSolver {
   long wall_contacts() const { return last_wall_contacts_; }
   const contact::ContactCounters& counters() const { return counters_; }
   long rebuilds() const { return rebuilds_; }
+  // Force the particles exert on each wall at the last force evaluation [N],
+  // and its sum over walls integrated over all steps so far [N s] (a
+  // diagnostic: time-averaged wall loads close momentum balances).
+  const std::vector<Vec3>& wall_forces() const { return wall_forces_; }
+  Vec3 wall_impulse() const { return wall_impulse_; }
+  // Total linear momentum of the particles [kg m/s].
+  Vec3 momentum() const;
   long deleted() const { return deleted_; }
   const DemTimers& timers() const { return timers_; }
   // Host copy for observers and output.
@@ -99,6 +106,8 @@ class DemSolver {
   long last_contacts_ = 0, last_wall_contacts_ = 0, rebuilds_ = 0, deleted_ = 0;
   contact::ContactCounters counters_;
   DemTimers timers_;
+  std::vector<Vec3> wall_forces_;
+  Vec3 wall_impulse_;
 };
 
 }  // namespace sqdem::dem
