@@ -21,11 +21,10 @@ class DiFeliceDrag : public sqdem::DiFeliceDragLaw<DallavalleCd0> {
     sqdem::Schema s("di-felice",
                     "Di Felice (1994) drag for spheres: Dallavalle C_D0 times the voidage function "
                     "eps_g^(1-chi); particle shape is ignored");
-    s.boolean("voidage_function", true, "multiply C_D0 by eps_g^(1-chi) (eq. 14-15)");
+    sqdem::add_voidage_function_keys(s);
     return s;
   }
-  explicit DiFeliceDrag(const sqdem::Params& p)
-      : DiFeliceDragLaw(DallavalleCd0{}, p.boolean("voidage_function")) {}
+  explicit DiFeliceDrag(const sqdem::Params& p) : DiFeliceDragLaw(DallavalleCd0{}, p) {}
 };
 
 }  // namespace

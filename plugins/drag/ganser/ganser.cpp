@@ -32,10 +32,10 @@ class GanserDrag : public sqdem::DiFeliceDragLaw<GanserCd0> {
     sqdem::Schema s("ganser",
                     "Ganser (1993) drag of isometric non-spherical particles, orientation through the "
                     "crosswise sphericity, times the Di Felice (1994) voidage function");
-    s.boolean("voidage_function", true, "multiply C_D0 by eps_g^(1-chi) of Di Felice (eq. 14-15)");
+    sqdem::add_voidage_function_keys(s);
     return s;
   }
-  explicit GanserDrag(const sqdem::Params& p) : DiFeliceDragLaw(GanserCd0{}, p.boolean("voidage_function")) {}
+  explicit GanserDrag(const sqdem::Params& p) : DiFeliceDragLaw(GanserCd0{}, p) {}
 };
 
 }  // namespace

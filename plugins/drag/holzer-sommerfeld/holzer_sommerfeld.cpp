@@ -30,11 +30,10 @@ class HolzerSommerfeldDrag : public sqdem::DiFeliceDragLaw<HolzerSommerfeldCd0> 
     sqdem::Schema s("holzer-sommerfeld",
                     "Hoelzer-Sommerfeld (2008) non-spherical drag with orientation through the crosswise "
                     "sphericity, times the Di Felice (1994) voidage function (paper eqs. 13-16)");
-    s.boolean("voidage_function", true, "multiply C_D0 by eps_g^(1-chi) of Di Felice (eq. 14-15)");
+    sqdem::add_voidage_function_keys(s);
     return s;
   }
-  explicit HolzerSommerfeldDrag(const sqdem::Params& p)
-      : DiFeliceDragLaw(HolzerSommerfeldCd0{}, p.boolean("voidage_function")) {}
+  explicit HolzerSommerfeldDrag(const sqdem::Params& p) : DiFeliceDragLaw(HolzerSommerfeldCd0{}, p) {}
 };
 
 }  // namespace

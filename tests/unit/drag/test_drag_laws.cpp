@@ -82,6 +82,14 @@ TEST(DragLaws, VoidageFunctionIsEpsToOneMinusChi) {
         EXPECT_NEAR(p.cd / p.cd0, std::pow(eps, 1.0 - *p.chi), 1e-12 * p.cd / p.cd0) << name;
       }
   }
+  // Di Felice (1994) as originally written: eps^(2-chi), the paper's form times eps.
+  for (const char* name : {"holzer-sommerfeld", "ganser", "di-felice"}) {
+    auto original = make(name, ", voidage_form: di-felice-1994");
+    for (double eps : {0.4, 0.7}) {
+      const auto p = original->evaluate(10.0, 0.8, 0.9, eps);
+      EXPECT_NEAR(p.cd / p.cd0, std::pow(eps, 2.0 - *p.chi), 1e-12 * p.cd / p.cd0) << name;
+    }
+  }
   auto isolated = make("holzer-sommerfeld", ", voidage_function: false");
   const auto p = isolated->evaluate(10.0, 0.8, 0.9, 0.5);
   EXPECT_FALSE(p.chi.has_value());

@@ -1,6 +1,10 @@
 #pragma once
 // A drag law of the Di Felice (1994) form, paper eqs. 13-15:
-//   C_D = C_D0(Re_p, phi, phi_perp) * eps_g^(1 - chi),
+//   C_D = C_D0(Re_p, phi, phi_perp) * eps_g^(m - chi),
+// with m = 1 as the paper's eq. 14 prints it (the default) or m = 2 as
+// Di Felice (1994) writes the force on the interstitial slip (a factor eps
+// weaker: dense beds then come out ~0.8x Ergun instead of ~2.2x; see
+// docs/coupling.md). Deck key `voidage_form: paper | di-felice-1994`.
 //   chi = 3.7 - 0.65 exp(-(1.5 - log10 Re_p)^2 / 2)      (eq. 15, squared per DESIGN.md errata)
 // Only the single-particle correlation differs between laws; it is a small
 // copyable struct with
@@ -9,6 +13,8 @@
 #include <cmath>
 
 #include "sqdem/drag/drag_law.hpp"
+#include "sqdem/params.hpp"
+#include "sqdem/schema.hpp"
 
 namespace sqdem {
 
@@ -19,16 +25,31 @@ KOKKOS_INLINE_FUNCTION double di_felice_exponent(double re) {
   return 3.7 - 0.65 * std::exp(-0.5 * d * d);
 }
 
+// The voidage-function keys every Di Felice-form law offers.
+inline void add_voidage_function_keys(Schema& s) {
+  s.boolean("voidage_function", true,
+            "multiply C_D0 by the Di Felice voidage function eps_g^(m-chi) (eq. 14-15)");
+  s.choice("voidage_form", "paper", {"paper", "di-felice-1994"},
+           "paper: m = 1 (eq. 14 as printed); di-felice-1994: m = 2 (the original, a factor eps weaker)");
+}
+inline double voidage_exponent_offset(const Params& p) {
+  return p.string("voidage_form") == "paper" ? 1.0 : 2.0;
+}
+
 template <class Correlation>
 class DiFeliceDragLaw : public DragLaw {
  public:
-  // `use_voidage_function = false` drops eps_g^(1-chi) (isolated particles).
-  DiFeliceDragLaw(Correlation correlation, bool use_voidage_function)
-      : correlation_(correlation), voidage_function_(use_voidage_function) {}
+  // `use_voidage_function = false` drops eps_g^(m-chi) (isolated particles);
+  // m = exponent_offset (1: the paper's eq. 14, 2: Di Felice 1994).
+  DiFeliceDragLaw(Correlation correlation, bool use_voidage_function, double exponent_offset = 1.0)
+      : correlation_(correlation), voidage_function_(use_voidage_function), offset_(exponent_offset) {}
+  DiFeliceDragLaw(Correlation correlation, const Params& p)
+      : DiFeliceDragLaw(correlation, p.boolean("voidage_function"), voidage_exponent_offset(p)) {}
 
   void compute(const DragInput& in, const DragOutput& out) const override {
     const Correlation corr = correlation_;
     const bool voidage_function = voidage_function_;
+    const double offset = offset_;
     const double rho = in.gas_density, mu = in.gas_viscosity;
     const auto rel = in.relative_velocity;
     const auto eps = in.voidage;
@@ -44,7 +65,7 @@ class DiFeliceDragLaw : public DragLaw {
           const double e = eps(i);
           const double d = dv(i);
           const double re = e * rho * d * w / mu;
-          const double correction = voidage_function ? std::pow(e, 1.0 - di_felice_exponent(re)) : 1.0;
+          const double correction = voidage_function ? std::pow(e, offset - di_felice_exponent(re)) : 1.0;
           // K = 1/2 rho A_V C_D w with C_D w = (C_D0 Re) mu / (eps rho d) * correction.
           const double area = 0.25 * M_PI * d * d;
           const double k =
@@ -61,6 +82,7 @@ class DiFeliceDragLaw : public DragLaw {
  private:
   Correlation correlation_;
   bool voidage_function_;
+  double offset_;
 };
 
 }  // namespace sqdem
