@@ -1,5 +1,7 @@
 #include "sqdem/sim/run.hpp"
 
+#include <mpi.h>
+
 #include <chrono>
 
 #include "sqdem/io/checkpoint.hpp"
@@ -32,7 +34,18 @@ int run(const RunOptions& options, Registry& registry) {
     }
   }
   std::shared_ptr<PreparedDemScene> dem_scene;
-  if (has_dem_scene(root)) dem_scene = prepare_dem_scene(root, registry, checkpoint);
+  if (has_dem_scene(root)) {
+    // The particle side is not distributed yet (the gas solver and the
+    // coupler are; see docs/coupling.md): one rank would do all the work and
+    // every rank would write the same run directory.
+    int ranks = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    if (ranks > 1)
+      throw std::runtime_error(options.deck_file +
+                               ": particle scenes run on one MPI rank for now (started on " +
+                               std::to_string(ranks) + "); run sqdem without mpirun");
+    dem_scene = prepare_dem_scene(root, registry, checkpoint);
+  }
 
   io::RunDirectory out(options.out_dir, options.overwrite || !checkpoint.empty());
   out.write_file("deck.resolved.yaml",
