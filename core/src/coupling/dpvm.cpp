@@ -15,7 +15,8 @@ DpvmMap::DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::a
       throw std::invalid_argument("DPVM: sub-box counts must be at least 1");
   std::vector<Vec3> points;
   std::vector<int> offset{0};
-  std::vector<double> volume;
+  std::vector<double> volume, reach;
+  std::vector<char> sphere;
   for (std::size_t s = 0; s < shapes.size(); ++s) {
     const geometry::SuperQuadric& q = shapes.shapes[s];
     const double half[3] = {q.a, q.b, q.c};
@@ -33,6 +34,8 @@ DpvmMap::DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::a
                                   std::to_string(n[2]) + " sub-boxes; use more");
     offset.push_back(static_cast<int>(points.size()));
     volume.push_back(shapes.properties[s].volume);
+    reach.push_back(shapes.properties[s].bounding_radius);
+    sphere.push_back(q.a == q.b && q.b == q.c && q.n1 == 2.0 && q.n2 == 2.0);
   }
   body_points_ = Kokkos::View<Vec3*>("dpvm_body_points", points.size());
   shape_offset_ = Kokkos::View<int*>("dpvm_shape_offset", offset.size());
@@ -46,6 +49,16 @@ DpvmMap::DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::a
   Kokkos::deep_copy(body_points_, hp);
   Kokkos::deep_copy(shape_offset_, ho);
   Kokkos::deep_copy(volume_, hv);
+  reach_ = Kokkos::View<double*>("dpvm_reach", reach.size());
+  sphere_ = Kokkos::View<bool*>("dpvm_sphere", sphere.size());
+  auto hr = Kokkos::create_mirror_view(reach_);
+  auto hs = Kokkos::create_mirror_view(sphere_);
+  for (std::size_t i = 0; i < reach.size(); ++i) {
+    hr(i) = reach[i];
+    hs(i) = sphere[i] != 0;
+  }
+  Kokkos::deep_copy(reach_, hr);
+  Kokkos::deep_copy(sphere_, hs);
 }
 
 int DpvmMap::points_of_shape(int s) const {
@@ -57,10 +70,14 @@ void DpvmMap::update(const dem::ParticleState& state) {
   const std::size_t n = state.size();
   const auto shape = state.shape;
   const auto shape_offset = shape_offset_;
-  if (particle_offset_.extent(0) != n + 1)
+  if (particle_offset_.extent(0) != n + 1) {
     particle_offset_ = Kokkos::View<std::int64_t*>("dpvm_particle_offset", n + 1);
+    entries_ = Kokkos::View<int*>("dpvm_entries", n);
+    particle_volume_ = Kokkos::View<double*>("dpvm_particle_volume", n);
+  }
   const auto particle_offset = particle_offset_;
-  // Offsets: exclusive scan of the per-particle point counts.
+  // Slots: exclusive scan of the per-particle point counts (the most entries
+  // a particle can need).
   Kokkos::parallel_scan(
       "sqdem::dpvm::offsets", n + 1, KOKKOS_LAMBDA(const int i, std::int64_t& sum, const bool final) {
         if (final) particle_offset(i) = sum;
@@ -68,12 +85,18 @@ void DpvmMap::update(const dem::ParticleState& state) {
       });
   std::int64_t total = 0;
   Kokkos::deep_copy(total, Kokkos::subview(particle_offset_, n));
-  if (point_cell_.extent(0) != static_cast<std::size_t>(total))
-    point_cell_ = Kokkos::View<int*>("dpvm_point_cell", static_cast<std::size_t>(total));
-  if (particle_shape_.extent(0) != n) particle_shape_ = Kokkos::View<int*>("dpvm_particle_shape", n);
-  Kokkos::deep_copy(particle_shape_, shape);
-  const auto point_cell = point_cell_;
+  if (entry_cell_.extent(0) != static_cast<std::size_t>(total)) {
+    entry_cell_ = Kokkos::View<int*>("dpvm_entry_cell", static_cast<std::size_t>(total));
+    entry_weight_ = Kokkos::View<double*>("dpvm_entry_weight", static_cast<std::size_t>(total));
+  }
+  const auto entry_cell = entry_cell_;
+  const auto entry_weight = entry_weight_;
+  const auto entries = entries_;
+  const auto pvol = particle_volume_;
   const auto body = body_points_;
+  const auto volume = volume_;
+  const auto reach = reach_;
+  const auto sphere = sphere_;
   const auto position = state.position;
   const auto orientation = state.orientation;
   const GridGeometry g = grid_;
@@ -81,54 +104,86 @@ void DpvmMap::update(const dem::ParticleState& state) {
   Kokkos::parallel_reduce(
       "sqdem::dpvm::update", n,
       KOKKOS_LAMBDA(const int i, long& out) {
-        const Mat3 M = rotation_matrix(orientation(i));
         const int s = shape(i);
-        std::int64_t slot = particle_offset(i);
-        for (int p = shape_offset(s); p < shape_offset(s + 1); ++p, ++slot) {
-          bool off = false;
-          point_cell(slot) = g.cell_of(position(i) + M * body(p), off);
-          if (off) ++out;
+        const std::int64_t base = particle_offset(i);
+        pvol(i) = volume(s);
+        const Vec3 x = position(i);
+        // Bounding box in one cell, inside the grid: one entry of weight 1.
+        bool one = true;
+        for (int d = 0; d < 3 && one; ++d) {
+          const double lo = (x[d] - reach(s) - g.origin[d]) / g.spacing[d];
+          const double hi = (x[d] + reach(s) - g.origin[d]) / g.spacing[d];
+          one = lo >= 0.0 && hi < g.cells[d] && std::floor(lo) == std::floor(hi);
         }
+        if (one) {
+          bool off = false;
+          entry_cell(base) = g.cell_of(x, off);
+          entry_weight(base) = 1.0;
+          entries(i) = 1;
+          return;
+        }
+        const Mat3 M = sphere(s) ? Mat3::identity() : rotation_matrix(orientation(i));
+        const int first = shape_offset(s), count = shape_offset(s + 1) - first;
+        // Distinct cells in a small local list; past kLocal distinct cells
+        // the remaining points are stored one entry each (still exact).
+        constexpr int kLocal = 16;
+        int cells[kLocal], counts[kLocal], distinct = 0, spilled = 0;
+        for (int p = 0; p < count; ++p) {
+          bool off = false;
+          const int c = g.cell_of(x + M * body(first + p), off);
+          if (off) ++out;
+          int k = 0;
+          while (k < distinct && cells[k] != c) ++k;
+          if (k < distinct) {
+            ++counts[k];
+          } else if (distinct < kLocal) {
+            cells[distinct] = c;
+            counts[distinct++] = 1;
+          } else {
+            entry_cell(base + kLocal + spilled) = c;
+            entry_weight(base + kLocal + spilled) = 1.0 / count;
+            ++spilled;
+          }
+        }
+        for (int k = 0; k < distinct; ++k) {
+          entry_cell(base + k) = cells[k];
+          entry_weight(base + k) = static_cast<double>(counts[k]) / count;
+        }
+        entries(i) = spilled > 0 ? kLocal + spilled : distinct;
       },
       outside);
   outside_ = outside;
 }
 
 void DpvmMap::solid_volume(Kokkos::View<double*> per_cell) const {
-  Kokkos::deep_copy(per_cell, 0.0);
-  const auto offset = particle_offset_;
-  const auto cell = point_cell_;
-  const auto shape = particle_shape_;
-  const auto volume = volume_;
-  Kokkos::parallel_for(
-      "sqdem::dpvm::solid_volume", particles(), KOKKOS_LAMBDA(const int i) {
-        const std::int64_t b = offset(i), e = offset(i + 1);
-        const double v = volume(shape(i)) / static_cast<double>(e - b);
-        for (std::int64_t p = b; p < e; ++p) Kokkos::atomic_add(&per_cell(cell(p)), v);
-      });
+  spread(Kokkos::View<const double*>(particle_volume_), per_cell);
 }
 
 void DpvmMap::spread(Kokkos::View<const double*> per_particle, Kokkos::View<double*> per_cell) const {
   Kokkos::deep_copy(per_cell, 0.0);
   const auto offset = particle_offset_;
-  const auto cell = point_cell_;
+  const auto entries = entries_;
+  const auto cell = entry_cell_;
+  const auto weight = entry_weight_;
   Kokkos::parallel_for(
       "sqdem::dpvm::spread_scalar", particles(), KOKKOS_LAMBDA(const int i) {
-        const std::int64_t b = offset(i), e = offset(i + 1);
-        const double v = per_particle(i) / static_cast<double>(e - b);
-        for (std::int64_t p = b; p < e; ++p) Kokkos::atomic_add(&per_cell(cell(p)), v);
+        const std::int64_t b = offset(i), e = b + entries(i);
+        for (std::int64_t p = b; p < e; ++p)
+          Kokkos::atomic_add(&per_cell(cell(p)), weight(p) * per_particle(i));
       });
 }
 
 void DpvmMap::spread(Kokkos::View<const Vec3*> per_particle, Kokkos::View<Vec3*> per_cell) const {
   Kokkos::deep_copy(per_cell, Vec3{0.0, 0.0, 0.0});
   const auto offset = particle_offset_;
-  const auto cell = point_cell_;
+  const auto entries = entries_;
+  const auto cell = entry_cell_;
+  const auto weight = entry_weight_;
   Kokkos::parallel_for(
       "sqdem::dpvm::spread_vector", particles(), KOKKOS_LAMBDA(const int i) {
-        const std::int64_t b = offset(i), e = offset(i + 1);
-        const Vec3 v = per_particle(i) / static_cast<double>(e - b);
+        const std::int64_t b = offset(i), e = b + entries(i);
         for (std::int64_t p = b; p < e; ++p) {
+          const Vec3 v = weight(p) * per_particle(i);
           Vec3& c = per_cell(cell(p));
           Kokkos::atomic_add(&c.x, v.x);
           Kokkos::atomic_add(&c.y, v.y);
@@ -139,25 +194,29 @@ void DpvmMap::spread(Kokkos::View<const Vec3*> per_particle, Kokkos::View<Vec3*>
 
 void DpvmMap::gather(Kokkos::View<const double*> per_cell, Kokkos::View<double*> per_particle) const {
   const auto offset = particle_offset_;
-  const auto cell = point_cell_;
+  const auto entries = entries_;
+  const auto cell = entry_cell_;
+  const auto weight = entry_weight_;
   Kokkos::parallel_for(
       "sqdem::dpvm::gather_scalar", particles(), KOKKOS_LAMBDA(const int i) {
-        const std::int64_t b = offset(i), e = offset(i + 1);
+        const std::int64_t b = offset(i), e = b + entries(i);
         double sum = 0.0;
-        for (std::int64_t p = b; p < e; ++p) sum += per_cell(cell(p));
-        per_particle(i) = sum / static_cast<double>(e - b);
+        for (std::int64_t p = b; p < e; ++p) sum += weight(p) * per_cell(cell(p));
+        per_particle(i) = sum;
       });
 }
 
 void DpvmMap::gather(Kokkos::View<const Vec3*> per_cell, Kokkos::View<Vec3*> per_particle) const {
   const auto offset = particle_offset_;
-  const auto cell = point_cell_;
+  const auto entries = entries_;
+  const auto cell = entry_cell_;
+  const auto weight = entry_weight_;
   Kokkos::parallel_for(
       "sqdem::dpvm::gather_vector", particles(), KOKKOS_LAMBDA(const int i) {
-        const std::int64_t b = offset(i), e = offset(i + 1);
+        const std::int64_t b = offset(i), e = b + entries(i);
         Vec3 sum{0.0, 0.0, 0.0};
-        for (std::int64_t p = b; p < e; ++p) sum += per_cell(cell(p));
-        per_particle(i) = sum / static_cast<double>(e - b);
+        for (std::int64_t p = b; p < e; ++p) sum += weight(p) * per_cell(cell(p));
+        per_particle(i) = sum;
       });
 }
 

@@ -16,6 +16,12 @@
 // Points outside the grid: periodic directions wrap; in the others the point
 // is put in the boundary cell (a particle pressed against a wall keeps all
 // its volume inside the domain). Those points are counted.
+//
+// Storage: per particle its distinct cells with their weights (usually 1-8
+// entries, so spreads and gathers cost a few operations per particle, not
+// one per point). A particle whose bounding box lies in one cell gets that
+// cell with weight 1 without visiting its points. Spheres skip the rotation
+// (their volume mapping must not depend on an orientation).
 #include <Kokkos_Core.hpp>
 #include <array>
 #include <cstdint>
@@ -90,11 +96,16 @@ class DpvmMap {
   GridGeometry grid_;
   Kokkos::View<Vec3*> body_points_;  // all shapes' kept points, body frame
   Kokkos::View<int*> shape_offset_;  // shape s: points [offset(s), offset(s+1))
-  Kokkos::View<double*> volume_;     // per shape V_p
-  // Per particle: its points' cells in [particle_offset(i), particle_offset(i+1)).
+  Kokkos::View<double*> volume_;  // per shape V_p
+  Kokkos::View<double*> reach_;   // per shape bounding radius [m]
+  Kokkos::View<bool*> sphere_;    // per shape: a = b = c, n1 = n2 = 2
+  // Per particle: entries [particle_offset(i), particle_offset(i) + entries(i))
+  // of (cell, weight); the slots reserved per particle are its point count.
   Kokkos::View<std::int64_t*> particle_offset_;
-  Kokkos::View<int*> point_cell_;
-  Kokkos::View<int*> particle_shape_;
+  Kokkos::View<int*> entries_;
+  Kokkos::View<int*> entry_cell_;
+  Kokkos::View<double*> entry_weight_;
+  Kokkos::View<double*> particle_volume_;
   long outside_ = 0;
 };
 
