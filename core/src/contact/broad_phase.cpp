@@ -1,5 +1,7 @@
-// Cell-list broad phase. Three passes, each a Kokkos kernel: bin particles
-// (counting sort with atomics), count candidates per particle, scan, fill.
+// Cell-list broad phase. Kokkos kernels: bin particles (counting sort with
+// atomics), count candidates per particle (keeping the first few in a
+// scratch row), scan, copy (or, for a particle with many candidates, a
+// second search pass).
 #include <sqdem/contact/broad_phase.hpp>
 
 #include <algorithm>
@@ -131,6 +133,8 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
   // Visits each distinct neighbour cell of particle i once (with fewer than
   // three cells in a direction the 27 offsets repeat cells) and calls
   // f(j) for every j > i whose grown bounding sphere overlaps i's.
+  // Neighbour cells repeat only along a periodic direction of fewer than 3 cells.
+  const bool dedup = (periodic[0] && nx < 3) || (periodic[1] && ny < 3) || (periodic[2] && nz < 3);
   auto for_each_partner = [=] KOKKOS_FUNCTION(const int i, auto&& f) {
     const int ci = cell_of(i);
     const int ix = ci % nc[0], iy = (ci / nc[0]) % nc[1], iz = ci / (nc[0] * nc[1]);
@@ -147,10 +151,12 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
           }
           if (!inside) continue;
           const int cell = (c3[2] * nc[1] + c3[1]) * nc[0] + c3[0];
-          bool dup = false;
-          for (int s = 0; s < nseen; ++s) dup = dup || seen[s] == cell;
-          if (dup) continue;
-          seen[nseen++] = cell;
+          if (dedup) {
+            bool dup = false;
+            for (int s = 0; s < nseen; ++s) dup = dup || seen[s] == cell;
+            if (dup) continue;
+            seen[nseen++] = cell;
+          }
           for (int p = cell_start(cell); p < cell_start(cell + 1); ++p) {
             const int j = sorted(p);
             if (j <= i) continue;
@@ -160,13 +166,27 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
         }
   };
 
+  // One distance pass: each particle's first kCapacity partners go to a
+  // scratch row as they are counted; only a particle with more (rare: mixed
+  // sizes) needs the second pass below.
+  constexpr int kCapacity = 24;
+  if (static_cast<int>(scratch_.extent(0)) < n * kCapacity)
+    scratch_ = Kokkos::View<int*>("sqdem::contact::scratch", static_cast<std::size_t>(n) * kCapacity);
+  const auto scratch = scratch_;
   Kokkos::View<int*> offset("sqdem::contact::pair_offset", n + 1);
-  Kokkos::parallel_for(
-      "sqdem::contact::count_pairs", n, KOKKOS_LAMBDA(const int i) {
+  int overflow = 0;
+  Kokkos::parallel_reduce(
+      "sqdem::contact::count_pairs", n,
+      KOKKOS_LAMBDA(const int i, int& over) {
         int count = 0;
-        for_each_partner(i, [&](int) { ++count; });
+        for_each_partner(i, [&](int j) {
+          if (count < kCapacity) scratch(i * kCapacity + count) = j;
+          ++count;
+        });
         offset(i + 1) = count;
-      });
+        if (count > kCapacity) ++over;
+      },
+      overflow);
   int total = 0;
   Kokkos::parallel_scan(
       "sqdem::contact::pair_scan", n + 1,
@@ -178,11 +198,19 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
   if (static_cast<int>(pairs_.extent(0)) < total)
     pairs_ = PairView("sqdem::contact::pairs", total + total / 4 + 16);
   const auto pairs = pairs_;
-  Kokkos::parallel_for(
-      "sqdem::contact::fill_pairs", n, KOKKOS_LAMBDA(const int i) {
-        int p = offset(i);
-        for_each_partner(i, [&](int j) { pairs(p++) = CandidatePair{i, j}; });
-      });
+  if (overflow == 0) {
+    Kokkos::parallel_for(
+        "sqdem::contact::copy_pairs", n, KOKKOS_LAMBDA(const int i) {
+          const int b = offset(i), count = offset(i + 1) - b;
+          for (int k = 0; k < count; ++k) pairs(b + k) = CandidatePair{i, scratch(i * kCapacity + k)};
+        });
+  } else {
+    Kokkos::parallel_for(
+        "sqdem::contact::fill_pairs", n, KOKKOS_LAMBDA(const int i) {
+          int p = offset(i);
+          for_each_partner(i, [&](int j) { pairs(p++) = CandidatePair{i, j}; });
+        });
+  }
   num_pairs_ = total;
 
   if (static_cast<int>(reference_positions_.extent(0)) != n)
