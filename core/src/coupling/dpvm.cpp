@@ -159,65 +159,56 @@ void DpvmMap::solid_volume(Kokkos::View<double*> per_cell) const {
   spread(Kokkos::View<const double*>(particle_volume_), per_cell);
 }
 
-void DpvmMap::spread(Kokkos::View<const double*> per_particle, Kokkos::View<double*> per_cell) const {
-  Kokkos::deep_copy(per_cell, 0.0);
-  const auto offset = particle_offset_;
-  const auto entries = entries_;
-  const auto cell = entry_cell_;
-  const auto weight = entry_weight_;
+namespace {
+
+KOKKOS_INLINE_FUNCTION void atomic_accumulate(double& target, double v) { Kokkos::atomic_add(&target, v); }
+KOKKOS_INLINE_FUNCTION void atomic_accumulate(Vec3& target, const Vec3& v) {
+  Kokkos::atomic_add(&target.x, v.x);
+  Kokkos::atomic_add(&target.y, v.y);
+  Kokkos::atomic_add(&target.z, v.z);
+}
+
+// per_cell(j) = sum_i w_ij per_particle(i) (eq. 19 before dividing by V_j).
+template <class T>
+void spread_entries(const Kokkos::View<std::int64_t*>& offset, const Kokkos::View<int*>& entries,
+                    const Kokkos::View<int*>& cell, const Kokkos::View<double*>& weight,
+                    const Kokkos::View<const T*>& per_particle, const Kokkos::View<T*>& per_cell) {
+  Kokkos::deep_copy(per_cell, T{});
   Kokkos::parallel_for(
-      "sqdem::dpvm::spread_scalar", particles(), KOKKOS_LAMBDA(const int i) {
+      "sqdem::dpvm::spread", entries.extent(0), KOKKOS_LAMBDA(const int i) {
         const std::int64_t b = offset(i), e = b + entries(i);
         for (std::int64_t p = b; p < e; ++p)
-          Kokkos::atomic_add(&per_cell(cell(p)), weight(p) * per_particle(i));
+          atomic_accumulate(per_cell(cell(p)), weight(p) * per_particle(i));
       });
 }
 
+// per_particle(i) = sum_j w_ij per_cell(j).
+template <class T>
+void gather_entries(const Kokkos::View<std::int64_t*>& offset, const Kokkos::View<int*>& entries,
+                    const Kokkos::View<int*>& cell, const Kokkos::View<double*>& weight,
+                    const Kokkos::View<const T*>& per_cell, const Kokkos::View<T*>& per_particle) {
+  Kokkos::parallel_for(
+      "sqdem::dpvm::gather", entries.extent(0), KOKKOS_LAMBDA(const int i) {
+        const std::int64_t b = offset(i), e = b + entries(i);
+        T sum{};
+        for (std::int64_t p = b; p < e; ++p) sum += weight(p) * per_cell(cell(p));
+        per_particle(i) = sum;
+      });
+}
+
+}  // namespace
+
+void DpvmMap::spread(Kokkos::View<const double*> per_particle, Kokkos::View<double*> per_cell) const {
+  spread_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_particle, per_cell);
+}
 void DpvmMap::spread(Kokkos::View<const Vec3*> per_particle, Kokkos::View<Vec3*> per_cell) const {
-  Kokkos::deep_copy(per_cell, Vec3{0.0, 0.0, 0.0});
-  const auto offset = particle_offset_;
-  const auto entries = entries_;
-  const auto cell = entry_cell_;
-  const auto weight = entry_weight_;
-  Kokkos::parallel_for(
-      "sqdem::dpvm::spread_vector", particles(), KOKKOS_LAMBDA(const int i) {
-        const std::int64_t b = offset(i), e = b + entries(i);
-        for (std::int64_t p = b; p < e; ++p) {
-          const Vec3 v = weight(p) * per_particle(i);
-          Vec3& c = per_cell(cell(p));
-          Kokkos::atomic_add(&c.x, v.x);
-          Kokkos::atomic_add(&c.y, v.y);
-          Kokkos::atomic_add(&c.z, v.z);
-        }
-      });
+  spread_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_particle, per_cell);
 }
-
 void DpvmMap::gather(Kokkos::View<const double*> per_cell, Kokkos::View<double*> per_particle) const {
-  const auto offset = particle_offset_;
-  const auto entries = entries_;
-  const auto cell = entry_cell_;
-  const auto weight = entry_weight_;
-  Kokkos::parallel_for(
-      "sqdem::dpvm::gather_scalar", particles(), KOKKOS_LAMBDA(const int i) {
-        const std::int64_t b = offset(i), e = b + entries(i);
-        double sum = 0.0;
-        for (std::int64_t p = b; p < e; ++p) sum += weight(p) * per_cell(cell(p));
-        per_particle(i) = sum;
-      });
+  gather_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_cell, per_particle);
 }
-
 void DpvmMap::gather(Kokkos::View<const Vec3*> per_cell, Kokkos::View<Vec3*> per_particle) const {
-  const auto offset = particle_offset_;
-  const auto entries = entries_;
-  const auto cell = entry_cell_;
-  const auto weight = entry_weight_;
-  Kokkos::parallel_for(
-      "sqdem::dpvm::gather_vector", particles(), KOKKOS_LAMBDA(const int i) {
-        const std::int64_t b = offset(i), e = b + entries(i);
-        Vec3 sum{0.0, 0.0, 0.0};
-        for (std::int64_t p = b; p < e; ++p) sum += weight(p) * per_cell(cell(p));
-        per_particle(i) = sum;
-      });
+  gather_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_cell, per_particle);
 }
 
 }  // namespace sqdem::coupling
