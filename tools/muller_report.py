@@ -33,6 +33,42 @@ import plot_pressure_drop  # noqa: E402
 FIG5 = [(0.6, 0.020, "a"), (0.9, 0.010, "b"), (0.6, 0.0164, "c"), (0.9, 0.0164, "d")]
 
 
+# Observations of the run of 2026-12-12 (the numbers above are regenerated on every run; this text is not).
+FINDINGS = """Observed in these runs (read with the tables above):
+
+- The beds bubble weakly. After the start-up plug has collapsed, the pressure drop stays at about
+  0.65-0.75 of the weight above the lower probe, so a quarter to a third of the bed is not carried by
+  the gas but rests on the distributor and the walls (a freely bubbling bed carries all of it).
+- The depth direction is segregated: the y mid-plane row of gas cells is dilute (voidage 0.7-0.9 at
+  10-20 mm) while the two rows at the front and back walls stay packed (about 0.35-0.4) and nearly
+  still, and the gas passes through the middle row at 2-3 m/s interstitial. With 3 cells across the
+  10 mm depth, every cell row but the middle one is a wall row; see the cause below.
+- Fig. 5 comparison: at U = 0.9 m/s the middle row shows the paper's pattern, an upward solid flow
+  with its maximum near the centre (0.09-0.11 m/s at 16.4-20 mm, peaking 6 mm right of the centre
+  line) and slightly downward flow next to the side walls, with the voidage highest in the centre.
+  Averaged over the depth, as the figures of the paper and the experiment's measurement are, the
+  packed front and back rows dilute this to a few mm/s, far below the experiment. At U = 0.6 m/s
+  the middle row shows the reverse: upflow of 0.03-0.05 m/s about 5-8 mm from each side wall and
+  slow downflow in the centre (two off-centre bubble paths), and the depth-averaged velocities are
+  below 0.01 m/s.
+- Cause (found after these runs, by reading the code): the pressure-gradient force -V_p grad p
+  (eq. 5) is wrong in every cell next to a wall or the inlet. `GasSolver::pressure_gradient()`
+  (core/src/gas/gas_solver.cpp) averages the two face gradients of each cell, and at a boundary face
+  `Impl::grad_p` uses `(p_cell - bc.pressure) / (h/2)`, which is right only at an outlet; at a wall
+  or inlet `bc.pressure` is the unused default 0 Pa, so the wall cells see a normal gradient of about
+  p / h. Here p ~ 100-180 Pa in the bed and h ~ 3 mm: about 5e4 Pa/m, a force of ~5 particle weights
+  pushing every particle of the wall rows into the front, back and side walls and the bottom row onto
+  the distributor. With mu = 0.1 the walls then carry up to half of the weight of those particles by
+  friction, which is the missing pressure drop, the packed and still wall rows, and the channel
+  through the middle row. The gas side is not affected (wall faces are not unknowns). The fix belongs
+  in core (a zero normal gradient, or the one-sided interior gradient, at wall and inlet faces); these
+  runs should be repeated after it.
+- Other things to check then: the dense-regime drag (Hoelzer-Sommerfeld C_D0 times eps^(1-chi), per
+  DESIGN.md; a simulated U_mf above the paper's 0.3 m/s would leave U = 0.6 m/s barely fluidized) and
+  the impulsive gas start into a bed packed to a solid fraction of about 0.6 (an inlet schedule ramp
+  would avoid the start-up plug)."""
+
+
 class Run:
     def __init__(self, path):
         self.path = Path(path)
@@ -53,6 +89,16 @@ class Run:
                 return d["x"], d["voidage"], d["solid_velocity_z"], entry["plane"]
         return None
 
+    def midplane(self, plane):
+        """(x, voidage, solid_velocity_z) of the y mid-plane row on cell plane `plane`, or None."""
+        path = self.path / "monitors" / "time_average_midplane.csv"
+        if not path.exists():
+            return None
+        m = plot_pressure_drop.read_csv(path)
+        lo, hi = self.plane_range_mm(plane)
+        sel = (1e3 * m["z"] > lo) & (1e3 * m["z"] < hi)
+        return m["x"][sel], m["voidage"][sel], m["solid_velocity_z"][sel]
+
     def plane_range_mm(self, plane):
         dz = float(self.deck["domain"]["upper"][2] - self.deck["domain"]["lower"][2]) / self.deck["gas"]["cells"][2]
         return 1e3 * plane * dz, 1e3 * (plane + 1) * dz
@@ -65,13 +111,21 @@ def profile_axes(ax, run, height, title):
         return None
     x, eps, usz, plane = p
     lo, hi = run.plane_range_mm(plane)
-    ax.plot(1e3 * x, usz, "o-", color="C0", label="U_sz")
+    ax.plot(1e3 * x, usz, "o-", color="C0", label="U_sz, y-averaged")
+    mid = run.midplane(plane)
+    if mid is not None:
+        ax.plot(1e3 * mid[0], mid[2], "o:", color="C0", mfc="none", label="U_sz, y mid-plane row")
     ax.axhline(0.0, color="grey", lw=0.6)
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("time-averaged U_sz [m/s]", color="C0")
     ax.set_xlim(0, 1e3 * float(run.deck["domain"]["upper"][0]))
     ax2 = ax.twinx()
-    ax2.plot(1e3 * x, eps, "s--", color="C3", label="voidage")
+    ax2.plot(1e3 * x, eps, "s--", color="C3", label="voidage, y-averaged")
+    if mid is not None:
+        ax2.plot(1e3 * mid[0], mid[1], "s:", color="C3", mfc="none", label="voidage, y mid-plane row")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=7, loc="lower center")
     ax2.set_ylabel("time-averaged voidage [-]", color="C3")
     ax2.set_ylim(0.3, 1.0)
     ax.set_title(f"{title}\n(cell plane {lo:.1f}-{hi:.1f} mm)", fontsize=9)
@@ -125,7 +179,13 @@ def main(report_dir, run_dirs):
             a2.plot(1e3 * x, eps, "s-", label=f"h = {1e3 * h:g} mm")
             uc, uw = centre_wall(x, usz, width)
             ec, ew = centre_wall(x, eps, width)
-            comparison.append((run, h, uc, uw, ec, ew, float(np.nanmax(usz)), 1e3 * float(x[np.nanargmax(usz)])))
+            comparison.append((run, h, "y-averaged", uc, uw, ec, ew, float(np.nanmax(usz)), 1e3 * float(x[np.nanargmax(usz)])))
+            mid = run.midplane(plane)
+            if mid is not None and len(mid[0]) == len(x):
+                muc, muw = centre_wall(mid[0], mid[2], width)
+                mec, mew = centre_wall(mid[0], mid[1], width)
+                comparison.append((run, h, "y mid-plane row", muc, muw, mec, mew, float(np.nanmax(mid[2])),
+                                   1e3 * float(mid[0][np.nanargmax(mid[2])])))
         a1.axhline(0, color="grey", lw=0.6)
         a1.set_xlabel("x [mm]")
         a1.set_ylabel("time-averaged U_sz [m/s]")
@@ -220,15 +280,18 @@ def main(report_dir, run_dirs):
     L.append("![Fig. 5 panels](fig5_profiles.png)")
     L.append("")
     L.append("Profiles are y-averaged over the 3 cells of the depth on the gas cell plane that contains the "
-             "height (cells are 2.94 mm high, so 16.4 mm and 20 mm fall on neighbouring planes). U_sz is the "
-             "particle-volume weighted mean vertical velocity of the particles whose centre is in the cell.")
+             "height (cells are 2.94 mm high, so 16.4 mm and 20 mm fall on neighbouring planes); the dotted curves "
+             "are the middle one of the 3 rows alone (the two others touch the front and back walls). U_sz is the "
+             "particle-volume weighted mean vertical velocity of the particles whose centre is in the cell. "
+             "'Centre third' is the mean over |x - W/2| <= W/6, 'two wall columns' the mean of the two outermost "
+             "cell columns on each side.")
     L.append("")
-    L.append("| case | h [mm] | U_sz centre third [m/s] | U_sz two wall columns [m/s] | max U_sz [m/s] at x [mm] "
+    L.append("| case | h [mm] | average | U_sz centre third [m/s] | U_sz two wall columns [m/s] | max U_sz [m/s] at x [mm] "
              "| voidage centre | voidage walls | maximum in the centre? | downward at the walls? |")
-    L.append("|---|---|---|---|---|---|---|---|---|")
-    for run, h, uc, uw, ec, ew, umax, xmax in comparison:
+    L.append("|---|---|---|---|---|---|---|---|---|---|")
+    for run, h, kind, uc, uw, ec, ew, umax, xmax in comparison:
         centre_max = "yes" if uc > uw and ec >= ew else ("velocity only" if uc > uw else "no")
-        L.append(f"| {run.label} | {1e3 * h:g} | {uc:.3f} | {uw:.3f} | {umax:.3f} at {xmax:.1f} | {ec:.3f} | {ew:.3f} "
+        L.append(f"| {run.label} | {1e3 * h:g} | {kind} | {uc:.3f} | {uw:.3f} | {umax:.3f} at {xmax:.1f} | {ec:.3f} | {ew:.3f} "
                  f"| {centre_max} | {'yes' if uw < 0 else 'no'} |")
     L.append("")
     for run in runs:
@@ -243,6 +306,32 @@ def main(report_dir, run_dirs):
             L.append("")
             L.append(f"![snapshot {run.label}](snapshot_{run.tag}.png)")
             L.append("")
+    L.append("## What the runs show")
+    L.append("")
+    L.append("| case | drop / weight above the probe | rms particle speed in the window [m/s] | max abs time-averaged U_sz "
+             "at the profile heights [m/s] | voidage at 10-20 mm: y mid-plane row / y-averaged (3 rows) |")
+    L.append("|---|---|---|---|---|")
+    for run in runs:
+        pr = run.obs["pressure"]["drops"]["bed"]
+        total, above, z_lower, t0 = plot_pressure_drop.reference(run.path)
+        ref = above if above is not None else total
+        ratio = pr["mean_pa"] / ref if pr["mean_pa"] is not None and ref else None
+        dem = plot_pressure_drop.read_csv(run.path / "monitors" / "dem.csv")
+        window = (dem["phase"] == "main") & (dem["time"] - run.dem["settle_time_s"] >= t0)
+        rms = float(np.sqrt(np.mean(dem["rms_speed"][window] ** 2))) if window.any() else float("nan")
+        usz = [float(np.nanmax(np.abs(run.profile(h)[2]))) for h in heights if run.profile(h) is not None]
+        mid_file = run.path / "monitors" / "time_average_midplane.csv"
+        mid_eps = avg_eps = float("nan")
+        if mid_file.exists():
+            m = plot_pressure_drop.read_csv(mid_file)
+            sel = (m["z"] >= 0.010) & (m["z"] <= 0.020)
+            mid_eps = float(np.mean(m["voidage"][sel]))
+            avg_eps = float(np.mean([np.mean(run.profile(h)[1]) for h in heights if run.profile(h) is not None]))
+        L.append(f"| {run.label} | {fmt(ratio, 2)} | {rms:.3f} | {max(usz) if usz else float('nan'):.3f} | "
+                 f"{mid_eps:.2f} / {avg_eps:.2f} |")
+    L.append("")
+    L.append(FINDINGS)
+    L.append("")
     L.append("## Run times")
     L.append("")
     L.append("| case | simulated main phase [s] | settle (simulated) [s] | wall time [s] | main phase wall [s] "

@@ -37,10 +37,17 @@ G = 9.81
 
 
 def read_csv(path):
-    """Columns of an sqdem monitor CSV (header, then a '#' units row) as float arrays."""
+    """Columns of an sqdem monitor CSV (header, then a '#' units row) as float arrays (text columns as strings)."""
     with open(path) as f:
         rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
-    return {k: np.array([float(r[k]) for r in rows]) for k in (rows[0].keys() if rows else [])}
+
+    def column(k):
+        try:
+            return np.array([float(r[k]) for r in rows])
+        except ValueError:
+            return np.array([r[k] for r in rows])
+
+    return {k: column(k) for k in (rows[0].keys() if rows else [])}
 
 
 def superquadric_volume(semi_axes, exponents):
