@@ -1,8 +1,9 @@
-# Quick start: drag coefficient against particle Reynolds number for every
+# Drag study: drag coefficient against particle Reynolds number for every
 # installed drag law, for a sphere and the paper's ellipsoids (Table 3,
 # d_v = 4 mm) with the flow along and across their symmetry axis.
-# Run: sqdem run cases/quickstart/deck.yaml --out runs/quickstart
-name: quickstart
+# Run: sqdem run cases/drag-study/deck.yaml --out runs/drag-study
+# (python3 tools/plot_drag_study.py runs/drag-study draws C_D against Re_p)
+name: drag-study
 description: C_D(Re_p) of the drag laws for spheres, paper ellipsoids and a blocky super-quadric
 drag_study:
   models: [holzer-sommerfeld, ganser, di-felice, gidaspow]

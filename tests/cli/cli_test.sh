@@ -28,12 +28,15 @@ grep -q "bad_values.yaml:6:11: error: drag_study.points: value 1 is out of range
   && ok "integer range error located" || bad "points message: $out"
 
 # 3. check prints the resolved deck with defaults.
-out="$("$sqdem" check "$src/cases/quickstart/deck.yaml")" && ok "quickstart deck is valid" || bad "quickstart check"
+out="$("$sqdem" check "$src/cases/drag-study/deck.yaml")" && ok "drag-study deck is valid" || bad "drag-study check"
 grep -q "voidage_function: true" <<<"$out" && ok "resolved deck shows model defaults" || bad "resolved deck: $out"
+# The default case (a CFD-DEM bubbling bed, minutes to run) is only validated here.
+"$sqdem" check "$src/cases/quickstart/deck.yaml" >/dev/null && ok "quickstart bubbling-bed deck is valid" \
+  || bad "quickstart check"
 
 # 4. run writes the run directory; --set overrides; an existing directory is protected.
-"$sqdem" run "$src/cases/quickstart/deck.yaml" --out "$work/qs" --set drag_study.points=5 >/dev/null \
-  && ok "quickstart runs" || bad "quickstart run failed"
+"$sqdem" run "$src/cases/drag-study/deck.yaml" --out "$work/qs" --set drag_study.points=5 >/dev/null \
+  && ok "drag-study runs" || bad "drag-study run failed"
 for f in deck.resolved.yaml log.txt summary.json monitors/drag_study.csv; do
   [[ -s "$work/qs/$f" ]] && ok "run wrote $f" || bad "run did not write $f"
 done
@@ -41,7 +44,7 @@ rows=$(json "$work/qs/summary.json" "d['studies']['drag_study']['rows']")
 # 4 models x 4 shapes x 2 directions x 5 points
 [[ "$rows" == 160 ]] && ok "summary counts 160 rows" || bad "summary rows = $rows"
 grep -q "points: 5" "$work/qs/deck.resolved.yaml" && ok "override recorded in resolved deck" || bad "override not in resolved deck"
-"$sqdem" run "$src/cases/quickstart/deck.yaml" --out "$work/qs" >/dev/null 2>&1 \
+"$sqdem" run "$src/cases/drag-study/deck.yaml" --out "$work/qs" >/dev/null 2>&1 \
   && bad "run overwrote an existing directory" || ok "existing run directory is not overwritten"
 # The sphere row at Re = 1e4 for Hoelzer-Sommerfeld: 24/Re + 3/sqrt(Re) + 0.42 (eq. 16, phi = phi_perp = 1).
 cd_hs=$(grep '^holzer-sommerfeld,sphere,flow along' "$work/qs/monitors/drag_study.csv" | tail -1 | cut -d, -f9)
