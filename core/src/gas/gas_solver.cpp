@@ -741,9 +741,27 @@ std::vector<Vec3> GasSolver::pressure_gradient() const {
   Impl& m = *impl_;
   m.fill(m.p, Kind::pressure, 0, m.t);
   std::vector<Vec3> out(static_cast<std::size_t>(m.grid.num_owned_cells()));
+  // Mean of the cell's two face gradients. Boundary faces hold no pressure
+  // unknown (grad_p there would read the unused bc.pressure):
+  //  - wall: the zero normal gradient of a no-slip wall;
+  //  - inlet: the gradient of the cell's interior face (linear extrapolation:
+  //    the bed's pressure falls steadily down to the distributor, so the
+  //    particles in the first cell are carried like those above them; a zero
+  //    gradient there would leave them half their pressure support and let
+  //    the bottom layer rest on the distributor);
+  //  - outlet: the one-sided difference to the outlet pressure.
+  auto face_gradient = [&](int d, const Idx& f, const Idx& other) {
+    const int side = m.boundary_side(d, f);
+    if (side == 0) return m.grad_p(d, f);
+    const GasBoundaryType type = m.bc(d, side > 0).type;
+    if (type == GasBoundaryType::outlet) return m.grad_p(d, f);
+    if (type == GasBoundaryType::inlet && m.boundary_side(d, other) == 0) return m.grad_p(d, other);
+    return 0.0;
+  };
   for_range("gas::grad_p", {0, 0, 0}, m.cell_end(), [&](const Idx& c) {
     Vec3 g;
-    for (int d = 0; d < 3; ++d) g[d] = 0.5 * (m.grad_p(d, c) + m.grad_p(d, c + kUnit[d]));
+    for (int d = 0; d < 3; ++d)
+      g[d] = 0.5 * (face_gradient(d, c, c + kUnit[d]) + face_gradient(d, c + kUnit[d], c));
     out[static_cast<std::size_t>(c.i + m.n[0] * (c.j + m.n[1] * c.k))] = g;
   });
   return out;

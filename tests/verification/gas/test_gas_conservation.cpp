@@ -137,3 +137,63 @@ TEST(GasConservation, RankCountInvariance) {
 }
 
 }  // namespace
+
+namespace {
+
+// Gas at rest in a closed column (walls on five faces, outlet on top), so
+// the exact state is hydrostatic: grad p = rho g everywhere. The cell
+// gradient the particles are given (pressure_gradient(), their -V grad p of
+// eq. 5) must be that in the interior, zero across the walls -- the walls'
+// zero normal gradient, not (p_cell - 0) / (h/2) -- and half of it in the
+// bottom cell, whose lower face is a wall (the gas's own force balance
+// there is carried by the wall: the particles' share is what the solved
+// faces carry). Tolerance: the pressure solve's 1e-12 relative residual.
+TEST(GasConservation, PressureGradientAtWallsIsTheNormalGradient) {
+  GasOptions o;
+  for (int f = 0; f < 5; ++f) o.boundaries[static_cast<std::size_t>(f)] = GasBoundary::wall();
+  o.boundaries[5] = GasBoundary::outlet(100.0);
+  o.density = 1.2;
+  o.gravity = {0.0, 0.0, -9.81};
+  o.dt = 1e-3;
+  o.pressure.relative_tolerance = 1e-12;
+  const StructuredGrid grid({0, 0, 0}, {0.03, 0.02, 0.06}, 3, 2, 6, MPI_COMM_WORLD);
+  GasSolver s(grid, o);
+  s.reset_voidage(std::vector<double>(static_cast<std::size_t>(grid.num_owned_cells()), 0.6));
+  for (int k = 0; k < 3; ++k) s.step();
+  const auto g = s.pressure_gradient();
+  const double rho_g = 1.2 * 9.81;
+  double err = 0.0;
+  for (std::size_t l = 0; l < g.size(); ++l) {
+    const CellIndex c = grid.cell_of_local(static_cast<std::int64_t>(l));
+    const double expected_z = c.k == 0 ? -0.5 * rho_g : -rho_g;
+    err = std::max({err, std::abs(g[l].x), std::abs(g[l].y), std::abs(g[l].z - expected_z)});
+  }
+  EXPECT_LT(global_max(err), 1e-8 * rho_g);
+}
+
+// Darcy flow up a column (periodic sides, inlet below, outlet above, uniform
+// eps and beta): dp/dz = -(rho g + beta u / eps) in every cell, the first
+// one above the inlet included -- the inlet face's gradient is extrapolated
+// from the interior (a zero gradient there would halve it, and the particles
+// of a bed's bottom cell would lose half of their pressure support).
+TEST(GasConservation, PressureGradientIsUniformUpToTheInlet) {
+  GasOptions o;
+  for (int f = 0; f < 4; ++f) o.boundaries[static_cast<std::size_t>(f)] = GasBoundary::periodic();
+  o.boundaries[4] = GasBoundary::superficial_inlet(InletSchedule{{0.0}, {Vec3{0.0, 0.0, 0.25}}});
+  o.boundaries[5] = GasBoundary::outlet(0.0);
+  o.dt = 1e-3;
+  o.pressure.relative_tolerance = 1e-12;
+  const StructuredGrid grid({0, 0, 0}, {0.02, 0.02, 0.08}, 2, 2, 8, MPI_COMM_WORLD);
+  GasSolver s(grid, o);
+  const std::size_t n = static_cast<std::size_t>(grid.num_owned_cells());
+  const double eps = 0.5, beta = 1e4;
+  s.reset_voidage(std::vector<double>(n, eps));
+  s.set_drag_coefficient(std::vector<double>(n, beta));
+  for (int k = 0; k < 3; ++k) s.step();
+  const double slope = o.density * 9.81 + beta * (0.25 / eps) / eps;  // u = U / eps
+  double err = 0.0;
+  for (const Vec3& g : s.pressure_gradient()) err = std::max(err, std::abs(g.z + slope));
+  EXPECT_LT(global_max(err), 1e-8 * slope);
+}
+
+}  // namespace
