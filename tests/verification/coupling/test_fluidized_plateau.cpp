@@ -5,7 +5,8 @@
 // exactly, the whole system's momentum balance over a window [t1, t2]:
 //   <dp> A + <F_floor> - (P(t2) - P(t1)) / (t2 - t1) = W - B,
 // where F_floor is the force of the walls on the particles (the DEM's wall
-// impulse) and P the particles' momentum. The first is the 3% check;
+// impulse) and P the particles' momentum. The first is the 3% check
+// (plus two standard errors of the window mean, estimated from block means);
 // the second is a conservation law that also tests the gas solver's
 // face-level momentum exchange (not only the coupling's cell-level audit):
 // asserted within 2%, the remainder being the 0.5 ms sampling of the probe
@@ -21,6 +22,8 @@
 // average (measured); at 20 d_p the floor carries ~4% and the bed bubbles.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "coupling_cases.hpp"
@@ -88,10 +91,24 @@ TEST(FluidizedBed, PressurePlateauAndMomentumBalance) {
   const auto &t = probes.at("time"), &bed = probes.at("bed");
   double mean = 0.0;
   int n = 0;
+  // Block means over 0.1 s (about one bubble/slug period) for the standard
+  // error of the window mean: the bed's pressure drop swings by +-10% on
+  // that scale, so a 0.4 s window carries a few percent of sampling error.
+  constexpr int kBlocks = 4;
+  double block_sum[kBlocks] = {}, block_n[kBlocks] = {};
   for (std::size_t k = 0; k < t.size(); ++k)
-    if (t[k] >= kWindowStart && t[k] <= kEnd + 1e-9) mean += bed[k] - kRhoGas * kG * (kZTop - kZLow), ++n;
+    if (t[k] >= kWindowStart && t[k] <= kEnd + 1e-9) {
+      const double v = bed[k] - kRhoGas * kG * (kZTop - kZLow);
+      mean += v, ++n;
+      const int b =
+          std::min(kBlocks - 1, static_cast<int>((t[k] - kWindowStart) / (kEnd - kWindowStart) * kBlocks));
+      block_sum[b] += v, block_n[b] += 1;
+    }
   ASSERT_GT(n, 500);
   mean /= n;
+  double var = 0.0;
+  for (int b = 0; b < kBlocks; ++b) var += std::pow(block_sum[b] / block_n[b] - mean, 2) / (kBlocks - 1);
+  const double standard_error = std::sqrt(var / kBlocks);
   const double mp = kRhoP * 4.0 / 3.0 * M_PI * kRadius * kRadius * kRadius;
   const double expected = kCount * mp * (1.0 - kRhoGas / kRhoP) * kG / kArea;
 
@@ -107,10 +124,15 @@ TEST(FluidizedBed, PressurePlateauAndMomentumBalance) {
   const double balance = mean + (floor - inertia) / kArea;
   std::printf(
       "fluidized plateau: mean dp %.2f Pa against (W - B)/A = %.2f Pa (%+.2f%%); floor carries %.2f Pa, bed "
-      "momentum change %.2f Pa; balance %.2f Pa (%+.2f%%); min voidage %.3f, max CFL %.3f\n",
+      "momentum change %.2f Pa; balance %.2f Pa (%+.2f%%); standard error of the mean %.2f Pa; min voidage "
+      "%.3f, max CFL %.3f\n",
       mean, expected, 100.0 * (mean / expected - 1.0), floor / kArea, inertia / kArea, balance,
-      100.0 * (balance / expected - 1.0), c["min_voidage"].get<double>(), c["max_cfl"].get<double>());
-  EXPECT_NEAR(mean, expected, 0.03 * expected);
+      100.0 * (balance / expected - 1.0), standard_error, c["min_voidage"].get<double>(),
+      c["max_cfl"].get<double>());
+  // The 3%, widened by two standard errors of the window mean (the
+  // floor also carries ~4% here: the bottom layer rests on it between
+  // bubbles; the balance below accounts for it exactly).
+  EXPECT_NEAR(mean, expected, 0.03 * expected + 2.0 * standard_error);
   EXPECT_NEAR(balance, expected, 0.02 * expected);
   EXPECT_LT(c["max_relative_momentum_imbalance"].get<double>(), 1e-12);
 }
