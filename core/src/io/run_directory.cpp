@@ -33,18 +33,29 @@ void Log::progress(const std::string& what, double fraction_done) {
   line(s.str());
 }
 
-fs::path RunDirectory::prepare(const fs::path& dir, bool overwrite) {
+fs::path RunDirectory::prepare(const fs::path& dir, bool overwrite, bool resume) {
   std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !overwrite)
+  if (fs::exists(dir, ec) && !fs::is_empty(dir, ec) && !overwrite && !resume)
     throw std::runtime_error("output directory " + dir.string() +
                              " already holds files; choose another --out or pass --overwrite");
+  if (overwrite && !resume && fs::is_directory(dir, ec)) {
+    // Only what sqdem itself writes; a user's own files in the folder stay.
+    for (const char* name : {"particles", "fields", "monitors", "checkpoints", "particles.xmf", "fields.xmf",
+                             "summary.json", "log.txt", "deck.resolved.yaml"})
+      fs::remove_all(dir / name, ec);
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+      const std::string file = entry.path().filename().string();
+      if (file.rfind("time_average_", 0) == 0 && entry.path().extension() == ".vtk")
+        fs::remove(entry.path(), ec);
+    }
+  }
   fs::create_directories(dir / "monitors", ec);
   if (ec) throw std::runtime_error("cannot create output directory " + dir.string() + ": " + ec.message());
   return dir;
 }
 
-RunDirectory::RunDirectory(fs::path dir, bool overwrite)
-    : dir_(prepare(dir, overwrite)), log_(dir_ / "log.txt") {}
+RunDirectory::RunDirectory(fs::path dir, bool overwrite, bool resume)
+    : dir_(prepare(dir, overwrite, resume)), log_(dir_ / "log.txt") {}
 
 void RunDirectory::write_file(const std::string& relative, const std::string& content) const {
   const fs::path target = dir_ / relative;

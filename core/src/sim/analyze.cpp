@@ -1,5 +1,7 @@
 #include "sqdem/sim/analyze.hpp"
 
+#include <filesystem>
+
 #include <chrono>
 
 #include "sqdem/deck.hpp"
@@ -34,6 +36,13 @@ int analyze(const AnalyzeOptions& options, Registry& registry) {
   for (const auto& d : domain.strings("periodic")) box.periodic[static_cast<std::size_t>(d[0] - 'x')] = true;
 
   const std::string out_dir = options.out_dir.empty() ? options.from + "/analysis" : options.out_dir;
+  {
+    std::error_code ec;
+    if (std::filesystem::equivalent(out_dir, options.from, ec))
+      throw std::runtime_error("--out " + out_dir +
+                               " is the run being analysed; write the analysis elsewhere (default: " +
+                               options.from + "/analysis)");
+  }
   io::RunDirectory out(out_dir, options.overwrite);
   out.write_file("deck.resolved.yaml",
                  "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());

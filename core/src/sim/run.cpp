@@ -47,7 +47,7 @@ int run(const RunOptions& options, Registry& registry) {
     dem_scene = prepare_dem_scene(root, registry, checkpoint);
   }
 
-  io::RunDirectory out(options.out_dir, options.overwrite || !checkpoint.empty());
+  io::RunDirectory out(options.out_dir, options.overwrite, !checkpoint.empty());
   out.write_file("deck.resolved.yaml",
                  "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
   out.log().line("sqdem " SQDEM_VERSION_STRING ": case '" + root.string("name") + "' from " +

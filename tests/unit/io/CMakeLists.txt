@@ -4,6 +4,7 @@
 find_package(EXPAT REQUIRED)
 sqdem_add_test(io_snapshots SOURCES test_snapshots.cpp LIBRARIES HDF5::HDF5 EXPAT::EXPAT LABELS io)
 sqdem_add_test(io_checkpoint SOURCES test_checkpoint.cpp LABELS io)
+sqdem_add_test(io_run_directory SOURCES test_run_directory.cpp LABELS io)
 
 # tools/plot_snapshot.py on a run directory written by the C++ writer.
 add_executable(io_write_sample_run write_sample_run.cpp)

@@ -30,7 +30,11 @@ class RunDirectory {
  public:
   // Creates `dir` (and monitors/). An existing non-empty directory is an
   // error unless `overwrite`, so earlier results are never lost by accident.
-  RunDirectory(std::filesystem::path dir, bool overwrite);
+  // With `overwrite` the outputs of an earlier run there (the files and
+  // folders sqdem writes: snapshots, fields, monitors, checkpoints, ...) are
+  // removed first, so stale snapshots cannot mix with the new ones; other
+  // files are left alone. `resume` (a restart) keeps everything.
+  RunDirectory(std::filesystem::path dir, bool overwrite, bool resume = false);
 
   const std::filesystem::path& path() const { return dir_; }
   Log& log() { return log_; }
@@ -42,7 +46,7 @@ class RunDirectory {
   void write_summary(const YAML::Node& summary) const;
 
  private:
-  static std::filesystem::path prepare(const std::filesystem::path& dir, bool overwrite);
+  static std::filesystem::path prepare(const std::filesystem::path& dir, bool overwrite, bool resume);
   std::filesystem::path dir_;
   Log log_;
 };
