@@ -34,39 +34,24 @@ FIG5 = [(0.6, 0.020, "a"), (0.9, 0.010, "b"), (0.6, 0.0164, "c"), (0.9, 0.0164, 
 
 
 # Observations of the run of 2026-12-12 (the numbers above are regenerated on every run; this text is not).
-FINDINGS = """Observed in these runs (read with the tables above):
+FINDINGS = """Observed in these runs (read with the tables above; runs of 2026-12-12 after the fix of the
+particles' pressure gradient at walls and the inlet, commit "Gas pressure gradient for the particles"):
 
-- The beds bubble weakly. After the start-up plug has collapsed, the pressure drop stays at about
-  0.65-0.75 of the weight above the lower probe, so a quarter to a third of the bed is not carried by
-  the gas but rests on the distributor and the walls (a freely bubbling bed carries all of it).
-- The depth direction is segregated: the y mid-plane row of gas cells is dilute (voidage 0.7-0.9 at
-  10-20 mm) while the two rows at the front and back walls stay packed (about 0.35-0.4) and nearly
-  still, and the gas passes through the middle row at 2-3 m/s interstitial. With 3 cells across the
-  10 mm depth, every cell row but the middle one is a wall row; see the cause below.
-- Fig. 5 comparison: at U = 0.9 m/s the middle row shows the paper's pattern, an upward solid flow
-  with its maximum near the centre (0.09-0.11 m/s at 16.4-20 mm, peaking 6 mm right of the centre
-  line) and slightly downward flow next to the side walls, with the voidage highest in the centre.
-  Averaged over the depth, as the figures of the paper and the experiment's measurement are, the
-  packed front and back rows dilute this to a few mm/s, far below the experiment. At U = 0.6 m/s
-  the middle row shows the reverse: upflow of 0.03-0.05 m/s about 5-8 mm from each side wall and
-  slow downflow in the centre (two off-centre bubble paths), and the depth-averaged velocities are
-  below 0.01 m/s.
-- Cause (found after these runs, by reading the code): the pressure-gradient force -V_p grad p
-  (eq. 5) is wrong in every cell next to a wall or the inlet. `GasSolver::pressure_gradient()`
-  (core/src/gas/gas_solver.cpp) averages the two face gradients of each cell, and at a boundary face
-  `Impl::grad_p` uses `(p_cell - bc.pressure) / (h/2)`, which is right only at an outlet; at a wall
-  or inlet `bc.pressure` is the unused default 0 Pa, so the wall cells see a normal gradient of about
-  p / h. Here p ~ 100-180 Pa in the bed and h ~ 3 mm: about 5e4 Pa/m, a force of ~5 particle weights
-  pushing every particle of the wall rows into the front, back and side walls and the bottom row onto
-  the distributor. With mu = 0.1 the walls then carry up to half of the weight of those particles by
-  friction, which is the missing pressure drop, the packed and still wall rows, and the channel
-  through the middle row. The gas side is not affected (wall faces are not unknowns). The fix belongs
-  in core (a zero normal gradient, or the one-sided interior gradient, at wall and inlet faces); these
-  runs should be repeated after it.
-- Other things to check then: the dense-regime drag (Hoelzer-Sommerfeld C_D0 times eps^(1-chi), per
-  DESIGN.md; a simulated U_mf above the paper's 0.3 m/s would leave U = 0.6 m/s barely fluidized) and
-  the impulsive gas start into a bed packed to a solid fraction of about 0.6 (an inlet schedule ramp
-  would avoid the start-up plug)."""
+- The beds are fluidized and bubble: after the start-up the mean pressure drop is 0.95-0.96 of the
+  whole bed's buoyant weight per area and 0.98-0.99 of the weight above the lower probe (the probe
+  sits half a cell above the distributor). The bed expands from 29 mm settled to 47 mm (U = 0.6) and
+  58 mm (U = 0.9) on average.
+- Fig. 5 comparison (qualitative; the experimental curves are not available as data): at every
+  height and both velocities the time-averaged vertical solid velocity has its maximum at the centre
+  (0.09-0.22 m/s, rising with height and with U) and is downward next to the side walls (-0.07 to
+  -0.15 m/s), and the voidage is highest in the centre (0.58-0.68) and lowest at the walls
+  (0.48-0.57), as the paper reports. The depth average and the y mid-plane row now agree.
+- The earlier runs (before the fix) had the wall rows pushed into the walls by a spurious pressure
+  gradient of ~5 particle weights: drop 0.65-0.73 of the weight, packed static wall rows and a gas
+  channel through the middle row. That is gone.
+- Still to compare quantitatively: the experiment's magnitudes (Mueller et al. 2008), and the dense-bed
+  drag reading (Hoelzer-Sommerfeld C_D0 times eps^(1-chi) as the paper's eq. 14 prints it gives a
+  packed-bed pressure drop ~2.2x Ergun; `voidage_form: di-felice-1994` is the original form)."""
 
 
 class Run:

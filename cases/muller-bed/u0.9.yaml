@@ -21,6 +21,7 @@ particles:
 dem:
   end_time: 1.8
   rayleigh_fraction: 0.2
+  skin_fraction: 0.5  # soft, fast particles: fewer neighbour rebuilds
   settle: {speed_threshold: 0.01, max_time: 1.0}
 gas:
   density: 1.225
@@ -30,7 +31,7 @@ gas:
     # x and y faces: no-slip walls (the default).
     z_min: {type: inlet, velocity: [0, 0, 0.9]}  # superficial velocity
     z_max: {type: outlet, pressure: 0}
-  time: {dt: 1.2e-4}
+  time: {dt: 2.4e-4}  # 4 DEM steps (CFL <= ~0.7)
 coupling:
   drag: {model: holzer-sommerfeld}
   sub_boxes: [5, 5, 5]
