@@ -2,16 +2,13 @@
 # ellipsoids (AR 2, d_v = 1.5 mm, 1000 kg/m^3) in a slab 30 mm wide, 7.5 mm
 # deep and 120 mm high, gas grid 10 x 2 x 40 (3 x 3.75 x 3 mm cells, about
 # 2 d_v). Front and back (y) are periodic, as in the paper's sec. 3, so the
-# thin bed does not jam between two close walls. The sides (x) are periodic
-# too: with walls there, the gas pressure gradient the particles feel in the
-# wall cells is spurious (it pins them to the walls; see
-# reports/muller-bed/report.md); make x a wall once that is fixed. The
+# thin bed does not jam between two close walls; the sides (x) are walls. The
 # particles are poured in and settle without gas; the gas then ramps up in
-# 50 ms steps to U = 0.9 m/s superficial (about 2 U_mf) so that the bed does
-# not lift as one plug, and runs for 0.45 s in all (the first slug of the
-# start-up still rises to ~110 mm and collapses by 0.45 s).
-# About 2 minutes on 2 cores (measured 117 s: 43 s fill and settle). scripts/demo runs it and draws a snapshot
-# and the pressure drop against the bed weight into runs/quickstart/.
+# 50 ms steps to U = 0.6 m/s superficial (about 2-3 U_mf with this drag law),
+# so that the bed does not lift as one plug, and runs for 0.45 s in all.
+# About 1.5 minutes on 2 cores (measured 90 s, 43 s of it fill and settle).
+# scripts/demo runs it and draws a snapshot and the pressure drop against the
+# bed weight into runs/quickstart/.
 # Run: sqdem run cases/quickstart/deck.yaml --out runs/quickstart
 name: quickstart
 description: pseudo-2D bubbling bed of 2400 AR 2 prolate ellipsoids
@@ -19,9 +16,9 @@ materials:
   # Soft (Y = 0.12 MPa, as the Mueller bed of Table 2) for a large DEM step;
   # e and mu as Table 2 (with mu = 0.3 the ellipsoid bed rose as one plug).
   - {name: beads, density: 1000, young: 1.2e5, poisson: 0.33, restitution: 0.9, friction: 0.1}
-domain: {lower: [0, 0, 0], upper: [0.03, 0.0075, 0.12], periodic: [x, y]}
+domain: {lower: [0, 0, 0], upper: [0.03, 0.0075, 0.12], periodic: [y]}
 walls:
-  - {type: box, material: beads, lower: [0, 0, 0], upper: [0.03, 0.0075, 0.12], open_faces: [x-, x+, y-, y+]}
+  - {type: box, material: beads, lower: [0, 0, 0], upper: [0.03, 0.0075, 0.12], open_faces: [y-, y+]}
 particles:
   # Semi-axes a = b = 0.595 mm, c = 1.19 mm: d_v = 2 (abc)^(1/3) = 1.5 mm.
   - {count: 2400, semi_axes: [0.000595, 0.000595, 0.00119], material: beads,
@@ -36,20 +33,19 @@ gas:
   viscosity: 1.8e-5
   cells: [10, 2, 40]
   boundaries:
-    x_min: {type: periodic}
-    x_max: {type: periodic}
+    # x_min, x_max: no-slip walls (the default)
     y_min: {type: periodic}
     y_max: {type: periodic}
     z_min:
       type: inlet  # superficial velocity, ramped up
       schedule:
-        - {time: 0.0, velocity: [0, 0, 0.3]}
-        - {time: 0.05, velocity: [0, 0, 0.45]}
-        - {time: 0.1, velocity: [0, 0, 0.6]}
-        - {time: 0.15, velocity: [0, 0, 0.75]}
-        - {time: 0.2, velocity: [0, 0, 0.9]}
+        - {time: 0.0, velocity: [0, 0, 0.2]}
+        - {time: 0.05, velocity: [0, 0, 0.3]}
+        - {time: 0.1, velocity: [0, 0, 0.4]}
+        - {time: 0.15, velocity: [0, 0, 0.5]}
+        - {time: 0.2, velocity: [0, 0, 0.6]}
     z_max: {type: outlet, pressure: 0}
-  time: {dt: 1.2e-4}  # 2 DEM steps
+  time: {dt: 2.4e-4}  # 4 DEM steps
 coupling:
   drag: {model: holzer-sommerfeld}
   sub_boxes: [3, 3, 5]  # more points along the long body axis
