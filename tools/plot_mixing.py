@@ -11,8 +11,6 @@ RUN_DIR/<name>_dispersion.png: D_x, D_y, D_z against time in three panels
 (paper Fig. 16). When summary.json holds the observer's time averages they
 are drawn as dashed lines from `average_from` on.
 """
-import csv
-import json
 import math
 import sys
 from pathlib import Path
@@ -22,31 +20,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def to_float(value: str) -> float:
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan  # text columns of other monitors (e.g. dem.csv's phase)
-
-
-def read_monitor(path: Path) -> dict:
-    """Columns by name as floats; the units row (starting with '#') is skipped."""
-    with open(path, newline="") as f:
-        reader = csv.DictReader(line for line in f if not line.startswith("#"))
-        columns = {name: [] for name in reader.fieldnames or []}
-        for row in reader:
-            for name, value in row.items():
-                if name in columns:
-                    columns[name].append(to_float(value))
-    return columns
-
-
-def observer_summary(run_dir: Path, name: str) -> dict:
-    summary = run_dir / "summary.json"
-    if not summary.exists():
-        return {}
-    return json.loads(summary.read_text()).get("observers", {}).get(name, {}) or {}
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sqdem_monitors import observer_summary, read_monitor  # noqa: E402
 
 
 def plot_mixing(run_dir: Path, name: str, data: dict) -> Path:

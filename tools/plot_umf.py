@@ -12,8 +12,6 @@ dots, the step means with their standard deviation, the least-squares
 packed-bed line, the fluidized plateau and U_mf where they meet.
 """
 import argparse
-import csv
-import json
 import math
 import sys
 from pathlib import Path
@@ -23,31 +21,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-
-def to_float(value: str) -> float:
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        return math.nan
-
-
-def read_monitor(path: Path) -> dict:
-    """Columns by name as floats; the units row (starting with '#') is skipped."""
-    with open(path, newline="") as f:
-        reader = csv.DictReader(line for line in f if not line.startswith("#"))
-        columns = {name: [] for name in reader.fieldnames or []}
-        for row in reader:
-            for name, value in row.items():
-                if name in columns:
-                    columns[name].append(to_float(value))
-    return columns
-
-
-def observer_summary(run_dir: Path, name: str) -> dict:
-    summary = run_dir / "summary.json"
-    if not summary.exists():
-        return {}
-    return json.loads(summary.read_text()).get("observers", {}).get(name, {}) or {}
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sqdem_monitors import observer_summary, read_monitor  # noqa: E402
 
 
 def number(value):
