@@ -528,7 +528,7 @@ struct CouplingTotals {
   long gas_steps = 0, pressure_iterations = 0, floored_cells = 0, outside_points = 0;
   double max_mass_residual = 0.0, max_cfl = 0.0, max_drag_number = 0.0, min_voidage = 1.0;
   double max_momentum_imbalance = 0.0;  // |sum f_particles - sum F_gas| / |sum f_particles|
-  bool warned_cfl = false, warned_drag = false;
+  bool warned_cfl = false, warned_drag = false, warned_floor = false;
   void add(const coupling::CouplingStepStats& st) {
     ++gas_steps;
     pressure_iterations += st.gas.pressure_iterations;
@@ -799,6 +799,14 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       log.line("WARNING: gas CFL " + fixed(st.gas.cfl, 2) + " > 1 at t = " + fixed(scene.gas->time(), 4) +
                " s (eq. 21); lower " + root.section("gas").section("time").where("dt") +
                " or coupling.dem_steps_per_gas_step");
+    }
+    if (st.floored_cells > 0 && !totals.warned_floor) {
+      totals.warned_floor = true;
+      log.line("WARNING: " + std::to_string(st.floored_cells) + " cell(s) below " +
+               root.section("coupling").where("voidage_floor") + " = " +
+               io::CsvWriter::number(scene.coupling.voidage_floor) + " at t = " + fixed(scene.gas->time(), 4) +
+               " s were clamped to it (counted in monitors/coupling.csv floored_cells; the gas grid may be too "
+               "fine for the particles)");
     }
     if (st.max_drag_number > 1.0 && !totals.warned_drag) {
       totals.warned_drag = true;
