@@ -41,7 +41,8 @@ bool write_dataset(hid_t file, const char* name, const std::vector<double>& data
 
 }  // namespace
 
-GasFieldWriter::GasFieldWriter(std::string run_dir) : dir_(std::move(run_dir)) {}
+GasFieldWriter::GasFieldWriter(std::string run_dir, std::vector<std::pair<long, double>> earlier)
+    : dir_(std::move(run_dir)), snapshots_(std::move(earlier)) {}
 
 void GasFieldWriter::write(const GasSolver& s, long step) {
   const StructuredGrid& g = s.grid();

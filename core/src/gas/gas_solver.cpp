@@ -737,6 +737,52 @@ std::vector<double> GasSolver::pressure() const { return impl_->owned_copy(impl_
 std::vector<double> GasSolver::voidage() const { return impl_->owned_copy(impl_->eps); }
 std::vector<double> GasSolver::mass_residual() const { return impl_->mass_res; }
 
+std::vector<io::ExtraArray> GasSolver::checkpoint_state() const {
+  const Impl& m = *impl_;
+  std::vector<io::ExtraArray> out;
+  auto add = [&](const std::string& name, const Padded& f) {
+    out.push_back(io::ExtraArray::doubles("gas_" + name, {f.v.size()}, f.v));
+  };
+  for (int d = 0; d < 3; ++d) {
+    add("u" + std::to_string(d), m.u[d]);
+    add("mass_flux_older" + std::to_string(d), m.E_older[d]);
+  }
+  add("eps", m.eps);
+  add("eps_old", m.eps_old);
+  add("p", m.p);
+  out.push_back(io::ExtraArray::doubles(
+      "gas_clock", {4}, {m.t, static_cast<double>(m.steps), m.dt_prev, m.have_E_older ? 1.0 : 0.0}));
+  return out;
+}
+
+void GasSolver::restore_state(const io::CheckpointData& c) {
+  Impl& m = *impl_;
+  auto get_array = [&](const std::string& name, std::size_t size) -> const std::vector<double>& {
+    const io::ExtraArray* a = c.find_extra("gas_" + name);
+    if (!a) throw std::runtime_error("checkpoint has no gas state 'gas_" + name + "'");
+    const auto& v = a->as_doubles();
+    if (v.size() != size)
+      throw std::runtime_error("checkpoint gas array 'gas_" + name + "' has " + std::to_string(v.size()) +
+                               " values; this grid and rank count need " + std::to_string(size));
+    return v;
+  };
+  auto restore = [&](const std::string& name, Padded& f) { f.v = get_array(name, f.v.size()); };
+  for (int d = 0; d < 3; ++d) {
+    restore("u" + std::to_string(d), m.u[d]);
+    restore("mass_flux_older" + std::to_string(d), m.E_older[d]);
+  }
+  restore("eps", m.eps);
+  restore("eps_old", m.eps_old);
+  restore("p", m.p);
+  const auto& clock = get_array("clock", 4);
+  m.t = clock[0];
+  m.steps = static_cast<long>(clock[1]);
+  m.dt_prev = clock[2];
+  m.have_E_older = clock[3] != 0.0;
+}
+
+void GasSolver::request_hierarchy_rebuild() { impl_->psolver->request_rebuild(); }
+
 std::vector<Vec3> GasSolver::pressure_gradient() const {
   Impl& m = *impl_;
   m.fill(m.p, Kind::pressure, 0, m.t);

@@ -405,9 +405,6 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
   if (root.has("gas")) build_gas(root, registry, box, options.dt, scene);
 
   if (restart) {
-    if (scene.gas)
-      throw ParamError(root.section("gas").where() +
-                       ": restarting a CFD-DEM run is not supported yet (checkpoints hold no gas state)");
     // Checkpoints are written in the main phase, after every pour. The
     // solver's constructor recomputes forces and history; both are put back
     // from the checkpoint so the continuation is bit for bit.
@@ -700,9 +697,14 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   std::unique_ptr<gas::GasFieldWriter> fields;
   CouplingTotals totals;
   if (scene.gas) {
-    scene.gas->set_time(0.0);
+    // A restart takes the gas state from the checkpoint (the particles'
+    // drag and pressure forces come back with the DEM history).
+    if (restarting)
+      scene.gas->restore_state(*prepared.restart);
+    else
+      scene.gas->set_time(0.0);
     coupler = std::make_unique<coupling::CfdDemCoupler>(*scene.gas, solver, scene.drag, scene.coupling);
-    coupler->initialise();
+    if (!restarting) coupler->initialise();
     const auto& g = scene.gas->grid();
     log.line("CFD-DEM: grid " + std::to_string(g.nx()) + " x " + std::to_string(g.ny()) + " x " +
              std::to_string(g.nz()) + ", gas dt = " + std::to_string(scene.coupling.dem_steps_per_gas_step) +
@@ -716,9 +718,17 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
         std::vector<std::string>{"time", "gas_dt", "cfl", "pressure_iterations", "momentum_sweeps",
                                  "mass_residual", "min_voidage", "floored_cells", "max_drag_number",
                                  "drag_on_particles_z", "drag_from_gas_z", "inlet_superficial_velocity_z"},
-        std::vector<std::string>{"s", "s", "-", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"});
-    if (out_p.real("snapshot_interval") > 0.0)
-      fields = std::make_unique<gas::GasFieldWriter>(run.path().string());
+        std::vector<std::string>{"s", "s", "-", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"}, restarting);
+    if (out_p.real("snapshot_interval") > 0.0) {
+      // After a restart the fields written before stay in fields.xmf (they
+      // share the particle snapshots' steps and times).
+      std::vector<std::pair<long, double>> earlier;
+      if (restarting)
+        for (const auto& e : io::list_snapshots(run.path()))
+          if (std::filesystem::exists(run.path() / "fields" / ("fields_" + std::to_string(e.step) + ".h5")))
+            earlier.emplace_back(e.step, e.time);
+      fields = std::make_unique<gas::GasFieldWriter>(run.path().string(), earlier);
+    }
   }
   std::vector<double> next_sample(observers.size(), restarting ? solver.time() - t0 : 0.0);
   const double end_time = dem_p.real("end_time");
@@ -745,8 +755,13 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     c.extras.push_back(io::ExtraArray::doubles(
         "main_schedule", {5},
         {t0, static_cast<double>(main_step), next_monitor, next_snapshot, next_checkpoint}));
+    if (coupler)
+      for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
     const auto path = io::checkpoint_path(run.path(), solver.steps());
     io::write_checkpoint(path, c);
+    // A restart starts with a fresh multigrid hierarchy: so does the run that
+    // goes on from here, and the two stay bit for bit the same.
+    if (coupler) scene.gas->request_hierarchy_rebuild();
     return path;
   };
   auto sample_due = [&]() {
@@ -802,11 +817,12 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
     if (st.floored_cells > 0 && !totals.warned_floor) {
       totals.warned_floor = true;
-      log.line("WARNING: " + std::to_string(st.floored_cells) + " cell(s) below " +
-               root.section("coupling").where("voidage_floor") + " = " +
-               io::CsvWriter::number(scene.coupling.voidage_floor) + " at t = " + fixed(scene.gas->time(), 4) +
-               " s were clamped to it (counted in monitors/coupling.csv floored_cells; the gas grid may be too "
-               "fine for the particles)");
+      log.line(
+          "WARNING: " + std::to_string(st.floored_cells) + " cell(s) below " +
+          root.section("coupling").where("voidage_floor") + " = " +
+          io::CsvWriter::number(scene.coupling.voidage_floor) + " at t = " + fixed(scene.gas->time(), 4) +
+          " s were clamped to it (counted in monitors/coupling.csv floored_cells; the gas grid may be too "
+          "fine for the particles)");
     }
     if (st.max_drag_number > 1.0 && !totals.warned_drag) {
       totals.warned_drag = true;
@@ -820,13 +836,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     else
       advance("main");
     sample_due();
-    if (coupler) {
-      if (io::checkpoint_requested()) {
-        log.line("signal " + std::to_string(io::checkpoint_signal()) +
-                 ": stopping (CFD-DEM runs write no checkpoint yet)");
-        throw RunInterrupted("interrupted by signal " + std::to_string(io::checkpoint_signal()));
-      }
-    } else if (checkpoint_interval > 0.0 && solver.time() - t0 >= next_checkpoint - 1e-12 * dt) {
+    if (checkpoint_interval > 0.0 && solver.time() - t0 >= next_checkpoint - 1e-12 * dt) {
       next_checkpoint += checkpoint_interval;
       log.line("checkpoint " + write_checkpoint(s + 1).string());
     }
@@ -848,8 +858,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
   }
   write_monitor("main");
-  if (checkpoint_interval > 0.0 && !coupler)
-    log.line("final checkpoint " + write_checkpoint(main_steps).string());
+  if (checkpoint_interval > 0.0) log.line("final checkpoint " + write_checkpoint(main_steps).string());
   const double main_wall = std::chrono::duration<double>(Clock::now() - main_start).count();
   const double main_particle_steps =
       static_cast<double>(main_steps - first_step) *

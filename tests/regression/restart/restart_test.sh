@@ -1,21 +1,33 @@
 #!/usr/bin/env bash
-# Usage: restart_test.sh SQDEM DECK WORK_DIR
+# Usage: restart_test.sh SQDEM DECK WORK_DIR [interval-only]
 # A restarted run must continue exactly as the uninterrupted one: the final
-# particle state (every array, every bit) equals the reference's.
+# checkpoint (every particle array, the contact history, the gas state of a
+# CFD-DEM run: every dataset, every bit) equals the reference's.
+# `interval-only` skips the SIGINT part: a CFD-DEM run interrupted at an
+# arbitrary step restarts with a fresh multigrid hierarchy where the
+# uninterrupted one reused its own, so it continues to the pressure solver's
+# tolerance, not bit for bit (interval checkpoints refresh the hierarchy in
+# both runs).
 set -euo pipefail
-sqdem="$1"; deck="$2"; work="$3"
+sqdem="$1"; deck="$2"; work="$3"; mode="${4:-full}"
 rm -rf "$work"; mkdir -p "$work"
 compare() {  # compare FINAL_A FINAL_B
   /usr/bin/python3 - "$1" "$2" <<'PY'
 import sys, h5py, numpy as np
 a, b = h5py.File(sys.argv[1], "r"), h5py.File(sys.argv[2], "r")
-names = sorted(a["particles"].keys())
-assert names == sorted(b["particles"].keys()), names
+names = []
+a.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
+others = []
+b.visititems(lambda n, o: others.append(n) if isinstance(o, h5py.Dataset) else None)
+assert sorted(names) == sorted(others), (names, others)
 for n in names:
-    x, y = a["particles"][n][()], b["particles"][n][()]
-    assert x.shape == y.shape and x.tobytes() == y.tobytes(), f"{n} differs"
+    if n == "extra/main_schedule":
+        continue  # the run's own checkpoint plan (the SIGINT run below uses another interval)
+    x, y = a[n][()], b[n][()]
+    assert np.shape(x) == np.shape(y) and np.asarray(x).tobytes() == np.asarray(y).tobytes(), f"{n} differs"
 assert a.attrs["step"] == b.attrs["step"] and a.attrs["time"] == b.attrs["time"]
-print(f"bit-identical: {len(names)} particle arrays of {a['particles']['id'].shape[0]} particles at step {a.attrs['step']}")
+gas = sum(1 for n in names if n.startswith("extra/gas_"))
+print(f"bit-identical: {len(names)} datasets ({gas} of the gas) of {a['particles']['id'].shape[0]} particles at step {a.attrs['step']}")
 PY
 }
 # Reference: uninterrupted. Checkpoints at 0.1, 0.2 and the end.
@@ -31,6 +43,11 @@ rm "$work/resumed/checkpoints/$(basename "${cps[1]}")" "$work/resumed/checkpoint
 compare "$final" "$work/resumed/checkpoints/$(basename "$final")"
 # The monitor kept its first rows and continued after them.
 [[ $(grep -c ',main,' "$work/resumed/monitors/dem.csv") -ge $(grep -c ',main,' "$work/ref/monitors/dem.csv") ]]
+
+if [[ "$mode" == interval-only ]]; then
+  echo "1 passed, 0 failed"
+  exit 0
+fi
 
 # 2. SIGINT in the main phase: a checkpoint, exit code 130, then --restart finishes the run.
 "$sqdem" run "$deck" --out "$work/interrupted" --set output.checkpoint_interval=0.05 >/dev/null 2>&1 &

@@ -16,7 +16,9 @@ namespace sqdem::gas {
 
 class GasFieldWriter {
  public:
-  explicit GasFieldWriter(std::string run_dir);
+  // `earlier`: (step, time) of the snapshots a restarted run wrote before,
+  // kept in fields.xmf.
+  explicit GasFieldWriter(std::string run_dir, std::vector<std::pair<long, double>> earlier = {});
   // Writes one snapshot; throws std::runtime_error (on every rank) when HDF5 fails.
   void write(const GasSolver& solver, long step);
   const std::vector<std::pair<long, double>>& snapshots() const { return snapshots_; }

@@ -28,6 +28,7 @@
 
 #include <sqdem/gas/pressure_solver.hpp>
 #include <sqdem/gas/structured_grid.hpp>
+#include <sqdem/io/checkpoint.hpp>
 #include <sqdem/math/vec3.hpp>
 
 namespace sqdem::gas {
@@ -168,6 +169,20 @@ class GasSolver {
   void set_velocity(const std::function<Vec3(const Vec3&)>& u);
   void set_pressure(const std::function<double(const Vec3&)>& p);
   void set_time(double t);
+
+  // ---- restart ----
+  // Everything the next step reads that is not set from outside (velocity,
+  // pressure, both voidage levels, the previous mass flux of the
+  // Crank-Nicolson extrapolation, the clock) as checkpoint arrays named
+  // "gas_*" (this rank's slab: restore on the same rank count), and back.
+  // restore_state throws std::runtime_error when an array is missing or its
+  // size does not match this grid.
+  std::vector<io::ExtraArray> checkpoint_state() const;
+  void restore_state(const io::CheckpointData& checkpoint);
+  // The next pressure solve sets its multigrid hierarchy up afresh (a
+  // checkpoint calls it, so that a restarted run, which starts with a fresh
+  // hierarchy, continues bit for bit as the uninterrupted one).
+  void request_hierarchy_rebuild();
 
   // One PISO step; dt fixed or adapted (see GasOptions). Throws SolverError
   // if a pressure solve fails.
