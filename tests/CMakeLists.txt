@@ -29,6 +29,8 @@ endfunction()
 # One main for all tests: initialises MPI and Kokkos around GoogleTest.
 add_library(sqdem_test_main STATIC support/test_main.cpp)
 target_link_libraries(sqdem_test_main PUBLIC sqdem_core GTest::gtest MPI::MPI_CXX sqdem_kokkos)
+# Header-only helpers shared by the tests (tests/support/*.hpp).
+target_include_directories(sqdem_test_main PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/support")
 
 file(GLOB test_dirs LIST_DIRECTORIES true "${CMAKE_CURRENT_SOURCE_DIR}/unit/*"
   "${CMAKE_CURRENT_SOURCE_DIR}/verification/*" "${CMAKE_CURRENT_SOURCE_DIR}/regression/*")

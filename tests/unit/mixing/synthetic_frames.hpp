@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "monitor_csv.hpp"
 #include "sqdem/deck.hpp"
 #include "sqdem/observer.hpp"
 #include "sqdem/registry.hpp"
@@ -99,24 +100,7 @@ inline TemporaryRun temporary_run(const std::string& tag) { return TemporaryRun(
 
 // monitors CSV: columns by name (units row skipped).
 inline std::map<std::string, std::vector<double>> read_csv(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::stringstream s(line);
-    std::string cell;
-    while (std::getline(s, cell, ',')) names.push_back(cell);
-  }
-  std::map<std::string, std::vector<double>> columns;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream s(line);
-    std::string cell;
-    for (std::size_t c = 0; std::getline(s, cell, ',') && c < names.size(); ++c)
-      columns[names[c]].push_back(std::stod(cell));
-  }
-  return columns;
+  return sqdem_test::read_monitor_csv(file);
 }
 
 }  // namespace mixing_test

@@ -4,6 +4,7 @@
 // gas solver, DEM solver and drag law directly for the single-particle and
 // conservation cases; closed-form references that do not use the library.
 #include <gtest/gtest.h>
+
 #include <mpi.h>
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "monitor_csv.hpp"
 #include "sqdem/contact_law.hpp"
 #include "sqdem/deck.hpp"
 #include "sqdem/drag/drag_law.hpp"
@@ -68,28 +70,8 @@ inline DeckRun run_deck(const std::string& name, const std::string& yaml) {
 
 // A monitor CSV (header line, '#'-units line, rows) as columns by name.
 inline std::map<std::string, std::vector<double>> read_csv(const fs::path& file) {
-  std::ifstream in(file);
-  EXPECT_TRUE(in.good()) << "cannot read " << file;
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  {
-    std::stringstream s(line);
-    std::string cell;
-    while (std::getline(s, cell, ',')) names.push_back(cell);
-  }
-  std::map<std::string, std::vector<double>> cols;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream s(line);
-    std::string cell;
-    for (std::size_t k = 0; k < names.size() && std::getline(s, cell, ','); ++k) {
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      cols[names[k]].push_back(end == cell.c_str() ? std::nan("") : v);
-    }
-  }
-  return cols;
+  EXPECT_TRUE(std::ifstream(file).good()) << "cannot read " << file;
+  return sqdem_test::read_monitor_csv(file);
 }
 
 // Mean of y over the rows with t in [t0, t1).
