@@ -18,9 +18,19 @@ int analyze(const AnalyzeOptions& options, Registry& registry) {
   const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
   const Params& root = deck.root();
   std::vector<std::unique_ptr<Observer>> observers;
-  for (const Params& o : root.list("observers"))
-    observers.push_back(registry.create<Observer>("observer", o));
-  if (observers.empty()) throw ParamError(root.where() + ": the deck names no observers to run");
+  std::vector<std::string> skipped;  // gas-phase observers: snapshots hold particles only
+  for (const Params& o : root.list("observers")) {
+    auto observer = registry.create<Observer>("observer", o);
+    if (observer->needs_gas())
+      skipped.push_back(o.where("model") + ": '" + observer->name() + "' samples the gas phase");
+    else
+      observers.push_back(std::move(observer));
+  }
+  if (observers.empty())
+    throw ParamError(root.where() + (skipped.empty()
+                                         ? ": the deck names no observers to run"
+                                         : ": every observer of the deck samples the gas phase, and "
+                                           "`sqdem analyze` reads particle snapshots only"));
   if (!root.has("domain")) throw ParamError(root.where() + ": analysis needs the deck's 'domain' (the box)");
   const auto snapshots = io::list_snapshots(options.from);
   if (snapshots.empty())
@@ -48,6 +58,7 @@ int analyze(const AnalyzeOptions& options, Registry& registry) {
                  "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
   out.log().line("sqdem " SQDEM_VERSION_STRING ": analysing " + std::to_string(snapshots.size()) +
                  " snapshots of " + options.from);
+  for (const auto& s : skipped) out.log().line("skipped " + s + " (particle snapshots hold no gas fields)");
   for (auto& o : observers) o->start(out);
   // The same schedule as in a run: an observer samples the first snapshot
   // at or after each of its due times (main-phase time starts at 0).
