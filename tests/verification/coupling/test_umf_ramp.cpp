@@ -4,8 +4,8 @@
 // the umf-ramp observer finds U_mf from the pressure drop between a probe
 // above the distributor and one above the bed.
 //
-// References: Wen & Yu (1966), Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7
-// (asserted within 15%), and Ergun's equation at incipient fluidization, dp/L = (1 - eps)
+// References: Wen & Yu (1966), Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7,
+// and Ergun's equation at incipient fluidization, dp/L = (1 - eps)
 // (rho_p - rho_g) g, with the bed-averaged eps of the settled bed (its height
 // from the mean particle height). The coupling uses the `gidaspow` law, whose
 // dense branch (eps < 0.8) is Ergun, so the test checks the whole chain --
@@ -13,7 +13,7 @@
 // the DEM bed giving way, the observer's break-point fit -- rather than the
 // drag correlation. Tolerance 15% (the issue's): the step width is 0.05 m/s
 // (~15% of U_mf), and a 0.01 error in the measured voidage moves Ergun's
-// U_mf by ~4% (Ergun is held to 25%, see below).
+// U_mf by ~4%.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -107,14 +107,11 @@ TEST(UmfRamp, SpheresRecoverErgun) {
       umf["plateau_pa"].get<double>());
   EXPECT_GT(eps, 0.3);
   EXPECT_LT(eps, 0.5);
-  // Asserted: Wen & Yu, the Ergun form at typical eps_mf that needs no
-  // measured voidage. Ergun at the measured eps is printed: it sits ~18%
-  // below the ramp (measured 2026-12-12), because the pressure drop over the
-  // loose top layer of the bed, smeared over 2.4 d_p cells, is lower than the
-  // mean voidage implies (bench/coupling: -5% in the core of the bed at this
-  // grid), and U_mf moves 4% per 0.01 of eps.
+  // Both within the 15% (measured 2026-12-12: -11% of Wen-Yu, +13%
+  // of Ergun at the measured eps). The two references bracket the ramp:
+  // Ergun at the mean voidage overstates the loose top layer's resistance.
   EXPECT_NEAR(measured, wen_yu, 0.15 * wen_yu);
-  EXPECT_NEAR(measured, reference, 0.25 * reference);
+  EXPECT_NEAR(measured, reference, 0.15 * reference);
   EXPECT_LT(run.summary["dem"]["coupling"]["max_relative_momentum_imbalance"].get<double>(), 1e-12);
 }
 
