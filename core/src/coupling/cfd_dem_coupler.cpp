@@ -145,14 +145,15 @@ void CfdDemCoupler::map_voidage(CouplingStepStats& st) {
       floored, Kokkos::Min<double>(min_eps));
   st.floored_cells = floored;
   st.min_voidage = min_eps;
-  total_floored_ += floored;
 }
 
 void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
   const dem::ParticleState& s = dem_.state();
   const std::size_t n = s.size();
   resize(n);
-  copy_to_view(all_cells(gas_.grid(), gas_.cell_velocity()), ug_);
+  // The cell velocities still hold the gas state of the last step (fetched
+  // for the particle forces) unless this is the first step of a run.
+  if (!ug_current_) fetch_cell_velocity();
   map_->gather(eps_, eps_p_);
   map_->gather(ug_, ug_p_);
   Shapes& sh = *shapes_;
@@ -237,9 +238,14 @@ void CfdDemCoupler::set_gas_sources() {
   gas_.set_momentum_source(owned_slice(g, source_));
 }
 
+void CfdDemCoupler::fetch_cell_velocity() {
+  copy_to_view(all_cells(gas_.grid(), gas_.cell_velocity()), ug_);
+  ug_current_ = true;
+}
+
 void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
   const gas::StructuredGrid& g = gas_.grid();
-  copy_to_view(all_cells(g, gas_.cell_velocity()), ug_);
+  if (!ug_current_) fetch_cell_velocity();
   map_->gather(ug_, ug_p_);
   const dem::ParticleState& s = dem_.state();
   const std::size_t n = s.size();
@@ -295,6 +301,7 @@ CouplingStepStats CfdDemCoupler::step() {
   st.seconds_coupling = seconds_since(t0);
   t0 = Clock::now();
   st.gas = gas_.step();
+  ug_current_ = false;
   st.seconds_gas = seconds_since(t0);
   t0 = Clock::now();
   set_particle_forces(st);
@@ -323,6 +330,13 @@ GasFrame CfdDemCoupler::gas_frame() const {
   f.voidage = all_cells(g, gas_.voidage());
   f.pressure = all_cells(g, gas_.pressure());
   f.velocity = all_cells(g, gas_.cell_velocity());
+  f.inlet_superficial_velocity = inlet_superficial_velocity();
+  return f;
+}
+
+Vec3 CfdDemCoupler::inlet_superficial_velocity() const {
+  const gas::StructuredGrid& g = gas_.grid();
+  Vec3 u{0.0, 0.0, 0.0};
   for (int face = 0; face < gas::kNumBoxFaces; ++face) {
     const auto bf = static_cast<gas::BoxFace>(face);
     if (gas_.options().boundaries[static_cast<std::size_t>(face)].type != gas::GasBoundaryType::inlet)
@@ -330,9 +344,9 @@ GasFrame CfdDemCoupler::gas_frame() const {
     const int axis = gas::axis_of(bf);
     const double area = g.lengths()[(axis + 1) % 3] * g.lengths()[(axis + 2) % 3];
     const double flux = gas_.boundary_flux(bf);  // outward: inflow is negative
-    f.inlet_superficial_velocity[axis] += (gas::is_upper(bf) ? flux : -flux) / area;
+    u[axis] += (gas::is_upper(bf) ? flux : -flux) / area;
   }
-  return f;
+  return u;
 }
 
 }  // namespace sqdem::coupling

@@ -56,8 +56,8 @@ struct DemSolver::Impl {
   // Batch handed to the contact law: pair contacts first, then wall contacts.
   Kokkos::View<int*> batch_source;  // pair index p >= 0, or -(i * walls + w) - 1
   Kokkos::View<ContactKinematics*> kinematics;
-  Kokkos::View<Wall*> walls;       // device copy of walls_, refreshed each step without reallocating
-  Kokkos::View<Vec3*> wall_force;  // per wall: force the particles exert on it this step
+  Kokkos::View<Wall*> walls;         // device copy of walls_, refreshed each step without reallocating
+  Kokkos::View<Vec3*> wall_impulse;  // per wall: time integral of the force the particles exert on it
   Kokkos::View<double*[3]> spring, force, rolling;
 };
 
@@ -387,10 +387,10 @@ void DemSolver::compute_forces() {
   law_->compute(batch);
 
   // Scatter forces and torques (eq. 9) and store the springs back.
-  if (static_cast<int>(m.wall_force.extent(0)) != num_walls)
-    m.wall_force = Kokkos::View<Vec3*>("wall_force", static_cast<std::size_t>(num_walls));
-  Kokkos::deep_copy(m.wall_force, Vec3{});
-  const auto wall_force = m.wall_force;
+  if (static_cast<int>(m.wall_impulse.extent(0)) != num_walls)
+    Kokkos::resize(m.wall_impulse, static_cast<std::size_t>(num_walls));
+  const auto wall_impulse = m.wall_impulse;
+  const double dt = options_.dt;
   const auto f_b = m.force;
   const auto m_b = m.rolling;
   Kokkos::parallel_for(
@@ -410,7 +410,7 @@ void DemSolver::compute_forces() {
         } else {
           const int slot = -s - 1, i = slot / num_walls;
           atomic_add_vec(force(i), -F);
-          atomic_add_vec(wall_force(slot % num_walls), F);
+          atomic_add_vec(wall_impulse(slot % num_walls), dt * F);
           atomic_add_vec(torque(i), cross(c.lever_a, -F) - Mr);
           wall_spring(slot) = xi;
         }
@@ -420,11 +420,6 @@ void DemSolver::compute_forces() {
       "sqdem::dem::count_wall_contacts", num_contacts,
       KOKKOS_LAMBDA(const int k, int& sum) { sum += source(k) < 0 ? 1 : 0; }, wall_count);
   last_wall_contacts_ = wall_count;
-  {
-    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.wall_force);
-    wall_forces_.assign(h.data(), h.data() + h.extent(0));
-    for (const Vec3& f : wall_forces_) wall_impulse_ += options_.dt * f;
-  }
   last_contacts_ = num_contacts - wall_count;
   timers_.forces += seconds_since(t0);
 }
@@ -555,6 +550,13 @@ double DemSolver::translational_energy() const {
       "sqdem::dem::kinetic", state_.size(),
       KOKKOS_LAMBDA(const int i, double& sum) { sum += 0.5 * m(i) * norm2(v(i)); }, e);
   return e;
+}
+
+Vec3 DemSolver::wall_impulse() const {
+  Vec3 total{0.0, 0.0, 0.0};
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->wall_impulse);
+  for (std::size_t w = 0; w < h.extent(0); ++w) total += h(w);
+  return total;
 }
 
 Vec3 DemSolver::momentum() const {

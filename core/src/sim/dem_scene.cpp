@@ -800,7 +800,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     if (solver.time() >= next_monitor) {
       write_monitor("main");
       next_monitor += monitor_interval;
-      const Vec3 u_in = coupler->gas_frame().inlet_superficial_velocity;
+      const Vec3 u_in = coupler->inlet_superficial_velocity();
       coupling_monitor->row(
           {io::CsvWriter::number(scene.gas->time()), io::CsvWriter::number(st.gas.dt),
            io::CsvWriter::number(st.gas.cfl), std::to_string(st.gas.pressure_iterations),

@@ -79,10 +79,10 @@ class CfdDemCoupler {
 
   const CouplingOptions& options() const { return options_; }
   const CouplingTimers& timers() const { return timers_; }
-  const DpvmMap& map() const { return *map_; }
-  long total_floored_cells() const { return total_floored_; }
   // Global gas fields for observers and output (every rank holds them).
   GasFrame gas_frame() const;
+  // eps u_g averaged over the inlet faces (zero without an inlet) [m/s].
+  Vec3 inlet_superficial_velocity() const;
   // Per particle (device views, current particle order): voidage, gas
   // velocity at the particle, drag coefficient K, drag force f_d.
   Kokkos::View<const double*> particle_voidage() const { return eps_p_; }
@@ -96,6 +96,7 @@ class CfdDemCoupler {
   void set_gas_sources();
   void set_particle_forces(CouplingStepStats& st);
   void resize(std::size_t n);
+  void fetch_cell_velocity();
 
   gas::GasSolver& gas_;
   dem::DemSolver& dem_;
@@ -112,7 +113,7 @@ class CfdDemCoupler {
   Kokkos::View<double*> eps_p_, K_;
   Kokkos::View<Vec3*> ug_p_, gradp_p_, fd_, kv_;
   CouplingTimers timers_;
-  long total_floored_ = 0;
+  bool ug_current_ = false;  // ug_ holds the gas's present cell velocities
 };
 
 }  // namespace sqdem::coupling

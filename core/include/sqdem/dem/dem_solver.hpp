@@ -60,11 +60,11 @@ class DemSolver {
   long wall_contacts() const { return last_wall_contacts_; }
   const contact::ContactCounters& counters() const { return counters_; }
   long rebuilds() const { return rebuilds_; }
-  // Force the particles exert on each wall at the last force evaluation [N],
-  // and its sum over walls integrated over all steps so far [N s] (a
-  // diagnostic: time-averaged wall loads close momentum balances).
-  const std::vector<Vec3>& wall_forces() const { return wall_forces_; }
-  Vec3 wall_impulse() const { return wall_impulse_; }
+  // Time integral over all steps so far of the force the particles exert on
+  // the walls, summed over walls [N s]: its change over a window is the mean
+  // wall load, which closes momentum balances (accumulated in the contact
+  // scatter; read on demand).
+  Vec3 wall_impulse() const;
   // Total linear momentum of the particles [kg m/s].
   Vec3 momentum() const;
   long deleted() const { return deleted_; }
@@ -106,8 +106,6 @@ class DemSolver {
   long last_contacts_ = 0, last_wall_contacts_ = 0, rebuilds_ = 0, deleted_ = 0;
   contact::ContactCounters counters_;
   DemTimers timers_;
-  std::vector<Vec3> wall_forces_;
-  Vec3 wall_impulse_;
 };
 
 }  // namespace sqdem::dem
