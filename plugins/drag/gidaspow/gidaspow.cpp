@@ -17,11 +17,14 @@ namespace {
 struct GidaspowK {
   double switch_voidage;
   bool smooth;
+  bool surface_volume_diameter;
 
   // K = beta V / (1-eps), written without dividing by (1-eps) so that the
   // dilute limit eps -> 1 stays finite.
-  KOKKOS_INLINE_FUNCTION double operator()(double eps, double rho, double mu, double d, double w) const {
-    const double volume = M_PI * d * d * d / 6.0;
+  KOKKOS_INLINE_FUNCTION double operator()(double eps, double rho, double mu, double dv, double phi,
+                                           double w) const {
+    const double volume = M_PI * dv * dv * dv / 6.0;
+    const double d = surface_volume_diameter ? phi * dv : dv;
     const double ergun = volume * (150.0 * (1.0 - eps) * mu / (eps * d * d) + 1.75 * rho * w / d);
     const double re = eps * rho * d * w / mu;
     // C_D * Re, finite at Re = 0.
@@ -39,16 +42,20 @@ class GidaspowDrag : public sqdem::DragLaw {
  public:
   static sqdem::Schema schema() {
     sqdem::Schema s("gidaspow",
-                    "Gidaspow (1994): Ergun below the switch voidage, Wen-Yu above; for spheres, shape "
-                    "is ignored");
+                    "Gidaspow (1994): Ergun below the switch voidage, Wen-Yu above; shape enters only "
+                    "through the diameter option");
     s.real("switch_voidage", 0.8, "-", "gas voidage at which Ergun hands over to Wen-Yu").range(0.3, 0.99);
     s.choice(
         "switching", "step", {"step", "huilin"},
         "step: the published discontinuous switch; huilin: the arctan blend of Huilin & Gidaspow (2003)");
+    s.choice("diameter", "volume-equivalent", {"volume-equivalent", "surface-volume"},
+             "diameter in the correlation: volume-equivalent d_v (shape ignored), or surface-volume phi d_v "
+             "(Ergun with sphericity in the dense branch)");
     return s;
   }
   explicit GidaspowDrag(const sqdem::Params& p)
-      : law_{p.real("switch_voidage"), p.string("switching") == "huilin"} {}
+      : law_{p.real("switch_voidage"), p.string("switching") == "huilin",
+             p.string("diameter") == "surface-volume"} {}
 
   void compute(const sqdem::DragInput& in, const sqdem::DragOutput& out) const override {
     const GidaspowK law = law_;
@@ -56,13 +63,14 @@ class GidaspowDrag : public sqdem::DragLaw {
     const auto rel = in.relative_velocity;
     const auto eps = in.voidage;
     const auto dv = in.dv;
+    const auto phi = in.sphericity;
     const sqdem::DragOutput result = out;
     const bool write_force = out.force.extent(0) == out.coefficient.extent(0);
     Kokkos::parallel_for(
         "sqdem::GidaspowDrag", Kokkos::RangePolicy<>(0, out.coefficient.extent(0)),
         KOKKOS_LAMBDA(const int i) {
           sqdem::store_drag(result, write_force, rel, i,
-                            law(eps(i), rho, mu, dv(i), sqdem::relative_speed(rel, i)));
+                            law(eps(i), rho, mu, dv(i), phi(i), sqdem::relative_speed(rel, i)));
         });
   }
 

@@ -106,6 +106,13 @@ TEST(DragLaws, GidaspowBranchesAndPublishedSwitch) {
   EXPECT_NEAR(law->evaluate(10.0, 1.0, 1.0, 0.79999).cd, 6.333533333333333, 6.4 * kRel);
   EXPECT_NEAR(law->evaluate(10.0, 1.0, 1.0, 0.8).cd, 5.998755398094949, 6.0 * kRel);
   EXPECT_FALSE(law->evaluate(10.0, 1.0, 1.0, 0.5).chi.has_value());
+  // d = phi d_v: Ergun with sphericity (Kunii & Levenspiel 1991, eq. 3.17),
+  // C_D on pi d_v^2/4 = 4/3 (150 (1-eps) / (phi^2 Re) + 1.75 / phi) with Re on
+  // d_v: 4/3 (11.71875 + 2.1875) at phi 0.8, eps 0.5, Re 10. For a sphere it
+  // is the default.
+  auto sauter = make("gidaspow", ", diameter: surface-volume");
+  EXPECT_NEAR(sauter->evaluate(10.0, 0.8, 0.7, 0.5).cd, 4.0 / 3.0 * (11.71875 + 2.1875), 18.6 * kRel);
+  EXPECT_DOUBLE_EQ(sauter->evaluate(10.0, 1.0, 1.0, 0.5).cd, law->evaluate(10.0, 1.0, 1.0, 0.5).cd);
   // The Huilin-Gidaspow blend is continuous across the switch: the jump over
   // 2e-6 in eps is bounded by the blend's slope, far below the 5% step.
   auto smooth = make("gidaspow", ", switching: huilin");

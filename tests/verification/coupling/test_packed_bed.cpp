@@ -6,11 +6,13 @@
 // ellipsoids) over the slab between the probes, and phi the shape's
 // sphericity (closed form for a prolate spheroid).
 //
-// The coupling's drag law is Hoelzer-Sommerfeld x Di Felice, not Ergun, so
-// agreement is a physical validation of drag + DPVM voidage + gas solver, not
-// an identity. Tolerance 10%: the issue's, and about the scatter of packed-bed
-// data around Ergun's correlation itself (Ergun 1952; Macdonald et al. 1979
-// report +-50% for the constants, the fit is good to ~10-20% for uniform spheres).
+// Two drag laws: Gidaspow with d = phi d_v, whose dense branch is Ergun with
+// sphericity applied cell by cell (asserted against Ergun: a validation of
+// DPVM voidage + sphericity + gas solver + probes, since nothing in the
+// run sees the slab voidage), and Hoelzer-Sommerfeld x Di Felice (the
+// paper's law), asserted against its own uniform-bed closed form. Tolerance 10%: the issue's, and about the
+// scatter of packed-bed data around Ergun's correlation itself (Ergun 1952; Macdonald et al. 1979 report
+// +-50% for the constants, the fit is good to ~10-20% for uniform spheres).
 //
 // Size (run time): 1 mm particles, a 6 x 6 mm periodic cross-section
 // (periodic x, y: no wall channelling, so the slab voidage is the bed's),
@@ -44,7 +46,8 @@ struct BedCase {
   double z1, z2;  // probe heights (gas cell centres) [m]
 };
 
-std::string deck(const BedCase& c, const std::string& drag) {
+// `label` names the run; `drag` is the body of the deck's drag map.
+std::string deck(const BedCase& c, const std::string& label, const std::string& drag) {
   const int nz = static_cast<int>(std::lround(c.height / kDz));
   char buf[4096];
   std::snprintf(
@@ -97,7 +100,7 @@ std::string deck(const BedCase& c, const std::string& drag) {
       "      - {name: dc, lower: c1, upper: c2}\n"
       "      - {name: dd, lower: d1, upper: d2}\n"
       "output: {monitor_interval: 0.01, progress_interval: 60, snapshot_interval: 10}\n",
-      c.name.c_str(), drag.c_str(), kRhoP, kSide, kSide, c.height, kSide, kSide, c.height, c.count, c.a, c.b,
+      c.name.c_str(), label.c_str(), kRhoP, kSide, kSide, c.height, kSide, kSide, c.height, c.count, c.a, c.b,
       c.b, kSide, kSide, c.height, 3.0 * kWindow, kRhoGas, kMuGas, nz, kVelocities[0], kWindow,
       kVelocities[1], 2.0 * kWindow, kVelocities[2], drag.c_str(), c.z1, c.z2, c.z1, c.z2, c.z1, c.z2, c.z1,
       c.z2);
@@ -183,8 +186,9 @@ struct Measured {
   Packing pack;
 };
 
-Measured run_case(const BedCase& c, const std::string& drag, double phi, double dv) {
-  const DeckRun run = run_deck(c.name + "_" + drag, deck(c, drag));
+Measured run_case(const BedCase& c, const std::string& drag, const std::string& drag_yaml, double phi,
+                  double dv) {
+  const DeckRun run = run_deck(c.name + "_" + drag, deck(c, drag, drag_yaml));
   Measured m;
   m.pack = measure(run.dir, c.z1, c.z2);
   const Packing& pack = m.pack;
@@ -229,15 +233,17 @@ Measured run_case(const BedCase& c, const std::string& drag, double phi, double 
 }
 
 void check_case(const BedCase& c, double phi, double dv) {
-  // Gidaspow's dense branch is Ergun written for d = d_v (no sphericity):
-  // against Ergun with phi it differs by up to 1/phi^2 in the viscous term,
-  // so it is compared with Ergun at phi = 1 there (for spheres the same).
-  // The 10% then covers what the coupling adds: DPVM cell voidages that
+  // Gidaspow with d = phi d_v (`diameter: surface-volume`): its dense branch
+  // is Ergun's correlation with sphericity, evaluated per cell at the DPVM
+  // voidage, so the comparison tests the coupling -- each particle's volume
+  // mapped to the right cells, the sphericity of the shape table, the gas
+  // solve. The 10% covers what the coupling adds: DPVM cell voidages that
   // scatter around the slab mean (Ergun is convex in eps) and cell-centre
-  // probes.
-  const Measured g = run_case(c, "gidaspow", phi, dv);
+  // probes. (With the default d = d_v the AR-2 bed gives -13..-14% of Ergun
+  // with phi: the 1/phi^2 of the viscous term; see docs/coupling.md.)
+  const Measured g = run_case(c, "gidaspow", "gidaspow, diameter: surface-volume", phi, dv);
   for (int k = 0; k < 3; ++k) {
-    const double ergun = ergun_gradient(kVelocities[k], g.pack.slab_voidage, dv, 1.0, kRhoGas, kMuGas);
+    const double ergun = ergun_gradient(kVelocities[k], g.pack.slab_voidage, dv, phi, kRhoGas, kMuGas);
     EXPECT_NEAR(g.gradient[k], ergun, 0.10 * ergun) << c.name << ", gidaspow at U = " << kVelocities[k];
   }
   // Hoelzer-Sommerfeld x Di Felice (the paper's law): its measured drop
@@ -245,7 +251,7 @@ void check_case(const BedCase& c, double phi, double dv) {
   // (within 10%, as above). Against Ergun it is printed, not asserted: at
   // these dense voidages the paper's eps^(1-chi) form gives ~2.3x Ergun
   // (see the report; Di Felice 1994 writes f = f0 eps^(2-chi) on w^2).
-  const Measured h = run_case(c, "holzer-sommerfeld", phi, dv);
+  const Measured h = run_case(c, "holzer-sommerfeld", "holzer-sommerfeld", phi, dv);
   for (int k = 0; k < 3; ++k) {
     const double own =
         holzer_sommerfeld_gradient(kVelocities[k], h.pack.slab_voidage, dv, phi, h.pack.phi_perp);
