@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 #include <sqdem/geometry/equal_exponent.hpp>
 
+#include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace sqdem::geometry {
@@ -53,6 +55,35 @@ TEST(EqualExponentKernels, MatchGeneralSupportAndGauge) {
         for (int j = 0; j < 3; ++j) EXPECT_NEAR(fa.hessian(i, j), fb.hessian(i, j), 1e-11 * scale);
     }
   }
+}
+
+// The pow-free roots of the n = 4 and n = 8 support points (v^(1/3) and
+// v^(1/7), equal_exponent.hpp) against a long-double pow (64-bit mantissa,
+// an independent implementation), over 600 binary orders of magnitude, exact
+// powers of two and the edge inputs. Bound 4 ulp (8.9e-16): the fit plus one
+// Halley step leaves ~(1.8e-6)^3 relative, so only the few roundings of the
+// Halley step remain.
+TEST(EqualExponentKernels, FittedRootsMatchLongDoublePow) {
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> E(-300.0, 300.0);
+  double worst3 = 0.0, worst7 = 0.0;
+  for (int k = 0; k < 200000; ++k) {
+    const double v = k % 10 == 0 ? std::ldexp(1.0, static_cast<int>(E(rng))) : std::exp2(E(rng));
+    const double r3 = static_cast<double>(std::pow(static_cast<long double>(v), 1.0L / 3.0L));
+    const double r7 = static_cast<double>(std::pow(static_cast<long double>(v), 1.0L / 7.0L));
+    worst3 = std::max(worst3, std::fabs(detail::root3(v) - r3) / r3);
+    worst7 = std::max(worst7, std::fabs(detail::root7(v) - r7) / r7);
+  }
+  EXPECT_LT(worst3, 8.9e-16);
+  EXPECT_LT(worst7, 8.9e-16);
+  EXPECT_EQ(detail::root3(0.0), 0.0);
+  EXPECT_EQ(detail::root7(0.0), 0.0);
+  EXPECT_DOUBLE_EQ(detail::root3(27.0), 3.0);
+  EXPECT_DOUBLE_EQ(detail::root7(128.0), 2.0);
+  // Subnormal and infinite inputs take the pow path.
+  EXPECT_NEAR(detail::root7(1e-310), std::pow(1e-310, 1.0 / 7.0), 1e-15 * std::pow(1e-310, 1.0 / 7.0));
+  EXPECT_TRUE(std::isinf(detail::root3(HUGE_VAL)));
+  std::printf("fitted roots: max relative error vs long-double pow: 1/3 %.1e, 1/7 %.1e\n", worst3, worst7);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // pair separates, or the contact jumps to another place.
 #include <gtest/gtest.h>
 #include <sqdem/contact/superquadric_contact.hpp>
+#include <sqdem/geometry/support.hpp>
 
 #include <cstdio>
 #include <vector>
@@ -106,10 +107,16 @@ TEST(WarmPolish, MatchesIndependentReferenceAfterMotion) {
 
 // A pair in contact is pulled apart along a separating direction by a gap
 // of 1e-6..1e-2 d_v in one step: the warm call must report no contact
-// (certified by the placement: u separates, pair_generator.hpp).
+// (certified by the placement: u separates, pair_generator.hpp). When the
+// warm polish itself decides the separation (a negative width along the
+// polished normal), the direction it stores must show a gap when checked
+// with the general support function of support.hpp (nested p-norms, not the
+// n1 = n2 kernels the polish uses), and most such calls must be decided
+// there, or the test would not test that path.
 TEST(WarmPolish, SeparatedPairIsNotReportedFromStaleState) {
   std::mt19937_64 rng(99);
   for (const Family& fam : families()) {
+    int decided_by_polish = 0;
     for (int p = 0; p < 400; ++p) {
       PosedShape A, B;
       const Vec3 u = testing::random_unit(rng);
@@ -122,7 +129,17 @@ TEST(WarmPolish, SeparatedPairIsNotReportedFromStaleState) {
       EXPECT_FALSE(g.in_contact) << fam.name;
       EXPECT_FALSE(g.status & kUnresolved);
       EXPECT_FALSE(state.valid);
+      if (!(g.status & kWarmPolish)) continue;
+      ++decided_by_polish;
+      ASSERT_TRUE(state.has_separation) << fam.name;
+      const Vec3 n = A.R * state.separation_in_a;
+      const double gap = dot(n, B.x - A.x) - geometry::support_function(A.shape, transpose_times(A.R, n)) -
+                         geometry::support_function(B.shape, transpose_times(B.R, -n));
+      EXPECT_GT(gap, 0.0) << fam.name << " pair " << p;
     }
+    std::printf("%-26s pulled-apart pairs decided by the warm polish: %d of 400\n", fam.name.c_str(),
+                decided_by_polish);
+    EXPECT_GT(decided_by_polish, 200) << fam.name;
   }
 }
 

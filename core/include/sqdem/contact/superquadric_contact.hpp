@@ -78,14 +78,32 @@ struct GaugeEval {
 
 KOKKOS_INLINE_FUNCTION GaugeEval eval_gauge(const geometry::SuperQuadric& q, const PosedShape& b,
                                             const Vec3& X) {
-  const geometry::ShapeFunction f = q.n1 == q.n2 && q.n1 != 2.0
-                                        ? geometry::equal_exponent_gauge(q, b.to_body(X))
-                                        : geometry::scaled_inside_outside_full(q, b.to_body(X));
   GaugeEval e;
+  if (q.n1 == q.n2 && q.n1 != 2.0) {  // world Hessian R diag(D) R^T - c g g^T
+    const geometry::EqualExponentGauge f = geometry::equal_exponent_gauge_parts(q, b.to_body(X));
+    e.G = f.G;
+    e.g = b.R * f.gradient;
+    const Mat3& R = b.R;
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) {
+        const double v = R.m[i][0] * f.D.x * R.m[j][0] + R.m[i][1] * f.D.y * R.m[j][1] +
+                         R.m[i][2] * f.D.z * R.m[j][2] - f.rank_one * e.g[i] * e.g[j];
+        e.H.m[i][j] = v;
+        e.H.m[j][i] = v;
+      }
+    return e;
+  }
+  const geometry::ShapeFunction f = geometry::scaled_inside_outside_full(q, b.to_body(X));
   e.G = f.value + 1.0;
   e.g = b.R * f.gradient;
   e.H = b.R * f.hessian * transpose(b.R);
   return e;
+}
+
+// G alone (no derivatives) at world point X.
+KOKKOS_INLINE_FUNCTION double gauge_value(const PosedShape& b, const Vec3& X) {
+  if (b.fast_kernels()) return geometry::equal_exponent_gauge_parts(b.shape, b.to_body(X)).G;
+  return geometry::gauge(b.shape, b.to_body(X));
 }
 
 // Solve the 4x4 system M y = r in place (Gaussian elimination, partial
@@ -197,6 +215,15 @@ KOKKOS_INLINE_FUNCTION bool midway_newton(const geometry::SuperQuadric& qa, cons
       alpha *= 0.5;
     }
     if (!accepted) return false;
+    // A multiplier collapsing to 0 (each step may divide it by 10) heads for
+    // a spurious minimum of the merit with grad G_A + lambda grad G_B ~ grad G_A
+    // (seen on mixed-exponent AR 4 pairs from the cold start): restart it at
+    // the value the solution has, lambda = |grad G_A| / |grad G_B|.
+    const double lambda_ref = norm(ea.g) / norm(eb.g);
+    if (it.lambda < 1e-3 * lambda_ref) {
+      it.lambda = lambda_ref;
+      merit = midway_merit(ea, eb, it.lambda, L);
+    }
   }
   return false;
 }
@@ -238,54 +265,97 @@ KOKKOS_INLINE_FUNCTION geometry::SuperQuadric morph(const geometry::SuperQuadric
 // Written as M^-1 = W_B (W_A + W_B - w W_A W_B)^-1 W_A with W = h T^T Hess G T,
 // no inverse of a flat face's vanishing curvature is formed. A step is kept
 // only if it lowers w, so the result never gets worse than the midway normal.
-struct PolishedNormal {
-  Vec3 n;
-  double width = 0.0;
-  int iterations = 0;
-  bool converged = false;  // stopped on a turn <= tol (not on max_iter or a rejected step)
+
+// One body's support point along a world direction, with what the polish
+// needs of it: the value h and the point in the body frame and, for the
+// n1 = n2 kernels, the diagonal D of the tangent Hessian (free with the point).
+// The world point is never formed: tangential components come from the
+// body-frame tangents, and n . s = n . x + h.
+struct SupportEval {
+  double h = 0.0;
+  Vec3 body;  // support point, body frame (about the centroid)
+  Vec3 D;     // fast kernels only
 };
 
-// W = h T^T Hess G(x*) T for body b at world direction n (2x2, symmetric).
-KOKKOS_INLINE_FUNCTION void curvature_2x2(const PosedShape& b, const Vec3& n, const Vec3& t1, const Vec3& t2,
-                                          double W[2][2], Vec3& support) {
+KOKKOS_INLINE_FUNCTION SupportEval eval_support(const PosedShape& b, const Vec3& n) {
+  SupportEval e;
   const Vec3 nb = transpose_times(b.R, n);
+  if (b.fast_kernels()) {
+    const geometry::EqualExponentSupport s = geometry::equal_exponent_support(b.shape, nb, true);
+    e.h = s.h;
+    e.body = s.x;
+    e.D = s.D;
+  } else {
+    e.body = geometry::support_point(b.shape, nb);
+    e.h = dot(nb, e.body);
+  }
+  return e;
+}
+
+// Both support points of the width w(n) = h_A(n) + h_B(-n) - n.(x_B - x_A).
+struct WidthEval {
+  SupportEval a, b;  // s_A(n), s_B(-n)
+  double w = 0.0;
+};
+
+KOKKOS_INLINE_FUNCTION WidthEval eval_width(const PosedShape& A, const PosedShape& B, const Vec3& n) {
+  WidthEval e;
+  e.a = eval_support(A, n);
+  e.b = eval_support(B, -n);
+  e.w = e.a.h + e.b.h - dot(n, B.x - A.x);
+  return e;
+}
+
+// W = h U^T Hess G(x*) U at the support point e of body b (2x2, symmetric),
+// u1, u2 the tangents in b's frame.
+KOKKOS_INLINE_FUNCTION void curvature_2x2(const PosedShape& b, const SupportEval& e, const Vec3& u1,
+                                          const Vec3& u2, double W[2][2]) {
   if (b.fast_kernels()) {  // W = h (n-1) U^T diag(D) U: no Hessian evaluation
-    const geometry::EqualExponentSupport e = geometry::equal_exponent_support(b.shape, nb, true);
-    support = b.x + b.R * e.x;
-    const Vec3 u1 = transpose_times(b.R, t1), u2 = transpose_times(b.R, t2);
     const double c = e.h * (b.shape.n1 - 1.0);
     W[0][0] = c * (e.D.x * u1.x * u1.x + e.D.y * u1.y * u1.y + e.D.z * u1.z * u1.z);
     W[0][1] = W[1][0] = c * (e.D.x * u1.x * u2.x + e.D.y * u1.y * u2.y + e.D.z * u1.z * u2.z);
     W[1][1] = c * (e.D.x * u2.x * u2.x + e.D.y * u2.y * u2.y + e.D.z * u2.z * u2.z);
     return;
   }
-  const Vec3 xs = geometry::support_point(b.shape, nb);
-  const double h = dot(nb, xs);
-  support = b.x + b.R * xs;
-  const geometry::ShapeFunction f = geometry::scaled_inside_outside_full(b.shape, xs);
-  const Vec3 u1 = transpose_times(b.R, t1), u2 = transpose_times(b.R, t2);
+  const geometry::ShapeFunction f = geometry::scaled_inside_outside_full(b.shape, e.body);
   const Vec3 Hu1 = f.hessian * u1, Hu2 = f.hessian * u2;
-  W[0][0] = h * dot(u1, Hu1);
-  W[0][1] = W[1][0] = h * 0.5 * (dot(u1, Hu2) + dot(u2, Hu1));
-  W[1][1] = h * dot(u2, Hu2);
+  W[0][0] = e.h * dot(u1, Hu1);
+  W[0][1] = W[1][0] = e.h * 0.5 * (dot(u1, Hu2) + dot(u2, Hu1));
+  W[1][1] = e.h * dot(u2, Hu2);
 }
 
 KOKKOS_INLINE_FUNCTION double width_along(const PosedShape& A, const PosedShape& B, const Vec3& n) {
   return A.support(n) + B.support(-n) - dot(n, B.x - A.x);
 }
 
+// The support values of the final normal come back with it, so the contact
+// point needs no further support evaluation; each trial normal is evaluated
+// once and, when accepted, its support points start the next step.
+struct PolishedNormal {
+  Vec3 n;
+  double width = 0.0;
+  double h_a = 0.0, h_b = 0.0;  // h_A(n), h_B(-n)
+  int iterations = 0;
+  bool converged = false;  // stopped on a turn <= tol (not on max_iter or a rejected step)
+};
+
 KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const PosedShape& B, Vec3 n,
                                                     double tol, int max_iter) {
   PolishedNormal out;
-  double w = width_along(A, B, n);
+  const Vec3 d = B.x - A.x;
+  WidthEval cur = eval_width(A, B, n);
+  double ha = cur.a.h, hb = cur.b.h, w = cur.w;
   for (int k = 0; k < max_iter; ++k) {
-    Vec3 t1, t2, sa, sb;
+    Vec3 t1, t2;
     tangent_frame(n, t1, t2);
+    const Vec3 ua1 = transpose_times(A.R, t1), ua2 = transpose_times(A.R, t2);
+    const Vec3 ub1 = transpose_times(B.R, t1), ub2 = transpose_times(B.R, t2);
     double WA[2][2], WB[2][2];
-    curvature_2x2(A, n, t1, t2, WA, sa);
-    curvature_2x2(B, -n, t1, t2, WB, sb);
-    const Vec3 grad = sa - sb;
-    const double r[2] = {dot(grad, t1), dot(grad, t2)};
+    curvature_2x2(A, cur.a, ua1, ua2, WA);
+    curvature_2x2(B, cur.b, ub1, ub2, WB);
+    // Tangential gradient of w: s_A(n) - s_B(-n) along t1, t2.
+    const double r[2] = {dot(ua1, cur.a.body) - dot(ub1, cur.b.body) - dot(t1, d),
+                         dot(ua2, cur.a.body) - dot(ub2, cur.b.body) - dot(t2, d)};
     // S = W_A + W_B - w W_A W_B; step = -W_B S^-1 W_A r.
     double S[2][2];
     for (int i = 0; i < 2; ++i)
@@ -301,8 +371,28 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
     ++out.iterations;
     const Vec3 trial = normalized(n + step[0] * t1 + step[1] * t2);
     if (len <= tol) {  // converged: the last Newton step is below tolerance, take it unchecked
+      // Skip the support points at n' = trial when a second-order update is
+      // exact to round-off: h(n') = h(n) + s.(n' - n) + (1/2) y^T K y, with
+      // K_A + K_B = Hess w + w I on the tangent plane and Hess w step = -r,
+      // so the second-order terms of the width sum to
+      // c = (-r.step + w |step|^2) / 2, computed, not neglected (third-order
+      // terms ~ |step| c). Split evenly between h_A and h_B, each is off by
+      // at most c / 2: below kSkip (h_A + h_B), the contact point moves by
+      // < 1e-13 d_v along n. Otherwise the support points at n' are evaluated.
+      constexpr double kSkip = 1e-13;
+      const double c = 0.5 * (w * len * len - (r[0] * step[0] + r[1] * step[1]));
+      if (c >= 0.0 && c <= kSkip * (ha + hb)) {
+        const Vec3 dn = trial - n;
+        ha += dot(cur.a.body, transpose_times(A.R, dn)) + 0.5 * c;
+        hb -= dot(cur.b.body, transpose_times(B.R, dn)) - 0.5 * c;
+        w = ha + hb - dot(trial, d);
+      } else {
+        cur = eval_width(A, B, trial);
+        ha = cur.a.h;
+        hb = cur.b.h;
+        w = cur.w;
+      }
       n = trial;
-      w = width_along(A, B, n);
       out.converged = true;
       break;
     }
@@ -310,11 +400,14 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
     // full Newton turn overshoots (by up to n-1 for exponent n).
     bool accepted = false;
     for (double alpha = 1.0; alpha > 1e-3 && !accepted; alpha *= 0.5) {
-      const Vec3 t = normalized(n + alpha * (step[0] * t1 + step[1] * t2));
-      const double wt = width_along(A, B, t);
-      if (wt < w) {
+      const Vec3 t = alpha == 1.0 ? trial : normalized(n + alpha * (step[0] * t1 + step[1] * t2));
+      const WidthEval e = eval_width(A, B, t);
+      if (e.w < w) {
         n = t;
-        w = wt;
+        cur = e;
+        ha = e.a.h;
+        hb = e.b.h;
+        w = e.w;
         accepted = true;
       }
     }
@@ -322,7 +415,17 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
   }
   out.n = n;
   out.width = w;
+  out.h_a = ha;
+  out.h_b = hb;
   return out;
+}
+
+// Contact point: along n in the middle of the overlap, between the support
+// planes n.y = n.x_A + h_A(n) and n.y = n.x_B - h_B(-n); tangentially at X.
+KOKKOS_INLINE_FUNCTION Vec3 contact_point(const PolishedNormal& p, const PosedShape& A, const PosedShape& B,
+                                          const Vec3& X) {
+  const double mid = 0.5 * (dot(p.n, A.x) + p.h_a + dot(p.n, B.x) - p.h_b);
+  return X + (mid - dot(p.n, X)) * p.n;
 }
 
 // Turn a converged midway point into the contact geometry.
@@ -360,12 +463,10 @@ KOKKOS_INLINE_FUNCTION void midway_to_contact(const PosedShape& A, const PosedSh
   if (norm2(start) > 0.5 && width_along(A, B, start) < width_along(A, B, n0)) n0 = start;
   const PolishedNormal p = polish_normal(A, B, n0, tol, 8);
   g.iterations += p.iterations;
-  const Vec3 n = p.n;
   g.in_contact = true;
   g.overlap = p.width > 0.0 ? p.width : 0.0;
-  g.normal = n;
-  const double mid = 0.5 * (dot(n, A.support_point(n)) + dot(n, B.support_point(-n)));
-  set_contact_point(g, it.X + (mid - dot(n, it.X)) * n, A.x, B.x);
+  g.normal = p.n;
+  set_contact_point(g, contact_point(p, A, B, it.X), A.x, B.x);
 }
 
 // Store the pair state after a resolved contact: X the midway estimate.
@@ -406,8 +507,9 @@ KOKKOS_INLINE_FUNCTION bool separation_certified(const PosedShape& A, const Pose
 //  - contact, certified by a point strictly inside both bodies (for
 //    ellipsoids the middle of the common-normal segment, for super-quadrics
 //    the carried midway point);
-//  - or, for ellipsoids, separation certified by a negative width w(n) at
-//    the converged normal (a separating direction).
+//  - or separation, certified by a negative width w(n) at the polished
+//    normal (a separating direction; for super-quadrics with the margin of
+//    the separation certificate).
 // False (the caller runs the full method) when the polish does not converge
 // within opt.warm_polish_iterations or a certificate fails: a pair that
 // separated or whose contact jumped never gets a stale answer.
@@ -438,10 +540,13 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
   // Super-quadrics: the carried midway point certifies contact when it lies
   // inside both bodies; one Newton step of the midway system keeps it
   // tracking (it places the contact point tangentially, stable on flat faces).
+  // A carried point that left a body (small overlaps move out of it within
+  // a step or two) gets a second chance: the tracked point, re-checked.
   Vec3 X = 0.5 * (A.to_world(state.midway_in_a) + B.to_world(state.midway_in_b));
   double lambda = state.lambda;
   const GaugeEval ea = eval_gauge(A.shape, A, X), eb = eval_gauge(B.shape, B, X);
-  if (!(ea.G < 1.0 && eb.G < 1.0)) return false;
+  const bool carried_inside = ea.G < 1.0 && eb.G < 1.0;
+  bool tracked = false;
   {
     double M[4][4];
     double r[4];
@@ -460,18 +565,28 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
       if (step < cap && lambda + r[3] > 0.1 * lambda) {
         X += dX;
         lambda += r[3];
+        tracked = true;
       }
     }
   }
+  const bool inside = carried_inside || (tracked && gauge_value(A, X) < 1.0 && gauge_value(B, X) < 1.0);
   const PolishedNormal p = polish_normal(A, B, n0, opt.polish_tolerance, opt.warm_polish_iterations);
   g.iterations += p.iterations;
-  if (!p.converged || !(p.width > 0.0)) return false;
-  const Vec3 n = p.n;
+  // A gap along the polished normal (converged or not) proves separation,
+  // exactly as the separation certificate does: re-checked with the support
+  // functions (the polish may have updated its last width to second order)
+  // and the same round-off margin.
+  if (p.width < 0.0 && width_along(A, B, p.n) < -1e-12 * (p.h_a + p.h_b)) {
+    state.valid = false;
+    state.separating_axis = -1;
+    store_separation(A, B, p.n, state);
+    return true;
+  }
+  if (!inside || !p.converged || !(p.width > 0.0)) return false;
   g.in_contact = true;
   g.overlap = p.width;
-  g.normal = n;
-  const double mid = 0.5 * (dot(n, A.support_point(n)) + dot(n, B.support_point(-n)));
-  set_contact_point(g, X + (mid - dot(n, X)) * n, A.x, B.x);
+  g.normal = p.n;
+  set_contact_point(g, contact_point(p, A, B, X), A.x, B.x);
   store_state(A, B, X, lambda, g, state);
   return true;
 }

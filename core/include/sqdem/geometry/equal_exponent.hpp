@@ -5,11 +5,16 @@
 // m = n/(n-1). With A_i = a_i |n_i|, t_i = A_i^(1/(n-1)), S = sum A_i t_i:
 //   h = S^(1/m) = S / sigma,  sigma = S^(1/n),  support point x_i = sgn(n_i) a_i t_i / sigma,
 // so one (n-1)-th root per component and one n-th root, which are square or
-// cube roots for n = 2, 3, 4, 5, 7, 9 and repeated square roots for n = 8, 16
-// (no pow at all for n = 4 and for the gauge of n = 8). Integer powers are
-// repeated multiplications. Same values as support.hpp / inside_outside.hpp
+// cube roots for n = 2, 3, 4, 5, 7, 9, repeated square roots for n = 8, 16
+// and a fitted 7-th root for n = 8 (no libm pow or cbrt call for n = 4 and
+// n = 8; the cube and 7-th roots are inline, root3/root7 below: glibc cbrt
+// was the largest single cost of an n = 4 contact). Integer powers are
+// multiplications by squaring. Same values as support.hpp / inside_outside.hpp
 // up to round-off (tests/verification/contact compares both).
 #include <sqdem/geometry/superquadric.hpp>
+
+#include <cstdint>
+#include <cstring>
 
 namespace sqdem::geometry {
 
@@ -20,20 +25,77 @@ KOKKOS_INLINE_FUNCTION bool is_small_integer(double e) { return e >= 0.0 && e <=
 // v^e for v >= 0 and e >= 0; multiplications when e is a small integer.
 KOKKOS_INLINE_FUNCTION double int_pow(double v, double e) {
   if (!is_small_integer(e)) return std::pow(v, e);
-  double r = 1.0;
-  for (int k = static_cast<int>(e); k > 0; --k) r *= v;
+  double r = 1.0, b = v;  // by squaring: v^6 in 3 multiplications, not 6 in a chain
+  for (int k = static_cast<int>(e); k > 0; k >>= 1) {
+    if (k & 1) r *= b;
+    b *= b;
+  }
   return r;
+}
+
+// v^(1/k), k = 3 or 7 (support points of n = 4 and n = 8 shapes, three per
+// point), without a libm call: v = m 2^(k q + r), m in [0.5, 1), r in 0..k-1;
+// a degree-5 fit c of m^(1/k) about 0.75 (interpolation at Chebyshev nodes,
+// relative error <= 1.8e-6) times 2^(r/k), one Halley step for y^k = m 2^r
+// (cubic: leaves ~ (1.8e-6)^3, below round-off; measured <= 2.4 ulp against
+// a long-double reference), then 2^q into the exponent bits. Zero,
+// subnormal, infinite and NaN inputs go to pow.
+KOKKOS_INLINE_FUNCTION double fitted_root(double v, int k, const double* c, const double* two_pow) {
+  if (!(v > 0.0)) return v == 0.0 ? 0.0 : std::pow(v, 1.0 / k);
+  std::uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  const int biased = static_cast<int>((bits >> 52) & 0x7ff);
+  if (biased == 0 || biased == 0x7ff) return std::pow(v, 1.0 / k);
+  const int e = biased - 1022;  // v = m 2^e, m in [0.5, 1)
+  const std::uint64_t mbits = (bits & 0x000fffffffffffffULL) | (std::uint64_t{1022} << 52);
+  double m;
+  std::memcpy(&m, &mbits, sizeof m);
+  const int q = e >= 0 ? e / k : -((k - 1 - e) / k);  // floor(e / k)
+  const int r = e - k * q;
+  const double u = m - 0.75;
+  const double p = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+  const double w = m * static_cast<double>(std::uint64_t{1} << r);  // m 2^r
+  double y = p * two_pow[r];
+  double yk = y;
+  for (int i = 1; i < k; ++i) yk *= y;
+  y *= ((k - 1) * yk + (k + 1) * w) / ((k + 1) * yk + (k - 1) * w);
+  std::uint64_t ybits;
+  std::memcpy(&ybits, &y, sizeof ybits);
+  ybits += static_cast<std::uint64_t>(static_cast<std::int64_t>(q)) << 52;
+  std::memcpy(&y, &ybits, sizeof y);
+  return y;
+}
+
+KOKKOS_INLINE_FUNCTION double root3(double v) {
+  constexpr double c[6] = {0.9085592690577596,  0.40380569186578763,  -0.17917406709709918,
+                           0.13261988277201828, -0.13043573792734756, 0.12884498312171738};
+  constexpr double two_pow[3] = {1.0, 1.2599210498948732, 1.5874010519681994};  // 2^(r/3)
+  return fitted_root(v, 3, c, two_pow);
+}
+
+KOKKOS_INLINE_FUNCTION double root7(double v) {
+  constexpr double c[6] = {0.959734822264122,  0.182807666156467,    -0.10423522558252782,
+                           0.0859685758762425, -0.09150249267553594, 0.09497720985838719};
+  constexpr double two_pow[7] = {1.0,
+                                 1.1040895136738123,
+                                 1.2190136542044754,
+                                 1.3459001926323562,
+                                 1.4859942891369484,
+                                 1.640670712015276,
+                                 1.8114473285278132};  // 2^(r/7)
+  return fitted_root(v, 7, c, two_pow);
 }
 
 // v^(1/k) for v >= 0 and k >= 1 without pow where square/cube roots do it.
 KOKKOS_INLINE_FUNCTION double root(double v, double k) {
   if (k == 1.0) return v;
   if (k == 2.0) return std::sqrt(v);
-  if (k == 3.0) return std::cbrt(v);
+  if (k == 3.0) return root3(v);
   if (k == 4.0) return std::sqrt(std::sqrt(v));
-  if (k == 6.0) return std::sqrt(std::cbrt(v));
+  if (k == 6.0) return std::sqrt(root3(v));
+  if (k == 7.0) return root7(v);
   if (k == 8.0) return std::sqrt(std::sqrt(std::sqrt(v)));
-  if (k == 9.0) return std::cbrt(std::cbrt(v));
+  if (k == 9.0) return root3(root3(v));
   if (k == 16.0) return std::sqrt(std::sqrt(std::sqrt(std::sqrt(v))));
   return std::pow(v, 1.0 / k);
 }
@@ -82,8 +144,18 @@ KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support(const SuperQu
 //   Hess G = (n-1) [ rho/(phi s) diag(X_i^(n-2)/a_i^2) - grad G grad G^T / G ]
 // with s = max |x_i|/a_i, X_i = |x_i|/(a_i s), phi = sum X_i^n in [1, 3],
 // rho = phi^(1/n), G = s rho (normalised against overflow like inside_outside.hpp).
-KOKKOS_INLINE_FUNCTION ShapeFunction equal_exponent_gauge(const SuperQuadric& q, const Vec3& x) {
-  ShapeFunction out;
+// The Hessian is kept as its two parts, Hess G = diag(D) - c grad G grad G^T,
+// so a caller can rotate it as R diag(D) R^T - c (R grad)(R grad)^T (half the
+// work of rotating a full matrix).
+struct EqualExponentGauge {
+  double G = 0.0;
+  Vec3 gradient;
+  Vec3 D;                 // diagonal part of Hess G
+  double rank_one = 0.0;  // c of the rank-one part
+};
+
+KOKKOS_INLINE_FUNCTION EqualExponentGauge equal_exponent_gauge_parts(const SuperQuadric& q, const Vec3& x) {
+  EqualExponentGauge out;
   const double ax[3] = {q.a, q.b, q.c};
   double v[3];
   double s = 0.0;
@@ -91,10 +163,7 @@ KOKKOS_INLINE_FUNCTION ShapeFunction equal_exponent_gauge(const SuperQuadric& q,
     v[i] = std::fabs(x[i]) / ax[i];
     s = v[i] > s ? v[i] : s;
   }
-  if (!(s > 0.0)) {
-    out.value = -1.0;
-    return out;
-  }
+  if (!(s > 0.0)) return out;
   const double e = q.n1, inv_s = 1.0 / s;
   double X[3], Xm2[3], phi = 0.0;
   for (int i = 0; i < 3; ++i) {
@@ -103,18 +172,27 @@ KOKKOS_INLINE_FUNCTION ShapeFunction equal_exponent_gauge(const SuperQuadric& q,
     phi += Xm2[i] * X[i] * X[i];
   }
   const double rho = detail::root(phi, e);
-  const double G = s * rho;
-  out.value = G - 1.0;
+  out.G = s * rho;
   const double c = rho / phi;
   for (int i = 0; i < 3; ++i) {
     const double gi = c * Xm2[i] * X[i] / ax[i];
     out.gradient[i] = x[i] < 0.0 ? -gi : gi;
   }
-  const double cd = (e - 1.0) * c * inv_s, cg = (e - 1.0) / G;
+  const double cd = (e - 1.0) * c * inv_s;
+  for (int i = 0; i < 3; ++i) out.D[i] = cd * Xm2[i] / (ax[i] * ax[i]);
+  out.rank_one = (e - 1.0) / out.G;
+  return out;
+}
+
+KOKKOS_INLINE_FUNCTION ShapeFunction equal_exponent_gauge(const SuperQuadric& q, const Vec3& x) {
+  ShapeFunction out;
+  const EqualExponentGauge p = equal_exponent_gauge_parts(q, x);
+  out.value = p.G - 1.0;
+  if (!(p.G > 0.0)) return out;
+  out.gradient = p.gradient;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      out.hessian.m[i][j] =
-          (i == j ? cd * Xm2[i] / (ax[i] * ax[i]) : 0.0) - cg * out.gradient[i] * out.gradient[j];
+      out.hessian.m[i][j] = (i == j ? p.D[i] : 0.0) - p.rank_one * p.gradient[i] * p.gradient[j];
   return out;
 }
 
