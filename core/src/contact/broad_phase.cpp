@@ -146,7 +146,8 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
           int c3[3] = {ix + dx, iy + dy, iz + dz};
           bool inside = true;
           for (int k = 0; k < 3; ++k) {
-            if (periodic[k]) c3[k] = (c3[k] + nc[k]) % nc[k];
+            // c3 is within [-1, nc]: wrap without an integer division (81 per particle).
+            if (periodic[k]) c3[k] = c3[k] < 0 ? c3[k] + nc[k] : (c3[k] >= nc[k] ? c3[k] - nc[k] : c3[k]);
             if (c3[k] < 0 || c3[k] >= nc[k]) inside = false;
           }
           if (!inside) continue;
@@ -159,9 +160,12 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
           }
           for (int p = cell_start(cell); p < cell_start(cell + 1); ++p) {
             const int j = sorted(p);
-            if (j <= i) continue;
             const double reach = radii(i) + radii(j) + skin;
-            if (norm2(minimum_image(positions(j) - positions(i), length, periodic)) < reach * reach) f(j);
+            // One rarely taken branch instead of an unpredictable j > i test
+            // per candidate (j <= i is half of them).
+            const bool hit = (j > i) & (norm2(minimum_image(positions(j) - positions(i), length, periodic)) <
+                                        reach * reach);
+            if (hit) f(j);
           }
         }
   };

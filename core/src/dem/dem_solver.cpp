@@ -6,8 +6,10 @@
 #include <cstring>
 #include <stdexcept>
 #include <type_traits>
-#include <unordered_map>
+#include <utility>
+#include <vector>
 
+#include "contact_gather.hpp"
 #include "sqdem/contact/broad_phase.hpp"
 #include "sqdem/contact/narrow_phase.hpp"
 #include "sqdem/dem/integrator.hpp"
@@ -27,10 +29,6 @@ KOKKOS_INLINE_FUNCTION void atomic_add_vec(Vec3& target, const Vec3& v) {
   Kokkos::atomic_add(&target.z, v.z);
 }
 
-std::uint64_t pair_key(std::int64_t a, std::int64_t b) {
-  return (static_cast<std::uint64_t>(a) << 32) ^ static_cast<std::uint64_t>(b);
-}
-
 contact::BroadPhaseOptions broad_options(const DemOptions& o) {
   contact::BroadPhaseOptions b;
   b.skin = o.skin;
@@ -47,8 +45,10 @@ struct DemSolver::Impl {
   contact::CellListBroadPhase broad;
   Kokkos::View<double*> radius;  // bounding radius per particle (broad phase)
   // Per candidate pair, aligned with broad.pairs().
-  Kokkos::View<contact::PairState*> pair_state;
-  Kokkos::View<Vec3*> pair_spring;
+  // Entries [0, broad.num_pairs()) are live; the spares are the previous
+  // rebuild's buffers, reused by the next one.
+  Kokkos::View<contact::PairState*> pair_state, spare_state;
+  Kokkos::View<Vec3*> pair_spring, spare_spring;
   Kokkos::View<contact::ContactGeometry*> pair_geometry;
   // Per (particle, wall): index i * walls + w.
   Kokkos::View<Vec3*> wall_spring;
@@ -73,6 +73,9 @@ DemSolver::DemSolver(ParticleState state, ShapeTable shapes, std::vector<Contact
   if (!(options_.dt > 0.0)) throw std::invalid_argument("DEM time step must be positive");
   if (!law_) throw std::invalid_argument("a DEM scene needs a contact law");
   shapes_.upload();
+  all_spheres_ = !shapes_.shapes.empty();
+  for (const auto& shape : shapes_.shapes)
+    all_spheres_ = all_spheres_ && shape.kind() == geometry::ShapeKind::Sphere;
   law_->set_materials(materials_);
   external_force_ = Kokkos::View<Vec3*>("external_force", state_.size());
   impl_->wall_spring = Kokkos::View<Vec3*>("wall_spring", state_.size() * walls_.size());
@@ -86,24 +89,40 @@ DemSolver::~DemSolver() = default;
 void DemSolver::rebuild_neighbours() {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
-  // Old history on the host, keyed by particle ids (deletion happens only
-  // here, so the current ids are those the old pair list refers to).
-  const auto old_pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.broad.pairs());
+  // Old history with something to carry, as rows per old particle index:
+  // the broad phase lists each pair once as (i, j), i < j by index, and
+  // deletion and appending keep the order of the survivors, so a pair keeps
+  // its roles and is found again by its (old i, old j). This matches by
+  // particle identity, as an id-keyed map would, without hashing.
   const int old_count = m.broad.num_pairs();
-  const auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.id);
-  std::unordered_map<std::uint64_t, int> old_index;
+  const std::size_t old_n = state_.size();
+  std::vector<int> row_start, row_j, row_pair;
   Kokkos::View<contact::PairState*, Kokkos::HostSpace> old_state;
   Kokkos::View<Vec3*, Kokkos::HostSpace> old_spring;
   if (old_count > 0) {
+    const auto old_pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.broad.pairs());
     old_state = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_state);
     old_spring = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_spring);
-    old_index.reserve(static_cast<std::size_t>(old_count));
+    auto carried = [&](int p) {
+      return old_state(p).valid || old_state(p).has_separation || norm2(old_spring(p)) > 0.0;
+    };
+    row_start.assign(old_n + 1, 0);
     for (int p = 0; p < old_count; ++p)
-      if (old_state(p).valid || old_state(p).has_separation || norm2(old_spring(p)) > 0.0)
-        old_index.emplace(pair_key(ids(old_pairs(p).i), ids(old_pairs(p).j)), p);
+      if (carried(p)) ++row_start[static_cast<std::size_t>(old_pairs(p).i) + 1];
+    for (std::size_t i = 0; i < old_n; ++i) row_start[i + 1] += row_start[i];
+    std::vector<int> fill(row_start.begin(), row_start.end() - 1);
+    row_j.resize(static_cast<std::size_t>(row_start[old_n]));
+    row_pair.resize(row_j.size());
+    for (int p = 0; p < old_count; ++p)
+      if (carried(p)) {
+        const auto k = static_cast<std::size_t>(fill[static_cast<std::size_t>(old_pairs(p).i)]++);
+        row_j[k] = old_pairs(p).j;
+        row_pair[k] = p;
+      }
   }
 
-  delete_fallen();
+  std::vector<std::size_t> kept;  // new index -> old index, when particles were deleted
+  delete_fallen(kept);
 
   // Bounding radii per particle, then the cell list.
   const std::size_t n = state_.size();
@@ -116,25 +135,40 @@ void DemSolver::rebuild_neighbours() {
   m.broad.build(state_.position, m.radius);
   ++rebuilds_;
 
+  // New history in the spare buffers (reused: no allocation, no page faults
+  // per rebuild): carried entries copied, the others reset.
   const int count = m.broad.num_pairs();
-  m.pair_state = Kokkos::View<contact::PairState*>("pair_state", count);
-  m.pair_spring = Kokkos::View<Vec3*>("pair_spring", count);
-  m.pair_geometry = Kokkos::View<contact::ContactGeometry*>("pair_geometry", count);
-  if (!old_index.empty()) {
+  if (static_cast<int>(m.spare_state.extent(0)) < count) {
+    const std::size_t capacity = static_cast<std::size_t>(count + count / 4 + 16);
+    m.spare_state = Kokkos::View<contact::PairState*>("pair_state", capacity);
+    m.spare_spring = Kokkos::View<Vec3*>("pair_spring", capacity);
+  }
+  std::swap(m.pair_state, m.spare_state);
+  std::swap(m.pair_spring, m.spare_spring);
+  // The narrow phase writes every entry before the gather reads it; spheres never use it.
+  if (!all_spheres_ || !options_.newton.sphere_short_path)
+    if (static_cast<int>(m.pair_geometry.extent(0)) < count)
+      m.pair_geometry = Kokkos::View<contact::ContactGeometry*>("pair_geometry", m.pair_state.extent(0));
+  {
     const auto new_pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.broad.pairs());
-    const auto new_ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.id);
     auto h_state = Kokkos::create_mirror_view(m.pair_state);
     auto h_spring = Kokkos::create_mirror_view(m.pair_spring);
     for (int p = 0; p < count; ++p) {
-      const std::int64_t a = new_ids(new_pairs(p).i), b = new_ids(new_pairs(p).j);
-      if (auto it = old_index.find(pair_key(a, b)); it != old_index.end()) {
-        h_state(p) = old_state(it->second);
-        h_spring(p) = old_spring(it->second);
-      } else if (auto rev = old_index.find(pair_key(b, a)); rev != old_index.end()) {
-        // Roles of A and B swapped: the spring (B relative to A) flips; the
-        // warm start is frame-specific, so start cold.
-        h_spring(p) = -old_spring(rev->second);
+      contact::PairState state;
+      Vec3 spring;
+      if (!row_j.empty()) {
+        const std::size_t i = kept.empty() ? static_cast<std::size_t>(new_pairs(p).i) : kept[new_pairs(p).i];
+        const int j = kept.empty() ? new_pairs(p).j : static_cast<int>(kept[new_pairs(p).j]);
+        if (i < old_n)
+          for (int k = row_start[i]; k < row_start[i + 1]; ++k)
+            if (row_j[static_cast<std::size_t>(k)] == j) {
+              state = old_state(row_pair[static_cast<std::size_t>(k)]);
+              spring = old_spring(row_pair[static_cast<std::size_t>(k)]);
+              break;
+            }
       }
+      h_state(p) = state;
+      h_spring(p) = spring;
     }
     Kokkos::deep_copy(m.pair_state, h_state);
     Kokkos::deep_copy(m.pair_spring, h_spring);
@@ -142,15 +176,18 @@ void DemSolver::rebuild_neighbours() {
   timers_.broad += seconds_since(t0);
 }
 
-void DemSolver::delete_fallen() {
+void DemSolver::delete_fallen(std::vector<std::size_t>& keep) {
+  keep.clear();
   if (!std::isfinite(options_.delete_below_z)) return;
   const std::size_t n = state_.size();
   auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.position);
-  std::vector<std::size_t> keep;
   keep.reserve(n);
   for (std::size_t i = 0; i < n; ++i)
     if (pos(i).z >= options_.delete_below_z) keep.push_back(i);
-  if (keep.size() == n) return;
+  if (keep.size() == n) {
+    keep.clear();  // nothing deleted: indices are unchanged
+    return;
+  }
   // Compact every view in order (order is preserved, so pair roles stay).
   auto compact = [&](auto& view) {
     auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
@@ -236,39 +273,44 @@ void DemSolver::compute_forces() {
         torque(i) = Vec3{};
       });
 
-  // Narrow phase over the candidate pairs.
+  // Narrow phase over the candidate pairs (spheres: inside the gather below).
   auto t0 = Clock::now();
   const int num_pairs = m.broad.num_pairs();
-  contact::NarrowPhaseParticles particles{state_.position, state_.orientation, state_.shape,
-                                          shapes_.device_shapes, shapes_.bounding_radius};
   contact::PeriodicBox periodic_box;
   periodic_box.length = options_.box.length();
   for (int k = 0; k < 3; ++k) periodic_box.periodic[k] = options_.box.periodic[k];
-  const contact::ContactCounters narrow_counts = contact::run_narrow_phase(
-      m.broad.pairs(), num_pairs, particles, periodic_box, m.pair_state, m.pair_geometry, options_.newton);
-  counters_ += narrow_counts;
-  if (narrow_counts.failures > 0) {
-    // Report the first unresolved pair by particle ids; never drop it silently.
-    auto h_geo = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_geometry);
-    auto h_pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.broad.pairs());
-    auto h_ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.id);
-    for (int p = 0; p < num_pairs; ++p)
-      if (h_geo(p).status & contact::kUnresolved)
-        throw std::runtime_error("contact detection failed for particles " +
-                                 std::to_string(h_ids(h_pairs(p).i)) + " and " +
-                                 std::to_string(h_ids(h_pairs(p).j)) + " at step " + std::to_string(steps_) +
-                                 " (t = " + std::to_string(time_) + " s): no method resolved the pair");
+  const bool spheres = all_spheres_ && options_.newton.sphere_short_path;
+  if (!spheres) {
+    contact::NarrowPhaseParticles particles{state_.position, state_.orientation, state_.shape,
+                                            shapes_.device_shapes, shapes_.bounding_radius};
+    const contact::ContactCounters narrow_counts = contact::run_narrow_phase(
+        m.broad.pairs(), num_pairs, particles, periodic_box, m.pair_state, m.pair_geometry, options_.newton);
+    counters_ += narrow_counts;
+    if (narrow_counts.failures > 0) {
+      // Report the first unresolved pair by particle ids; never drop it silently.
+      auto h_geo = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_geometry);
+      auto h_pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.broad.pairs());
+      auto h_ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.id);
+      for (int p = 0; p < num_pairs; ++p)
+        if (h_geo(p).status & contact::kUnresolved)
+          throw std::runtime_error(
+              "contact detection failed for particles " + std::to_string(h_ids(h_pairs(p).i)) + " and " +
+              std::to_string(h_ids(h_pairs(p).j)) + " at step " + std::to_string(steps_) +
+              " (t = " + std::to_string(time_) + " s): no method resolved the pair");
+    }
   }
 
-  // Wall contacts.
-  if (m.wall_geometry.extent(0) != n * static_cast<std::size_t>(num_walls))
-    m.wall_geometry = Kokkos::View<contact::ContactGeometry*>("wall_geometry", n * num_walls);
+  // Wall contacts (spheres: inside the gather below).
   if (num_walls > 0) {
     // walls() may have changed them (an orifice opening): refresh, but never reallocate in the step.
     if (static_cast<int>(m.walls.extent(0)) != num_walls) m.walls = Kokkos::View<Wall*>("walls", num_walls);
     auto h_walls = Kokkos::create_mirror_view(m.walls);
     for (int w = 0; w < num_walls; ++w) h_walls(w) = walls_[static_cast<std::size_t>(w)];
     Kokkos::deep_copy(m.walls, h_walls);
+  }
+  if (!spheres && num_walls > 0) {
+    if (m.wall_geometry.extent(0) != n * static_cast<std::size_t>(num_walls))
+      m.wall_geometry = Kokkos::View<contact::ContactGeometry*>("wall_geometry", n * num_walls);
     const auto walls = m.walls;
     const auto pos = state_.position;
     const auto q = state_.orientation;
@@ -289,94 +331,61 @@ void DemSolver::compute_forces() {
             geo(i * num_walls + w) = wall_contact(body, sphere(shape(i)), walls(w), time);
         });
   }
-  timers_.narrow += seconds_since(t0);
+  if (!spheres) timers_.narrow += seconds_since(t0);
 
-  // Gather the contacts into one batch.
-  t0 = Clock::now();
-  const auto pair_geo = m.pair_geometry;
-  const auto wall_geo = m.wall_geometry;
+  // Gather the contacts into one batch, with their kinematics: pairs first,
+  // then walls. The batch views hold every slot, so the scan writes directly.
+  if (!spheres) t0 = Clock::now();
   const int num_wall_slots = static_cast<int>(n) * num_walls;
   const int slots = num_pairs + num_wall_slots;
-  if (static_cast<int>(m.batch_source.extent(0)) < slots)
-    m.batch_source = Kokkos::View<int*>("batch_source", slots);
-  const auto source = m.batch_source;
-  const auto pair_spring = m.pair_spring;
-  const auto wall_spring = m.wall_spring;
-  int num_contacts = 0;
-  Kokkos::parallel_scan(
-      "sqdem::dem::gather_contacts", slots,
-      KOKKOS_LAMBDA(const int s, int& offset, const bool final) {
-        const bool is_pair = s < num_pairs;
-        const bool touching = is_pair ? pair_geo(s).in_contact : wall_geo(s - num_pairs).in_contact;
-        if (touching) {
-          if (final) source(offset) = is_pair ? s : -(s - num_pairs) - 1;
-          ++offset;
-        } else if (final) {
-          // The contact is broken: its tangential spring is forgotten.
-          if (is_pair)
-            pair_spring(s) = Vec3{};
-          else
-            wall_spring(s - num_pairs) = Vec3{};
-        }
-      },
-      num_contacts);
-  if (static_cast<int>(m.kinematics.extent(0)) < num_contacts) {
-    const int capacity = num_contacts + num_contacts / 4 + 16;
+  if (static_cast<int>(m.batch_source.extent(0)) < slots) {
+    const int capacity = slots + slots / 4 + 16;
+    m.batch_source = Kokkos::View<int*>("batch_source", capacity);
     m.kinematics = Kokkos::View<ContactKinematics*>("kinematics", capacity);
     m.spring = Kokkos::View<double* [3]>("spring", capacity);
     m.force = Kokkos::View<double* [3]>("force", capacity);
     m.rolling = Kokkos::View<double* [3]>("rolling", capacity);
   }
+  const detail::GatherBodies bodies{
+      state_.position,         state_.velocity,      state_.angular_velocity, state_.mass,
+      state_.material,         state_.shape,         shapes_.contact_radius,  shapes_.effective_radius,
+      shapes_.bounding_radius, shapes_.device_shapes};
+  const detail::GatherBatch gathered{m.batch_source, m.kinematics, m.spring};
+  int num_pair_contacts = 0, num_wall_contacts = 0;
+  if (spheres) {
+    Kokkos::parallel_scan("sqdem::dem::sphere_pairs", num_pairs,
+                          detail::GatherPairs<true>{m.broad.pairs(), bodies, periodic_box, m.pair_geometry,
+                                                    m.pair_spring, gathered},
+                          num_pair_contacts);
+    if (num_walls > 0)
+      Kokkos::parallel_scan("sqdem::dem::sphere_walls", num_wall_slots,
+                            detail::GatherWalls<true>{bodies, m.walls, num_walls, time_, num_pair_contacts,
+                                                      m.wall_geometry, m.wall_spring, gathered},
+                            num_wall_contacts);
+    contact::ContactCounters sphere_counts;  // what the narrow phase counts for the sphere short path
+    sphere_counts.pairs = sphere_counts.newton_solves = num_pairs;
+    sphere_counts.contacts = num_pair_contacts;
+    counters_ += sphere_counts;
+    timers_.narrow += seconds_since(t0);
+    t0 = Clock::now();
+  } else {
+    Kokkos::parallel_scan("sqdem::dem::gather_pairs", num_pairs,
+                          detail::GatherPairs<false>{m.broad.pairs(), bodies, periodic_box, m.pair_geometry,
+                                                     m.pair_spring, gathered},
+                          num_pair_contacts);
+    if (num_walls > 0)
+      Kokkos::parallel_scan("sqdem::dem::gather_walls", num_wall_slots,
+                            detail::GatherWalls<false>{bodies, m.walls, num_walls, time_, num_pair_contacts,
+                                                       m.wall_geometry, m.wall_spring, gathered},
+                            num_wall_contacts);
+  }
+  const int num_contacts = num_pair_contacts + num_wall_contacts;
+  const auto source = m.batch_source;
   const auto kin = m.kinematics;
   const auto spring = m.spring;
   const auto pairs = m.broad.pairs();
-  const auto vel = state_.velocity;
-  const auto omega = state_.angular_velocity;
-  const auto mass = state_.mass;
-  const auto material = state_.material;
-  const auto shape = state_.shape;
-  const auto contact_radius = shapes_.contact_radius;
-  const auto walls = m.walls;
-  Kokkos::parallel_for(
-      "sqdem::dem::kinematics", num_contacts, KOKKOS_LAMBDA(const int k) {
-        const int s = source(k);
-        ContactKinematics c;
-        Vec3 xi;
-        if (s >= 0) {
-          const int i = pairs(s).i, j = pairs(s).j;
-          const contact::ContactGeometry& g = pair_geo(s);
-          c.overlap = g.overlap;
-          c.normal = g.normal;
-          c.lever_a = g.lever_a;
-          c.lever_b = g.lever_b;
-          c.relative_velocity = (vel(j) + cross(omega(j), g.lever_b)) - (vel(i) + cross(omega(i), g.lever_a));
-          c.relative_angular_velocity = omega(j) - omega(i);
-          c.effective_mass = mass(i) * mass(j) / (mass(i) + mass(j));
-          const double ri = contact_radius(shape(i)), rj = contact_radius(shape(j));
-          c.effective_radius = ri * rj / (ri + rj);
-          c.material_a = material(i);
-          c.material_b = material(j);
-          xi = pair_spring(s);
-        } else {
-          const int slot = -s - 1, i = slot / num_walls, w = slot % num_walls;
-          const contact::ContactGeometry& g = wall_geo(slot);
-          c.overlap = g.overlap;
-          c.normal = g.normal;
-          c.lever_a = g.lever_a;
-          c.lever_b = g.lever_b;
-          c.relative_velocity = -(vel(i) + cross(omega(i), g.lever_a));  // walls are at rest
-          c.relative_angular_velocity = -omega(i);
-          c.effective_mass = mass(i);
-          c.effective_radius = contact_radius(shape(i));
-          c.material_a = material(i);
-          c.material_b = walls(w).material;
-          xi = wall_spring(slot);
-        }
-        kin(k) = c;
-        spring(k, 0) = xi.x;
-        spring(k, 1) = xi.y;
-        spring(k, 2) = xi.z;
-      });
+  const auto pair_spring = m.pair_spring;
+  const auto wall_spring = m.wall_spring;
 
   ContactBatch batch;
   batch.kinematics = Kokkos::subview(m.kinematics, std::make_pair(0, num_contacts));
@@ -415,12 +424,8 @@ void DemSolver::compute_forces() {
           wall_spring(slot) = xi;
         }
       });
-  int wall_count = 0;
-  Kokkos::parallel_reduce(
-      "sqdem::dem::count_wall_contacts", num_contacts,
-      KOKKOS_LAMBDA(const int k, int& sum) { sum += source(k) < 0 ? 1 : 0; }, wall_count);
-  last_wall_contacts_ = wall_count;
-  last_contacts_ = num_contacts - wall_count;
+  last_wall_contacts_ = num_wall_contacts;
+  last_contacts_ = num_pair_contacts;
   timers_.forces += seconds_since(t0);
 }
 
@@ -466,8 +471,9 @@ void DemSolver::step() {
 namespace {
 
 // Trivially copyable records as raw 64-bit words.
-template <class T>
-std::vector<std::int64_t> to_words(const Kokkos::View<T*>& view) {
+template <class ViewType>
+std::vector<std::int64_t> to_words(const ViewType& view) {
+  using T = typename ViewType::non_const_value_type;
   static_assert(std::is_trivially_copyable_v<T>);
   auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
   const std::size_t words = (sizeof(T) + 7) / 8;
@@ -510,8 +516,8 @@ std::vector<io::ExtraArray> DemSolver::history() const {
   Kokkos::deep_copy(ref, m.broad.reference_positions());
   return {words_array("dem_pairs", to_words(pairs)),
           words_array("dem_reference_positions", to_words(ref)),
-          words_array("dem_pair_state", to_words(m.pair_state)),
-          words_array("dem_pair_spring", to_words(m.pair_spring)),
+          words_array("dem_pair_state", to_words(Kokkos::subview(m.pair_state, std::make_pair(0, n)))),
+          words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
           words_array("dem_wall_spring", to_words(m.wall_spring)),
           words_array("dem_external_force", to_words(external_force_)),
           words_array("dem_rebuilds", {rebuilds_, deleted_})};

@@ -37,6 +37,14 @@ void ShapeTable::upload() {
   Kokkos::deep_copy(bounding_radius, h_bound);
   Kokkos::deep_copy(contact_radius, h_contact);
   Kokkos::deep_copy(is_sphere, h_sphere);
+  effective_radius = Kokkos::View<double**>("effective_radius", n, n);
+  auto h_effective = Kokkos::create_mirror_view(effective_radius);
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b) {
+      const double ra = h_contact(a), rb = h_contact(b);
+      h_effective(a, b) = ra * rb / (ra + rb);
+    }
+  Kokkos::deep_copy(effective_radius, h_effective);
 }
 
 }  // namespace sqdem::dem

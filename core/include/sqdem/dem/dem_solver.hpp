@@ -92,7 +92,7 @@ class DemSolver {
   struct Impl;
   void compute_forces();
   void rebuild_neighbours();
-  void delete_fallen();
+  void delete_fallen(std::vector<std::size_t>& kept);  // kept: new -> old index, empty if none deleted
   ParticleState state_;
   ShapeTable shapes_;
   std::vector<ContactMaterial> materials_;
@@ -103,6 +103,7 @@ class DemSolver {
   std::unique_ptr<Impl> impl_;
   double time_ = 0.0;
   long steps_ = 0;
+  bool all_spheres_ = false;  // every shape a sphere: the gather computes the contacts itself
   long last_contacts_ = 0, last_wall_contacts_ = 0, rebuilds_ = 0, deleted_ = 0;
   contact::ContactCounters counters_;
   DemTimers timers_;

@@ -16,6 +16,9 @@ struct ShapeTable {
   Kokkos::View<double*> bounding_radius;  // per shape [m]
   Kokkos::View<double*> contact_radius;   // radius used by contact laws: d_v / 2 [m]
   Kokkos::View<bool*> is_sphere;
+  // Per shape pair: r_a r_b / (r_a + r_b) of the contact radii, as the contact
+  // kinematics compute it (a lookup instead of a division per contact).
+  Kokkos::View<double**> effective_radius;
 
   int add(const geometry::SuperQuadric& shape);  // validates; returns the shape id
   void upload();                                 // refresh the device views after add()
