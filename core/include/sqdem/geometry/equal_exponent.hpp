@@ -127,9 +127,8 @@ KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support(const SuperQu
     S += A[i] * t[i];
   }
   if (!(S > 0.0)) return r;
-  const double sigma = detail::root(S, e);
-  r.h = S / sigma;
-  const double inv_sigma = 1.0 / sigma;
+  const double inv_sigma = 1.0 / detail::root(S, e);
+  r.h = S * inv_sigma;
   const double s[3] = {n.x < 0.0 ? -1.0 : 1.0, n.y < 0.0 ? -1.0 : 1.0, n.z < 0.0 ? -1.0 : 1.0};
   for (int i = 0; i < 3; ++i) {
     const double u = t[i] * inv_sigma;  // |x_i / a_i|
@@ -156,11 +155,11 @@ struct EqualExponentGauge {
 
 KOKKOS_INLINE_FUNCTION EqualExponentGauge equal_exponent_gauge_parts(const SuperQuadric& q, const Vec3& x) {
   EqualExponentGauge out;
-  const double ax[3] = {q.a, q.b, q.c};
+  const double ia[3] = {1.0 / q.a, 1.0 / q.b, 1.0 / q.c};  // 3 divisions instead of 9
   double v[3];
   double s = 0.0;
   for (int i = 0; i < 3; ++i) {
-    v[i] = std::fabs(x[i]) / ax[i];
+    v[i] = std::fabs(x[i]) * ia[i];
     s = v[i] > s ? v[i] : s;
   }
   if (!(s > 0.0)) return out;
@@ -175,11 +174,11 @@ KOKKOS_INLINE_FUNCTION EqualExponentGauge equal_exponent_gauge_parts(const Super
   out.G = s * rho;
   const double c = rho / phi;
   for (int i = 0; i < 3; ++i) {
-    const double gi = c * Xm2[i] * X[i] / ax[i];
+    const double gi = c * Xm2[i] * X[i] * ia[i];
     out.gradient[i] = x[i] < 0.0 ? -gi : gi;
   }
   const double cd = (e - 1.0) * c * inv_s;
-  for (int i = 0; i < 3; ++i) out.D[i] = cd * Xm2[i] / (ax[i] * ax[i]);
+  for (int i = 0; i < 3; ++i) out.D[i] = cd * Xm2[i] * (ia[i] * ia[i]);
   out.rank_one = (e - 1.0) / out.G;
   return out;
 }
