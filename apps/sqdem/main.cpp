@@ -3,6 +3,7 @@
 
 #include <Kokkos_Core.hpp>
 #include <iostream>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -20,7 +21,8 @@ int main(int argc, char** argv) {
     using Adder = sqdem::app::Action (*)(CLI::App&);
     const Adder adders[] = {
         sqdem::app::add_run_command,      sqdem::app::add_check_command, sqdem::app::add_plugins_command,
-        sqdem::app::add_describe_command, sqdem::app::add_drag_command,  sqdem::app::add_shape_command, sqdem::app::add_analyze_command,
+        sqdem::app::add_describe_command, sqdem::app::add_drag_command,  sqdem::app::add_shape_command,
+        sqdem::app::add_analyze_command,
     };
     std::vector<std::pair<CLI::App*, sqdem::app::Action>> commands;
     for (Adder add : adders) {
@@ -34,10 +36,22 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
       exit_code = app.exit(e);
     } catch (const std::exception& e) {
-      std::cerr << "sqdem: error: " << e.what() << "\n";
+      // One write per message, named by rank on several ranks (each rank
+      // reports its own error; they usually repeat rank 0's).
+      int rank = 0, size = 1;
+      MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+      MPI_Comm_size(MPI_COMM_WORLD, &size);
+      const std::string who = size > 1 ? "sqdem (rank " + std::to_string(rank) + ")" : "sqdem";
+      std::cerr << (who + ": error: " + e.what() + "\n") << std::flush;
       exit_code = 1;
     }
   }
+  // A rank that fails alone would leave the others waiting in a collective
+  // call: on several ranks an error ends all of them (130, an interrupted
+  // run's clean checkpoint stop, is reached by every rank together).
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks > 1 && exit_code != 0 && exit_code != 130) MPI_Abort(MPI_COMM_WORLD, exit_code);
   MPI_Finalize();
   return exit_code;
 }

@@ -47,6 +47,8 @@ fs::path RunDirectory::prepare(const fs::path& dir, bool overwrite, bool resume)
       const std::string file = entry.path().filename().string();
       if (file.rfind("time_average_", 0) == 0 && entry.path().extension() == ".vtk")
         fs::remove(entry.path(), ec);
+      // The replica ranks' folders of an MPI run (see sim/run.cpp).
+      if (file.rfind(".rank-", 0) == 0) fs::remove_all(entry.path(), ec);
     }
   }
   fs::create_directories(dir / "monitors", ec);
@@ -54,8 +56,8 @@ fs::path RunDirectory::prepare(const fs::path& dir, bool overwrite, bool resume)
   return dir;
 }
 
-RunDirectory::RunDirectory(fs::path dir, bool overwrite, bool resume)
-    : dir_(prepare(dir, overwrite, resume)), log_(dir_ / "log.txt") {}
+RunDirectory::RunDirectory(fs::path dir, bool overwrite, bool resume, bool quiet)
+    : dir_(prepare(dir, overwrite, resume)), log_(dir_ / "log.txt", quiet) {}
 
 void RunDirectory::write_file(const std::string& relative, const std::string& content) const {
   const fs::path target = dir_ / relative;

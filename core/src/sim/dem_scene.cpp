@@ -1,8 +1,12 @@
 #include "sqdem/sim/dem_scene.hpp"
 
+#include <mpi.h>
 #include <algorithm>
+
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -510,6 +514,40 @@ double rms_speed(const dem::DemSolver& solver) {
   return std::sqrt(sum / static_cast<double>(n));
 }
 
+// Replicated particles (several MPI ranks): every rank must hold the same
+// state bit for bit. A hash of the raw bits of positions and velocities,
+// compared over the ranks; a mismatch means a rank-dependent code path.
+void check_replicas(const dem::DemSolver& solver, double time) {
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks == 1) return;
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver.state().position);
+  auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver.state().velocity);
+  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a
+  auto mix = [&](double d) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    hash = (hash ^ bits) * 1099511628211ull;
+  };
+  for (std::size_t i = 0; i < x.extent(0); ++i)
+    for (const Vec3& a : {x(i), v(i)}) mix(a.x), mix(a.y), mix(a.z);
+  unsigned long long low = hash, high = hash;
+  MPI_Allreduce(MPI_IN_PLACE, &low, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &high, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+  if (low != high)
+    throw std::runtime_error("the particle replicas of the " + std::to_string(ranks) +
+                             " MPI ranks differ at t = " + std::to_string(time) +
+                             " s (a rank-dependent code path; please report it); run on one rank");
+}
+
+// A checkpoint signal seen by any rank stops all of them at the same step.
+bool stop_requested() {
+  int flag = io::checkpoint_requested() ? 1 : 0, ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &flag, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return flag != 0;
+}
+
 std::string fixed(double v, int digits) {
   std::ostringstream s;
   s.setf(std::ios::fixed);
@@ -613,6 +651,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   auto last_progress = Clock::now();
   long particle_steps = 0;
   auto write_monitor = [&](const char* phase) {
+    check_replicas(solver, solver.time());
     monitor.row({io::CsvWriter::number(solver.time()), phase, std::to_string(solver.state().size()),
                  io::CsvWriter::number(solver.translational_energy()),
                  io::CsvWriter::number(solver.rotational_energy()), std::to_string(solver.contacts()),
@@ -736,7 +775,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   // `sqdem analyze` on them reproduces the in-run observers.
   const double snapshot_interval = out_p.real("snapshot_interval");
   std::unique_ptr<io::SnapshotWriter> snapshots;
-  if (snapshot_interval > 0.0)
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (snapshot_interval > 0.0 && rank == 0)  // replicas: rank 0 writes the particles
     snapshots = std::make_unique<io::SnapshotWriter>(run.path(), solver.shapes().shapes);
   double next_snapshot = restarting ? restored("main_schedule", 3) : 0.0;
   const double checkpoint_interval = out_p.real("checkpoint_interval");
@@ -765,9 +806,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     return path;
   };
   auto sample_due = [&]() {
-    if (snapshots && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
-      snapshots->write(solver.state(), solver.time() - t0, solver.steps());
-      if (fields) fields->write(*scene.gas, solver.steps());
+    if (snapshot_interval > 0.0 && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
+      if (snapshots) snapshots->write(solver.state(), solver.time() - t0, solver.steps());
+      if (fields) fields->write(*scene.gas, solver.steps());  // collective: rank 0 writes
       next_snapshot += snapshot_interval;
     }
     bool any = false;
@@ -840,7 +881,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       next_checkpoint += checkpoint_interval;
       log.line("checkpoint " + write_checkpoint(s + 1).string());
     }
-    if (io::checkpoint_requested()) {
+    if (stop_requested()) {
       const auto path = write_checkpoint(s + 1);
       log.line("signal " + std::to_string(io::checkpoint_signal()) + ": checkpoint " + path.string() +
                "; continue with: sqdem run DECK --out " + run.path().string() + " --restart");

@@ -3,6 +3,8 @@
 #include <mpi.h>
 
 #include <chrono>
+#include <filesystem>
+#include <optional>
 
 #include "sqdem/io/checkpoint.hpp"
 #include "sqdem/io/run_directory.hpp"
@@ -33,21 +35,45 @@ int run(const RunOptions& options, Registry& registry) {
       checkpoint = options.restart;
     }
   }
+  // On several MPI ranks the gas is distributed and the particles are
+  // replicated: every rank holds and advances all of them with the same
+  // arithmetic (see docs/coupling.md). Rank 0 writes the run directory; each
+  // other rank r writes its log and its part of the checkpoints (its gas
+  // slab) to <out>/.rank-r, where a restart on the same rank count finds them.
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  const std::filesystem::path replica_dir =
+      std::filesystem::path(options.out_dir) / (".rank-" + std::to_string(rank));
   std::shared_ptr<PreparedDemScene> dem_scene;
   if (has_dem_scene(root)) {
-    // The particle side is not distributed yet (the gas solver and the
-    // coupler are; see docs/coupling.md): one rank would do all the work and
-    // every rank would write the same run directory.
-    int ranks = 1;
-    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-    if (ranks > 1)
+    if (ranks > 1 && !root.has("gas"))
       throw std::runtime_error(options.deck_file +
-                               ": particle scenes run on one MPI rank for now (started on " +
-                               std::to_string(ranks) + "); run sqdem without mpirun");
+                               ": a particle scene without a gas section runs on one MPI rank (" +
+                               std::to_string(ranks) +
+                               " started): the particles are replicated on every rank, only the gas phase is "
+                               "distributed; run sqdem without mpirun");
+    if (rank > 0 && !checkpoint.empty()) {
+      // The same checkpoint's slab of this rank.
+      const std::filesystem::path own = std::filesystem::path(checkpoint).parent_path().parent_path() /
+                                        replica_dir.filename() / "checkpoints" /
+                                        std::filesystem::path(checkpoint).filename();
+      if (!std::filesystem::exists(own))
+        throw std::runtime_error("--restart on " + std::to_string(ranks) + " ranks: rank " +
+                                 std::to_string(rank) + " has no " + own.string() +
+                                 " (a checkpoint restarts on the rank count that wrote it)");
+      checkpoint = own.string();
+    }
     dem_scene = prepare_dem_scene(root, registry, checkpoint);
   }
 
-  io::RunDirectory out(options.out_dir, options.overwrite, !checkpoint.empty());
+  // Rank 0 prepares (and with --overwrite clears) the directory first.
+  std::optional<io::RunDirectory> primary;
+  if (rank == 0) primary.emplace(options.out_dir, options.overwrite, !checkpoint.empty());
+  if (ranks > 1) MPI_Barrier(MPI_COMM_WORLD);
+  std::optional<io::RunDirectory> replica;
+  if (rank > 0) replica.emplace(replica_dir, true, !checkpoint.empty(), true);
+  io::RunDirectory& out = rank == 0 ? *primary : *replica;
   out.write_file("deck.resolved.yaml",
                  "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
   out.log().line("sqdem " SQDEM_VERSION_STRING ": case '" + root.string("name") + "' from " +

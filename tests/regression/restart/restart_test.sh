@@ -8,8 +8,15 @@
 # uninterrupted one reused its own, so it continues to the pressure solver's
 # tolerance, not bit for bit (interval checkpoints refresh the hierarchy in
 # both runs).
+# With SQDEM_LAUNCH (e.g. "mpirun -n 2") every run is started through it; each
+# rank r > 0 keeps its part of a checkpoint (its gas slab) in .rank-r/ of the
+# run directory, and those are compared too.
 set -euo pipefail
 sqdem="$1"; deck="$2"; work="$3"; mode="${4:-full}"
+read -r -a launch <<< "${SQDEM_LAUNCH:-}"
+run() { "${launch[@]}" "$sqdem" run "$@"; }
+# The checkpoint folders of a run directory: rank 0's and each replica rank's.
+checkpoint_dirs() { echo "$1/checkpoints"; for d in "$1"/.rank-*/checkpoints; do [[ -d "$d" ]] && echo "$d"; done; true; }
 rm -rf "$work"; mkdir -p "$work"
 compare() {  # compare FINAL_A FINAL_B
   /usr/bin/python3 - "$1" "$2" <<'PY'
@@ -31,16 +38,18 @@ print(f"bit-identical: {len(names)} datasets ({gas} of the gas) of {a['particles
 PY
 }
 # Reference: uninterrupted. Checkpoints at 0.1, 0.2 and the end.
-"$sqdem" run "$deck" --out "$work/ref" >/dev/null
+run "$deck" --out "$work/ref" >/dev/null
 mapfile -t cps < <(ls "$work/ref/checkpoints"/checkpoint_*.h5 | sort)
 (( ${#cps[@]} >= 3 )) || { echo "expected 3 checkpoints, got ${#cps[@]}"; exit 1; }
 final="${cps[-1]}"
 
 # 1. Restart from the first checkpoint in a copy of the run directory.
 cp -r "$work/ref" "$work/resumed"
-rm "$work/resumed/checkpoints/$(basename "${cps[1]}")" "$work/resumed/checkpoints/$(basename "$final")"
-"$sqdem" run "$deck" --out "$work/resumed" --restart-from "$work/resumed/checkpoints/$(basename "${cps[0]}")" >/dev/null
-compare "$final" "$work/resumed/checkpoints/$(basename "$final")"
+for d in $(checkpoint_dirs "$work/resumed"); do rm "$d/$(basename "${cps[1]}")" "$d/$(basename "$final")"; done
+run "$deck" --out "$work/resumed" --restart-from "$work/resumed/checkpoints/$(basename "${cps[0]}")" >/dev/null
+for d in $(checkpoint_dirs "$work/ref"); do
+  compare "$d/$(basename "$final")" "$work/resumed/${d#"$work/ref/"}/$(basename "$final")"
+done
 # The monitor kept its first rows and continued after them.
 [[ $(grep -c ',main,' "$work/resumed/monitors/dem.csv") -ge $(grep -c ',main,' "$work/ref/monitors/dem.csv") ]]
 
@@ -50,7 +59,8 @@ if [[ "$mode" == interval-only ]]; then
 fi
 
 # 2. SIGINT in the main phase: a checkpoint, exit code 130, then --restart finishes the run.
-"$sqdem" run "$deck" --out "$work/interrupted" --set output.checkpoint_interval=0.05 >/dev/null 2>&1 &
+# exec: $! is sqdem's (or the launcher's) pid, so the signal reaches it.
+(exec "${launch[@]}" "$sqdem" run "$deck" --out "$work/interrupted" --set output.checkpoint_interval=0.05 >/dev/null 2>&1) &
 pid=$!
 for _ in $(seq 1 600); do
   ls "$work/interrupted/checkpoints"/checkpoint_*.h5 >/dev/null 2>&1 && break
@@ -63,9 +73,10 @@ if [[ $code -eq 0 ]]; then
 elif [[ $code -ne 130 ]]; then
   echo "interrupted run exited $code, expected 130"; exit 1
 fi
-latest=$(ls "$work/interrupted/checkpoints"/checkpoint_*.h5 | sort | tail -1)
-# Continue from the latest (the signal's) checkpoint, with the reference's checkpoint plan.
+# Continue from the latest (the signal's) checkpoint, with the reference's
+# checkpoint plan; a run that finished first continues from its last interval one.
 rm -f "$work/interrupted/checkpoints/$(basename "$final")"
-"$sqdem" run "$deck" --out "$work/interrupted" --restart-from "$latest" >/dev/null
+latest=$(ls "$work/interrupted/checkpoints"/checkpoint_*.h5 | sort | tail -1)
+run "$deck" --out "$work/interrupted" --restart-from "$latest" >/dev/null
 compare "$final" "$work/interrupted/checkpoints/$(basename "$final")"
 echo "1 passed, 0 failed"

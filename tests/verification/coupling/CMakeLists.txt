@@ -4,10 +4,11 @@ find_package(nlohmann_json REQUIRED)
 # against an independent Hoelzer-Sommerfeld solve, U_mf by Rhodes' ramp
 # against Ergun, momentum exchange
 # audit (in the packed-bed runs), fluidized plateau and the whole system's
-# momentum balance. The terminal-velocity cases also run on 2 ranks (gas in
+# momentum balance. The terminal-velocity cases and the packed beds (through
+# sqdem::sim::run, as `mpirun sqdem run` does) also run on 2 ranks (gas in
 # two slabs, particles replicated, fields gathered by the coupler).
-sqdem_add_test(coupling_packed_bed SOURCES test_packed_bed.cpp LIBRARIES nlohmann_json::nlohmann_json
-  LABELS verification)
+sqdem_add_test(coupling_packed_bed SOURCES test_packed_bed.cpp RANKS 1 2
+  LIBRARIES nlohmann_json::nlohmann_json LABELS verification)
 sqdem_add_test(coupling_terminal_velocity SOURCES test_terminal_velocity.cpp RANKS 1 2
  LIBRARIES nlohmann_json::nlohmann_json LABELS verification)
 sqdem_add_test(coupling_fluidized_plateau SOURCES test_fluidized_plateau.cpp

@@ -34,12 +34,17 @@ inline int rank() {
   return r;
 }
 
-// A fresh run directory per case and process (ctest may run cases in parallel).
+// A fresh run directory per case and test process (ctest may run cases in
+// parallel), shared by the ranks of an MPI test: named by rank 0's pid.
 inline fs::path case_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("sqdem_coupling_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
+  long pid = static_cast<long>(::getpid());
+  MPI_Bcast(&pid, 1, MPI_LONG, 0, MPI_COMM_WORLD);
+  const fs::path d = fs::temp_directory_path() / ("sqdem_coupling_" + name + "_" + std::to_string(pid));
+  if (rank() == 0) {
+    fs::remove_all(d);
+    fs::create_directories(d);
+  }
+  MPI_Barrier(MPI_COMM_WORLD);
   return d;
 }
 
@@ -48,19 +53,22 @@ struct DeckRun {
   nlohmann::json summary;
 };
 
-// Writes the deck, runs it in-process and loads summary.json.
+// Writes the deck, runs it in-process (on every rank of the test) and loads
+// summary.json.
 inline DeckRun run_deck(const std::string& name, const std::string& yaml) {
   const fs::path base = case_dir(name);
-  {
+  if (rank() == 0) {
     std::ofstream out(base / "deck.yaml");
     out << yaml;
   }
+  MPI_Barrier(MPI_COMM_WORLD);
   sqdem::sim::RunOptions o;
   o.deck_file = (base / "deck.yaml").string();
   o.out_dir = (base / "run").string();
   o.overwrite = true;
   const int rc = sqdem::sim::run(o, sqdem::Registry::global());
   EXPECT_EQ(rc, 0) << "sqdem run of " << o.deck_file;
+  MPI_Barrier(MPI_COMM_WORLD);  // rank 0 has written the run directory
   DeckRun r;
   r.dir = base / "run";
   std::ifstream in(r.dir / "summary.json");

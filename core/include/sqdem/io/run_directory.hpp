@@ -33,8 +33,9 @@ class RunDirectory {
   // With `overwrite` the outputs of an earlier run there (the files and
   // folders sqdem writes: snapshots, fields, monitors, checkpoints, ...) are
   // removed first, so stale snapshots cannot mix with the new ones; other
-  // files are left alone. `resume` (a restart) keeps everything.
-  RunDirectory(std::filesystem::path dir, bool overwrite, bool resume = false);
+  // files are left alone. `resume` (a restart) keeps everything. `quiet`
+  // keeps the log out of standard output (the replica ranks of an MPI run).
+  RunDirectory(std::filesystem::path dir, bool overwrite, bool resume = false, bool quiet = false);
 
   const std::filesystem::path& path() const { return dir_; }
   Log& log() { return log_; }
