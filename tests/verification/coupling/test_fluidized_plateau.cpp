@@ -13,13 +13,17 @@
 // signal. The gas's own hydrostatic head rho_g g (z_top - z_low) is removed
 // from the probe difference (buoyancy reaches the particles through -V grad p).
 //
-// Size: 2000 spheres of 1 mm, density 1000 (U_mf ~ 0.26 m/s by Wen & Yu),
-// superficial 0.6 m/s, in a 24 x 4 mm cross-section periodic in x and y
-// (12 x 2 x 50 cells of 2 mm), bed ~20 d_p deep. The particle floor is a
-// plane at z = 2 mm, one gas cell above the inlet, so the lower probe sits in
-// particle-free gas. A shallow bed (600 particles, 5 d_p) rises and lands as
-// one plug every ~0.09 s and the floor then carries 13% of its weight on
-// average (measured); at 20 d_p the floor carries ~4% and the bed bubbles.
+// Size: 2000 spheres of 1 mm, density 1000 (U_mf ~ 0.26 m/s by Wen & Yu,
+// ~0.19 m/s with this Hoelzer-Sommerfeld law by the ramp), superficial
+// 0.4 m/s (~2 U_mf: bubbling, with a standard error of the mean of ~1.5%
+// over 0.8 s; at 0.6 m/s it slugs in this slot and the error is ~4-8%), in a
+// 24 x 4 mm cross-section periodic in x and y (12 x 2 x 50 cells of 2 mm),
+// bed ~20 d_p deep. The particle floor is a plane at z = 2 mm, one gas cell
+// above the inlet, so the lower probe sits in particle-free gas. The bed's
+// first cell above that particle-free cell is under-carried (docs/coupling.md,
+// "Limits"), so the floor holds part of the weight: measured 4.1% here, 2.5%
+// with 1 mm cells (which floor the voidage of some cells: too fine for 1 mm
+// particles), 13% for a shallow 5 d_p bed that rises and lands as one plug.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -35,7 +39,7 @@ using namespace coupling_cases;
 constexpr double kRhoGas = 1.2, kRhoP = 1000.0, kRadius = 0.0005, kArea = 0.024 * 0.004, kG = 9.81;
 constexpr int kCount = 2000;
 constexpr double kZTop = 0.095, kZLow = 0.001;    // probes: freeboard and particle-free first cell [m]
-constexpr double kWindowStart = 0.1, kEnd = 0.5;  // start-up transient is ~0.05 s
+constexpr double kWindowStart = 0.1, kEnd = 0.9;  // start-up transient is ~0.05 s
 
 const char* kDeck = R"(name: plateau
 materials:
@@ -48,7 +52,7 @@ particles:
   - {count: 2000, semi_axes: [0.0005, 0.0005, 0.0005], material: beads,
      region: {lower: [0, 0, 0.002], upper: [0.024, 0.004, 0.07]}}
 dem:
-  end_time: 0.5
+  end_time: 0.9
   settle: {speed_threshold: 0.005, max_time: 1.0}
 gas:
   density: 1.2
@@ -59,7 +63,7 @@ gas:
     x_max: {type: periodic}
     y_min: {type: periodic}
     y_max: {type: periodic}
-    z_min: {type: inlet, velocity: [0, 0, 0.6]}
+    z_min: {type: inlet, velocity: [0, 0, 0.4]}
     z_max: {type: outlet, pressure: 0}
   time: {dt: 5e-4}
 coupling:
@@ -91,10 +95,10 @@ TEST(FluidizedBed, PressurePlateauAndMomentumBalance) {
   const auto &t = probes.at("time"), &bed = probes.at("bed");
   double mean = 0.0;
   int n = 0;
-  // Block means over 0.1 s (about one bubble/slug period) for the standard
-  // error of the window mean: the bed's pressure drop swings by +-10% on
-  // that scale, so a 0.4 s window carries a few percent of sampling error.
-  constexpr int kBlocks = 4;
+  // Block means over 0.1 s (about one bubble period) for the standard error
+  // of the window mean: the bed's pressure drop swings by +-10% on that
+  // scale, so the 0.8 s window carries ~1.3% of sampling error.
+  constexpr int kBlocks = 8;
   double block_sum[kBlocks] = {}, block_n[kBlocks] = {};
   for (std::size_t k = 0; k < t.size(); ++k)
     if (t[k] >= kWindowStart && t[k] <= kEnd + 1e-9) {
@@ -129,9 +133,9 @@ TEST(FluidizedBed, PressurePlateauAndMomentumBalance) {
       mean, expected, 100.0 * (mean / expected - 1.0), floor / kArea, inertia / kArea, balance,
       100.0 * (balance / expected - 1.0), standard_error, c["min_voidage"].get<double>(),
       c["max_cfl"].get<double>());
-  // The issue's 3%, widened by two standard errors of the window mean (the
-  // floor also carries ~4% here: the bottom layer rests on it between
-  // bubbles; the balance below accounts for it exactly).
+  // The issue's 3%, widened by two standard errors of the window mean
+  // (measured: -2.9% with a standard error of 1.5%; the floor carries 4.1%,
+  // which the balance below accounts for exactly).
   EXPECT_NEAR(mean, expected, 0.03 * expected + 2.0 * standard_error);
   EXPECT_NEAR(balance, expected, 0.02 * expected);
   EXPECT_LT(c["max_relative_momentum_imbalance"].get<double>(), 1e-12);
