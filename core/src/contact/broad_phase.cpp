@@ -127,6 +127,19 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
         const int c = cell_of(i);
         sorted(cell_start(c) + Kokkos::atomic_fetch_add(&cell_fill(c), 1)) = i;
       });
+  // Centres and radii in cell order, so the candidate loops below read
+  // contiguous memory instead of gathering by particle index.
+  if (static_cast<int>(cell_position_.extent(0)) < n) {
+    cell_position_ = Kokkos::View<Vec3*>("sqdem::contact::cell_position", n);
+    cell_radius_ = Kokkos::View<double*>("sqdem::contact::cell_radius", n);
+  }
+  const auto cell_position = cell_position_;
+  const auto cell_radius = cell_radius_;
+  Kokkos::parallel_for(
+      "sqdem::contact::cell_order", n, KOKKOS_LAMBDA(const int p) {
+        cell_position(p) = positions(sorted(p));
+        cell_radius(p) = radii(sorted(p));
+      });
 
   const double skin = options_.skin;
   const Vec3 length = length_;
@@ -140,6 +153,8 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
     const int ix = ci % nc[0], iy = (ci / nc[0]) % nc[1], iz = ci / (nc[0] * nc[1]);
     int seen[27];
     int nseen = 0;
+    const Vec3 xi = positions(i);
+    const double ri = radii(i);
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
@@ -160,11 +175,11 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
           }
           for (int p = cell_start(cell); p < cell_start(cell + 1); ++p) {
             const int j = sorted(p);
-            const double reach = radii(i) + radii(j) + skin;
+            const double reach = ri + cell_radius(p) + skin;
             // One rarely taken branch instead of an unpredictable j > i test
             // per candidate (j <= i is half of them).
-            const bool hit = (j > i) & (norm2(minimum_image(positions(j) - positions(i), length, periodic)) <
-                                        reach * reach);
+            const bool hit =
+                (j > i) & (norm2(minimum_image(cell_position(p) - xi, length, periodic)) < reach * reach);
             if (hit) f(j);
           }
         }

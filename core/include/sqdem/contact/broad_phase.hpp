@@ -76,7 +76,9 @@ class CellListBroadPhase {
   std::array<int, 3> ncell_{1, 1, 1};
   Kokkos::View<Vec3*> reference_positions_;  // positions at the last build
   PairView pairs_;
-  Kokkos::View<int*> scratch_;  // per particle, its first candidates found by the counting pass
+  Kokkos::View<int*> scratch_;         // per particle, its first candidates found by the counting pass
+  Kokkos::View<Vec3*> cell_position_;  // centres in cell order (reused between builds)
+  Kokkos::View<double*> cell_radius_;  // radii in cell order
   int num_pairs_ = 0;
   int builds_ = 0;
 };
