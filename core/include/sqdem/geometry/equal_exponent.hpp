@@ -122,10 +122,16 @@ KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support(const SuperQu
   const double e = q.n1;
   double t[3];
   double S = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    t[i] = detail::root(A[i], e - 1.0);
-    S += A[i] * t[i];
+  // The two common blocky exponents get their root inline (three
+  // independent roots the CPU can overlap); others go through root().
+  if (e == 8.0) {
+    for (int i = 0; i < 3; ++i) t[i] = detail::root7(A[i]);
+  } else if (e == 4.0) {
+    for (int i = 0; i < 3; ++i) t[i] = detail::root3(A[i]);
+  } else {
+    for (int i = 0; i < 3; ++i) t[i] = detail::root(A[i], e - 1.0);
   }
+  for (int i = 0; i < 3; ++i) S += A[i] * t[i];
   if (!(S > 0.0)) return r;
   const double inv_sigma = 1.0 / detail::root(S, e);
   r.h = S * inv_sigma;
