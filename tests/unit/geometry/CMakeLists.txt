@@ -9,3 +9,4 @@ sqdem_add_test(geometry_shape_command
   SOURCES test_shape_command.cpp ${PROJECT_SOURCE_DIR}/apps/sqdem/cmd_shape.cpp
   LIBRARIES CLI11::CLI11 nlohmann_json::nlohmann_json LABELS geometry)
 target_include_directories(test_geometry_shape_command PRIVATE ${PROJECT_SOURCE_DIR}/apps/sqdem)
+sqdem_add_test(geometry_nested_exponent SOURCES test_nested_exponent.cpp LABELS geometry)

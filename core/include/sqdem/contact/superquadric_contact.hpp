@@ -44,6 +44,7 @@
 #include <sqdem/contact/ellipsoid_width.hpp>
 #include <sqdem/contact/obb.hpp>
 #include <sqdem/contact/sphere_contact.hpp>
+#include <sqdem/geometry/nested_exponent.hpp>
 #include <sqdem/geometry/superquadric.hpp>
 
 namespace sqdem::contact {
@@ -88,6 +89,22 @@ KOKKOS_INLINE_FUNCTION GaugeEval eval_gauge(const geometry::SuperQuadric& q, con
       for (int j = i; j < 3; ++j) {
         const double v = R.m[i][0] * f.D.x * R.m[j][0] + R.m[i][1] * f.D.y * R.m[j][1] +
                          R.m[i][2] * f.D.z * R.m[j][2] - f.rank_one * e.g[i] * e.g[j];
+        e.H.m[i][j] = v;
+        e.H.m[j][i] = v;
+      }
+    return e;
+  }
+  if (q.n1 != q.n2) {  // mixed exponents: R diag(D) R^T + alpha (Rq)(Rq)^T - c g g^T
+    const geometry::NestedGauge f = geometry::nested_gauge_parts(q, b.to_body(X));
+    e.G = f.G;
+    e.g = b.R * f.gradient;
+    const Vec3 rq = b.R * f.q;
+    const Mat3& R = b.R;
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) {
+        const double v = R.m[i][0] * f.D.x * R.m[j][0] + R.m[i][1] * f.D.y * R.m[j][1] +
+                         R.m[i][2] * f.D.z * R.m[j][2] + f.alpha * rq[i] * rq[j] -
+                         f.rank_one * e.g[i] * e.g[j];
         e.H.m[i][j] = v;
         e.H.m[j][i] = v;
       }
@@ -274,7 +291,9 @@ KOKKOS_INLINE_FUNCTION geometry::SuperQuadric morph(const geometry::SuperQuadric
 struct SupportEval {
   double h = 0.0;
   Vec3 body;  // support point, body frame (about the centroid)
-  Vec3 D;     // fast kernels only
+  Vec3 D;     // fast and mixed-exponent kernels only
+  Vec3 q;     // mixed-exponent kernels: tangent Hessian diag(D) + alpha q q^T
+  double alpha = 0.0;
 };
 
 KOKKOS_INLINE_FUNCTION SupportEval eval_support(const PosedShape& b, const Vec3& n) {
@@ -285,6 +304,13 @@ KOKKOS_INLINE_FUNCTION SupportEval eval_support(const PosedShape& b, const Vec3&
     e.h = s.h;
     e.body = s.x;
     e.D = s.D;
+  } else if (b.shape.n1 != b.shape.n2) {  // curvature from the support point's own powers
+    const geometry::NestedSupport s = geometry::nested_support(b.shape, nb, true);
+    e.h = s.h;
+    e.body = s.x;
+    e.D = s.D;
+    e.q = s.q;
+    e.alpha = s.alpha;
   } else {
     e.body = geometry::support_point(b.shape, nb);
     e.h = dot(nb, e.body);
@@ -315,6 +341,14 @@ KOKKOS_INLINE_FUNCTION void curvature_2x2(const PosedShape& b, const SupportEval
     W[0][0] = c * (e.D.x * u1.x * u1.x + e.D.y * u1.y * u1.y + e.D.z * u1.z * u1.z);
     W[0][1] = W[1][0] = c * (e.D.x * u1.x * u2.x + e.D.y * u1.y * u2.y + e.D.z * u1.z * u2.z);
     W[1][1] = c * (e.D.x * u2.x * u2.x + e.D.y * u2.y * u2.y + e.D.z * u2.z * u2.z);
+    return;
+  }
+  if (b.shape.n1 != b.shape.n2) {  // W = h U^T (diag(D) + alpha q q^T) U
+    const double q1 = dot(e.q, u1), q2 = dot(e.q, u2);
+    W[0][0] = e.h * (e.D.x * u1.x * u1.x + e.D.y * u1.y * u1.y + e.D.z * u1.z * u1.z + e.alpha * q1 * q1);
+    W[0][1] = W[1][0] =
+        e.h * (e.D.x * u1.x * u2.x + e.D.y * u1.y * u2.y + e.D.z * u1.z * u2.z + e.alpha * q1 * q2);
+    W[1][1] = e.h * (e.D.x * u2.x * u2.x + e.D.y * u2.y * u2.y + e.D.z * u2.z * u2.z + e.alpha * q2 * q2);
     return;
   }
   const geometry::ShapeFunction f = geometry::scaled_inside_outside_full(b.shape, e.body);

@@ -1,0 +1,184 @@
+#pragma once
+// Structured kernels for super-quadrics with any exponents n1, n2 >= 2 (the
+// narrow phase uses them for n1 != n2; equal exponents take
+// equal_exponent.hpp). Same closed forms as support.hpp and
+// inside_outside.hpp, organised so that the narrow phase never forms or
+// rotates a full 3x3 Hessian and needs no Hessian evaluation at a support
+// point.
+//
+// The gauge is the nested norm G = N_n1(P, Z), P = N_n2(X, Y), X = |x|/a,
+// Y = |y|/b, Z = |z|/c. With dN_p/du_i = (u_i/N)^(p-1) and
+// d2N_p/du_i du_j = (p-1)/N [delta_ij (u_i/N)^(p-2) - (u_i/N)^(p-1) (u_j/N)^(p-1)],
+// the chain rule gives, in the scaled coordinates (X, Y, Z),
+//   Hess G = diag(D) + alpha q q^T - ((n1-1)/G) grad G grad G^T,
+//   D_X = (n2-1)/G (P/G)^(n1-2) (X/P)^(n2-2),  D_Z = (n1-1)/G (Z/G)^(n1-2),
+//   q = ((X/P)^(n2-1), (Y/P)^(n2-1), 0) = dP/d(X,Y,Z),
+//   alpha = (n1-n2)/G (P/G)^(n1-2).
+// (n1 = n2: alpha = 0, the equal-exponent form.) On the tangent plane of a
+// support point the grad G part vanishes, so the inverse curvature of the
+// normal polish needs only D, alpha and q, and those are ratios of the
+// powers the support point computes anyway (no further pow, see
+// nested_support). A world Hessian is R diag(D) R^T + alpha (Rq)(Rq)^T -
+// c (R grad)(R grad)^T: three rank-one updates instead of R H R^T.
+#include <sqdem/geometry/power.hpp>
+#include <sqdem/geometry/superquadric.hpp>
+
+namespace sqdem::geometry {
+
+// Support value h(n), point x(n) (body frame, n need not be unit) and, with
+// want_curvature, the tangent-plane Hessian of G at x: diag(D) + alpha q q^T
+// (body coordinates, signs included; the grad G grad G^T part omitted).
+struct NestedSupport {
+  double h = 0.0;
+  Vec3 x;
+  Vec3 D;
+  Vec3 q;
+  double alpha = 0.0;
+};
+
+namespace detail {
+// v^e for v >= 0 as exp2(e log2 v): glibc log2 + exp2 cost ~0.75 of one pow
+// and a caller can share a logarithm between powers of the same base. The
+// rounding of e log2 v (|e log2 v| ulp of its size) adds ~|e log2 v| 1.1e-16
+// relative to the result: ~1e-15 for the O(1e-10) components of a nearly
+// axis-aligned normal, whose absolute contribution is negligible
+// (tests/unit/geometry/test_nested_exponent.cpp bounds the kernels against
+// long-double pow). 0^e = 0 for e > 0, 0^0 = 1.
+KOKKOS_INLINE_FUNCTION double pow_log(double v, double e) {
+  if (v > 0.0) return std::exp2(e * std::log2(v));
+  return e == 0.0 ? 1.0 : 0.0;
+}
+
+// r^(k-2) from r^(k-1) = num / den and r = t / den2, i.e. (num den2) / (den t),
+// with the limit at t = 0 (r = 0): 1 for k = 2, else 0.
+KOKKOS_INLINE_FUNCTION double power_ratio(double num_den2, double den_t, double t, double k) {
+  if (t > 0.0) return num_den2 / den_t;
+  return k == 2.0 ? 1.0 : 0.0;
+}
+}  // namespace detail
+
+// Dual nested norm with conjugate exponents m = n/(n-1) (support.hpp):
+//   A = a|nx|, B = b|ny|, C = c|nz|,
+//   tA = A^(1/(n2-1)), tB = B^(1/(n2-1)), S2 = A tA + B tB (= A^m2 + B^m2),
+//   sigma2 = S2^(1/n2), P = S2 / sigma2 (= ||(A,B)||_m2),
+//   tP = P^(1/(n1-1)), tC = C^(1/(n1-1)), S = P tP + C tC, sigma = S^(1/n1),
+//   h = S / sigma,
+//   x = (a tA tP / (sigma2 sigma), b tB tP / (sigma2 sigma), c tC / sigma) (signed):
+// 6 powers from 5 logarithms (support.hpp's nested p-norms take 8 pow). At x (G = 1):
+//   P_x = tP / sigma with P_x^(n1-1) = P / h, so (P_x)^(n1-2) = P sigma / (h tP);
+//   X/P_x = tA / sigma2 with (X/P_x)^(n2-1) = A / P, (X/P_x)^(n2-2) = A sigma2 / (P tA);
+//   Z = tC / sigma with Z^(n1-2) = C sigma / (h tC).
+KOKKOS_INLINE_FUNCTION NestedSupport nested_support(const SuperQuadric& q, const Vec3& n,
+                                                    bool want_curvature) {
+  NestedSupport r;
+  const double n1 = q.n1, n2 = q.n2;
+  const double A = q.a * std::fabs(n.x), B = q.b * std::fabs(n.y), C = q.c * std::fabs(n.z);
+  const double e2 = 1.0 / (n2 - 1.0), e1 = 1.0 / (n1 - 1.0);
+  const double tA = detail::pow_log(A, e2), tB = detail::pow_log(B, e2);
+  const double S2 = A * tA + B * tB;
+  double sigma2 = 0.0, P = 0.0, tP = 0.0;
+  if (S2 > 0.0) {  // log2 P = log2 S2 - log2 sigma2: one logarithm for sigma2 and tP
+    const double lS2 = std::log2(S2), lsigma2 = lS2 / n2;
+    sigma2 = std::exp2(lsigma2);
+    P = S2 / sigma2;
+    tP = std::exp2(e1 * (lS2 - lsigma2));
+  }
+  const double tC = detail::pow_log(C, e1);
+  const double S = P * tP + C * tC;
+  if (!(S > 0.0)) return r;
+  const double sigma = std::exp2(std::log2(S) / n1);
+  const double inv_sigma = 1.0 / sigma;
+  r.h = S * inv_sigma;
+  const double sx = n.x < 0.0 ? -1.0 : 1.0, sy = n.y < 0.0 ? -1.0 : 1.0, sz = n.z < 0.0 ? -1.0 : 1.0;
+  const double outer = S2 > 0.0 ? tP * inv_sigma / sigma2 : 0.0;
+  r.x = {sx * q.a * tA * outer, sy * q.b * tB * outer, sz * q.c * tC * inv_sigma};
+  if (!want_curvature) return r;
+  const double ia = 1.0 / q.a, ib = 1.0 / q.b, ic = 1.0 / q.c;
+  const double rP = detail::power_ratio(P * sigma, r.h * tP, tP, n1);  // (P_x)^(n1-2)
+  if (P > 0.0) {
+    const double iP = 1.0 / P;
+    const double xiA = detail::power_ratio(A * sigma2, P * tA, tA, n2);  // (X/P_x)^(n2-2)
+    const double xiB = detail::power_ratio(B * sigma2, P * tB, tB, n2);
+    r.D.x = (n2 - 1.0) * rP * xiA * ia * ia;
+    r.D.y = (n2 - 1.0) * rP * xiB * ib * ib;
+    r.q = {sx * A * iP * ia, sy * B * iP * ib, 0.0};
+    r.alpha = (n1 - n2) * rP;
+  } else if (n1 == 2.0) {  // z axis of an n1 = 2 shape: the x-axis limit (inside_outside.hpp)
+    r.D.x = ia * ia;
+    r.D.y = ib * ib;
+  }
+  r.D.z = (n1 - 1.0) * detail::power_ratio(C * sigma, r.h * tC, tC, n1) * ic * ic;
+  return r;
+}
+
+// Gauge G, grad G and the parts of Hess G = diag(D) + alpha q q^T - rank_one grad G grad G^T
+// at a body-frame point x (all body coordinates). Normalised by
+// s = max(X, Y, Z) like inside_outside.hpp (5 powers, as there, via pow_log):
+//   pX = Xp^(n2-2), pY = Yp^(n2-2), u = Xp^n2 + Yp^n2, w = u^(n1/n2-1),
+//   pZ = Zp^(n1-2), phi = u w + Zp^n1 in [1, 2], k = phi^(1/n1-1), G = s k phi;
+//   grad_X = k w pX Xp, grad_Z = k pZ Zp;  s D_X = (n2-1) k w pX,  s D_Z = (n1-1) k pZ;
+//   s alpha q_X q_Y = (n1-n2) k w Xp^(n2-1) Yp^(n2-1) / u  (each factor bounded).
+// At x = 0 (a cone point of G) everything is 0.
+struct NestedGauge {
+  double G = 0.0;
+  Vec3 gradient;
+  Vec3 D;
+  Vec3 q;
+  double alpha = 0.0;
+  double rank_one = 0.0;
+};
+
+KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, const Vec3& x) {
+  NestedGauge out;
+  const double n1 = q.n1, n2 = q.n2;
+  const double ia[3] = {1.0 / q.a, 1.0 / q.b, 1.0 / q.c};
+  double v[3];
+  double s = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    v[i] = std::fabs(x[i]) * ia[i];
+    s = v[i] > s ? v[i] : s;
+  }
+  if (!(s > 0.0)) return out;
+  const double inv_s = 1.0 / s;
+  const double Xp = v[0] * inv_s, Yp = v[1] * inv_s, Zp = v[2] * inv_s;
+  const double pX = detail::pow_log(Xp, n2 - 2.0), pY = detail::pow_log(Yp, n2 - 2.0);
+  const double QX = pX * Xp, QY = pY * Yp;  // Xp^(n2-1), Yp^(n2-1)
+  const double u = QX * Xp + QY * Yp;
+  const double w = u > 0.0 ? detail::pow_log(u, n1 / n2 - 1.0) : 0.0;
+  const double pZ = detail::pow_log(Zp, n1 - 2.0), QZ = pZ * Zp;
+  const double phi = w * u + QZ * Zp;
+  const double k = detail::pow_log(phi, 1.0 / n1 - 1.0);
+  out.G = s * k * phi;
+  const double gx = k * w * QX, gy = k * w * QY, gz = k * QZ;
+  out.gradient = {(x.x < 0.0 ? -gx : gx) * ia[0], (x.y < 0.0 ? -gy : gy) * ia[1],
+                  (x.z < 0.0 ? -gz : gz) * ia[2]};
+  const double kd = k * inv_s;
+  out.D = {(n2 - 1.0) * kd * w * pX * ia[0] * ia[0], (n2 - 1.0) * kd * w * pY * ia[1] * ia[1],
+           (n1 - 1.0) * kd * pZ * ia[2] * ia[2]};
+  if (u > 0.0) {
+    out.alpha = (n1 - n2) * kd * w / u;
+    out.q = {(x.x < 0.0 ? -QX : QX) * ia[0], (x.y < 0.0 ? -QY : QY) * ia[1], 0.0};
+  } else if (n1 == 2.0) {  // z axis of an n1 = 2 shape: the x-axis limit (inside_outside.hpp)
+    out.D.x = kd * ia[0] * ia[0];
+    out.D.y = kd * ia[1] * ia[1];
+  }
+  out.rank_one = (n1 - 1.0) / out.G;
+  return out;
+}
+
+// The same as a ShapeFunction (value G - 1, full Hessian): for tests and
+// callers that want the assembled matrix.
+KOKKOS_INLINE_FUNCTION ShapeFunction nested_gauge(const SuperQuadric& q, const Vec3& x) {
+  ShapeFunction out;
+  const NestedGauge p = nested_gauge_parts(q, x);
+  out.value = p.G - 1.0;
+  if (!(p.G > 0.0)) return out;
+  out.gradient = p.gradient;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      out.hessian.m[i][j] =
+          (i == j ? p.D[i] : 0.0) + p.alpha * p.q[i] * p.q[j] - p.rank_one * p.gradient[i] * p.gradient[j];
+  return out;
+}
+
+}  // namespace sqdem::geometry
