@@ -150,39 +150,64 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
   const bool dedup = (periodic[0] && nx < 3) || (periodic[1] && ny < 3) || (periodic[2] && nz < 3);
   auto for_each_partner = [=] KOKKOS_FUNCTION(const int i, auto&& f) {
     const int ci = cell_of(i);
-    const int ix = ci % nc[0], iy = (ci / nc[0]) % nc[1], iz = ci / (nc[0] * nc[1]);
+    const int home[3] = {ci % nc[0], (ci / nc[0]) % nc[1], ci / (nc[0] * nc[1])};
+    // Neighbour cell coordinates per direction (offsets -1, 0, 1), wrapped
+    // where periodic, -1 where outside: 9 values instead of 81 per particle.
+    int near[3][3];
+    for (int k = 0; k < 3; ++k)
+      for (int o = 0; o < 3; ++o) {
+        int c = home[k] + o - 1;
+        if (periodic[k]) c = c < 0 ? c + nc[k] : (c >= nc[k] ? c - nc[k] : c);
+        near[k][o] = (c < 0 || c >= nc[k]) ? -1 : c;
+      }
     int seen[27];
     int nseen = 0;
     const Vec3 xi = positions(i);
     const double ri = radii(i);
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          int c3[3] = {ix + dx, iy + dy, iz + dz};
-          bool inside = true;
-          for (int k = 0; k < 3; ++k) {
-            // c3 is within [-1, nc]: wrap without an integer division (81 per particle).
-            if (periodic[k]) c3[k] = c3[k] < 0 ? c3[k] + nc[k] : (c3[k] >= nc[k] ? c3[k] - nc[k] : c3[k]);
-            if (c3[k] < 0 || c3[k] >= nc[k]) inside = false;
-          }
-          if (!inside) continue;
-          const int cell = (c3[2] * nc[1] + c3[1]) * nc[0] + c3[0];
+    auto scan = [&](const int begin, const int end) {
+      for (int p = begin; p < end; ++p) {
+        const int j = sorted(p);
+        const double reach = ri + cell_radius(p) + skin;
+        // One rarely taken branch instead of an unpredictable j > i test
+        // per candidate (j <= i is half of them).
+        const bool hit =
+            (j > i) & (norm2(minimum_image(cell_position(p) - xi, length, periodic)) < reach * reach);
+        if (hit) f(j);
+      }
+    };
+    for (int dz = 0; dz < 3; ++dz)
+      for (int dy = 0; dy < 3; ++dy) {
+        if (near[2][dz] < 0 || near[1][dy] < 0) continue;
+        const int row = (near[2][dz] * nc[1] + near[1][dy]) * nc[0];
+        // The x neighbours of a row are usually consecutive cells, whose
+        // particles are consecutive in `sorted`: one range, same order.
+        int first = -1, last = -1;
+        bool consecutive = !dedup;
+        for (int dx = 0; dx < 3 && consecutive; ++dx) {
+          const int c = near[0][dx];
+          if (c < 0) continue;
+          if (first < 0)
+            first = c;
+          else if (c != last + 1)
+            consecutive = false;
+          last = c;
+        }
+        if (consecutive) {
+          if (first >= 0) scan(cell_start(row + first), cell_start(row + last + 1));
+          continue;
+        }
+        for (int dx = 0; dx < 3; ++dx) {
+          if (near[0][dx] < 0) continue;
+          const int cell = row + near[0][dx];
           if (dedup) {
             bool dup = false;
-            for (int s = 0; s < nseen; ++s) dup = dup || seen[s] == cell;
+            for (int t = 0; t < nseen; ++t) dup = dup || seen[t] == cell;
             if (dup) continue;
             seen[nseen++] = cell;
           }
-          for (int p = cell_start(cell); p < cell_start(cell + 1); ++p) {
-            const int j = sorted(p);
-            const double reach = ri + cell_radius(p) + skin;
-            // One rarely taken branch instead of an unpredictable j > i test
-            // per candidate (j <= i is half of them).
-            const bool hit =
-                (j > i) & (norm2(minimum_image(cell_position(p) - xi, length, periodic)) < reach * reach);
-            if (hit) f(j);
-          }
+          scan(cell_start(cell), cell_start(cell + 1));
         }
+      }
   };
 
   // One distance pass: each particle's first kCapacity partners go to a

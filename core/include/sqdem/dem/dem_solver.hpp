@@ -31,6 +31,11 @@ struct DemOptions {
 };
 
 // Wall-clock seconds spent in each part of the step (summed over steps).
+// broad: rebuild checks and rebuilds (history carried over included);
+// narrow: contact detection (for all-sphere scenes the gather scan, which
+// computes the sphere contacts and their kinematics in one pass); forces:
+// the gather from the narrow-phase results (other shapes), the contact law
+// and the scatter; integration: both half kicks, the drift and the wrap.
 struct DemTimers {
   double broad = 0.0, narrow = 0.0, forces = 0.0, integration = 0.0;
 };
