@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <vector>
@@ -170,8 +171,13 @@ geometry::SuperQuadric shape(double a, double b, double c, double n1, double n2)
 
 int main(int argc, char** argv) {
   // --quick: only the per-family tables (for repeated comparisons).
+  // --profile K: only the warm run of family K, repeated (for perf record).
   bool quick = false;
-  for (int i = 1; i < argc; ++i) quick = quick || std::strcmp(argv[i], "--quick") == 0;
+  int profile = -1;
+  for (int i = 1; i < argc; ++i) {
+    quick = quick || std::strcmp(argv[i], "--quick") == 0;
+    if (std::strcmp(argv[i], "--profile") == 0 && i + 1 < argc) profile = std::atoi(argv[i + 1]);
+  }
   Kokkos::initialize(argc, argv);
   {
     std::mt19937_64 rng(42);
@@ -186,6 +192,14 @@ int main(int argc, char** argv) {
         {"random SQ n 2..8 AR<=4", shape(1, 1, 1, 2, 2), true},
     };
     const int npairs = 4000;
+    if (profile >= 0 && profile < static_cast<int>(families.size())) {
+      auto pairs = make_pairs(families[profile], npairs, rng);
+      double ns = 0.0;
+      for (int k = 0; k < 10; ++k) ns += run_warm(pairs, NewtonOptions{}, 2e-4, 1e-4, 20, rng).ns / 10.0;
+      std::printf("%s: warm %.0f ns\n", families[profile].name, ns);
+      Kokkos::finalize();
+      return 0;
+    }
     std::printf(
         "== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerances (Newton 1e-6, "
         "polish 1e-6 rad) ==\n");

@@ -114,34 +114,66 @@ struct EqualExponentSupport {
   Vec3 D;
 };
 
-KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support(const SuperQuadric& q, const Vec3& n,
-                                                                   bool want_curvature) {
+namespace detail {
+
+// The exponent-dependent steps of the n1 = n2 kernels. N = 4 and N = 8 (the
+// common blocky shapes) are resolved at compile time: roots and powers
+// inline, no dispatch on the exponent (root() and int_pow() were out-of-line
+// calls with up to 7 comparisons each, ~10% of a warm n = 8 contact). Every
+// operation is the one root() / int_pow() performs for that exponent, in the
+// same order, so the results are bit-identical to the runtime path.
+template <int N>
+struct FixedExponent {
+  static_assert(N == 4 || N == 8, "only the two common blocky exponents are specialised");
+  KOKKOS_INLINE_FUNCTION static double root_nm1(double v) { return N == 8 ? root7(v) : root3(v); }
+  KOKKOS_INLINE_FUNCTION static double root_n(double v) {
+    const double r = std::sqrt(std::sqrt(v));
+    return N == 8 ? std::sqrt(r) : r;
+  }
+  KOKKOS_INLINE_FUNCTION static double pow_nm2(double v) {  // int_pow(v, N - 2) by squaring
+    const double v2 = v * v;
+    return N == 8 ? v2 * (v2 * v2) : v2;
+  }
+};
+
+struct RuntimeExponent {
+  double e;
+  KOKKOS_INLINE_FUNCTION double root_nm1(double v) const { return root(v, e - 1.0); }
+  KOKKOS_INLINE_FUNCTION double root_n(double v) const { return root(v, e); }
+  KOKKOS_INLINE_FUNCTION double pow_nm2(double v) const { return int_pow(v, e - 2.0); }
+};
+
+template <class Ex>
+KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support_with(const Ex& ex, const SuperQuadric& q,
+                                                                        const Vec3& n, bool want_curvature) {
   EqualExponentSupport r;
   const double A[3] = {q.a * std::fabs(n.x), q.b * std::fabs(n.y), q.c * std::fabs(n.z)};
   const double ax[3] = {q.a, q.b, q.c};
-  const double e = q.n1;
   double t[3];
   double S = 0.0;
-  // The two common blocky exponents get their root inline (three
-  // independent roots the CPU can overlap); others go through root().
-  if (e == 8.0) {
-    for (int i = 0; i < 3; ++i) t[i] = detail::root7(A[i]);
-  } else if (e == 4.0) {
-    for (int i = 0; i < 3; ++i) t[i] = detail::root3(A[i]);
-  } else {
-    for (int i = 0; i < 3; ++i) t[i] = detail::root(A[i], e - 1.0);
-  }
+  for (int i = 0; i < 3; ++i) t[i] = ex.root_nm1(A[i]);  // three independent roots the CPU can overlap
   for (int i = 0; i < 3; ++i) S += A[i] * t[i];
   if (!(S > 0.0)) return r;
-  const double inv_sigma = 1.0 / detail::root(S, e);
+  const double inv_sigma = 1.0 / ex.root_n(S);
   r.h = S * inv_sigma;
   const double s[3] = {n.x < 0.0 ? -1.0 : 1.0, n.y < 0.0 ? -1.0 : 1.0, n.z < 0.0 ? -1.0 : 1.0};
   for (int i = 0; i < 3; ++i) {
     const double u = t[i] * inv_sigma;  // |x_i / a_i|
     r.x[i] = s[i] * ax[i] * u;
-    if (want_curvature) r.D[i] = detail::int_pow(u, e - 2.0) / (ax[i] * ax[i]);
+    if (want_curvature) r.D[i] = ex.pow_nm2(u) / (ax[i] * ax[i]);
   }
   return r;
+}
+
+}  // namespace detail
+
+KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support(const SuperQuadric& q, const Vec3& n,
+                                                                   bool want_curvature) {
+  if (q.n1 == 8.0)
+    return detail::equal_exponent_support_with(detail::FixedExponent<8>{}, q, n, want_curvature);
+  if (q.n1 == 4.0)
+    return detail::equal_exponent_support_with(detail::FixedExponent<4>{}, q, n, want_curvature);
+  return detail::equal_exponent_support_with(detail::RuntimeExponent{q.n1}, q, n, want_curvature);
 }
 
 // Gauge G(x) = ||(x/a, y/b, z/c)||_n, its gradient and Hessian (body frame):
@@ -159,7 +191,10 @@ struct EqualExponentGauge {
   double rank_one = 0.0;  // c of the rank-one part
 };
 
-KOKKOS_INLINE_FUNCTION EqualExponentGauge equal_exponent_gauge_parts(const SuperQuadric& q, const Vec3& x) {
+namespace detail {
+template <class Ex>
+KOKKOS_INLINE_FUNCTION EqualExponentGauge equal_exponent_gauge_with(const Ex& ex, const SuperQuadric& q,
+                                                                    const Vec3& x) {
   EqualExponentGauge out;
   const double ia[3] = {1.0 / q.a, 1.0 / q.b, 1.0 / q.c};  // 3 divisions instead of 9
   double v[3];
@@ -173,10 +208,10 @@ KOKKOS_INLINE_FUNCTION EqualExponentGauge equal_exponent_gauge_parts(const Super
   double X[3], Xm2[3], phi = 0.0;
   for (int i = 0; i < 3; ++i) {
     X[i] = v[i] * inv_s;
-    Xm2[i] = detail::int_pow(X[i], e - 2.0);
+    Xm2[i] = ex.pow_nm2(X[i]);
     phi += Xm2[i] * X[i] * X[i];
   }
-  const double rho = detail::root(phi, e);
+  const double rho = ex.root_n(phi);
   out.G = s * rho;
   const double c = rho / phi;
   for (int i = 0; i < 3; ++i) {
@@ -187,6 +222,13 @@ KOKKOS_INLINE_FUNCTION EqualExponentGauge equal_exponent_gauge_parts(const Super
   for (int i = 0; i < 3; ++i) out.D[i] = cd * Xm2[i] * (ia[i] * ia[i]);
   out.rank_one = (e - 1.0) / out.G;
   return out;
+}
+}  // namespace detail
+
+KOKKOS_INLINE_FUNCTION EqualExponentGauge equal_exponent_gauge_parts(const SuperQuadric& q, const Vec3& x) {
+  if (q.n1 == 8.0) return detail::equal_exponent_gauge_with(detail::FixedExponent<8>{}, q, x);
+  if (q.n1 == 4.0) return detail::equal_exponent_gauge_with(detail::FixedExponent<4>{}, q, x);
+  return detail::equal_exponent_gauge_with(detail::RuntimeExponent{q.n1}, q, x);
 }
 
 KOKKOS_INLINE_FUNCTION ShapeFunction equal_exponent_gauge(const SuperQuadric& q, const Vec3& x) {
