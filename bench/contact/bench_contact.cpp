@@ -40,6 +40,9 @@ struct Family {
   const char* name;
   geometry::SuperQuadric base;  // n and axis ratios; random super-quadrics when random_sq
   bool random_sq = false;
+  // Rows added after a pass: drawn from their own generator so that the
+  // pairs of the older rows (one shared sequence) stay the same as before.
+  bool own_rng = false;
 };
 
 geometry::SuperQuadric draw(const Family& f, std::mt19937_64& rng) {
@@ -190,7 +193,10 @@ int main(int argc, char** argv) {
         {"super-quadric n=8 AR 1", shape(1, 1, 1, 8, 8)},
         {"super-quadric n=8 AR 2", shape(1, 1, 2, 8, 8)},
         {"random SQ n 2..8 AR<=4", shape(1, 1, 1, 2, 2), true},
+        {"SQ n1=4 n2=8 AR 2", shape(1, 1, 2, 4, 8), false, true},
     };
+    std::mt19937_64 rng_new(4242);
+    auto rng_for = [&](const Family& f) -> std::mt19937_64& { return f.own_rng ? rng_new : rng; };
     const int npairs = 4000;
     if (profile >= 0 && profile < static_cast<int>(families.size())) {
       auto pairs = make_pairs(families[profile], npairs, rng);
@@ -209,9 +215,9 @@ int main(int argc, char** argv) {
                 "cold err", "warm-cold");
     NewtonOptions opt;
     for (const auto& f : families) {
-      auto pairs = make_pairs(f, npairs, rng);
+      auto pairs = make_pairs(f, npairs, rng_for(f));
       const Stats cold = run_cold(pairs, opt);
-      const Stats warm = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng);
+      const Stats warm = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng_for(f));
       std::printf("%-26s %8.0f %6.2f %8.1e %8.1e | %8.0f %6.2f %8.1e %8.1e %6.1f%% %8.1e | %9.1e %9.1e\n",
                   f.name, cold.ns, cold.mean_it, cold.fallback_rate, cold.failure_rate, warm.ns, warm.mean_it,
                   warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate,
@@ -223,8 +229,8 @@ int main(int argc, char** argv) {
                 "warm fail", "polish", "miss", "warm-cold");
     for (const auto& f : families) {
       if (f.base.kind() == geometry::ShapeKind::Sphere) continue;
-      auto pairs = make_pairs(f, npairs, rng);
-      const Stats warm = run_warm(pairs, opt, 2e-3, 1e-3, 20, rng);
+      auto pairs = make_pairs(f, npairs, rng_for(f));
+      const Stats warm = run_warm(pairs, opt, 2e-3, 1e-3, 20, rng_for(f));
       std::printf("%-26s %10.0f %8.2f %10.1e %10.1e %7.1f%% %9.1e %10.1e\n", f.name, warm.ns, warm.mean_it,
                   warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate,
                   warm.max_err);
@@ -240,7 +246,7 @@ int main(int argc, char** argv) {
                 "on ns", "on it", "OBB", "cert", "contact", "warm-cold");
     for (const auto& f : families) {
       if (f.base.kind() == geometry::ShapeKind::Sphere && !f.random_sq) continue;
-      auto pairs = make_pairs(f, npairs, rng, 1e-4, 1e-1, true);
+      auto pairs = make_pairs(f, npairs, rng_for(f), 1e-4, 1e-1, true);
       NewtonOptions off;
       off.use_separation_certificate = false;
       std::mt19937_64 rng_off(7), rng_on(7);  // same motion for both runs

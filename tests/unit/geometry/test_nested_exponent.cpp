@@ -1,5 +1,7 @@
 // The mixed-exponent kernels of geometry/nested_exponent.hpp (used by the
-// narrow phase for n1 != n2) against two independent references:
+// narrow phase for n1 != n2; a third of the shapes drawn are the
+// fixed-power pairs with both exponents in {2, 3, 4, 8}, the rest general
+// exponents through exp2/log2) against two independent references:
 //  - support value and point against the nested p-norm dual of support.hpp
 //    evaluated in long double (64-bit mantissa, std::pow): bound 1e-13
 //    relative, i.e. ~500 ulp for the ~20 roundings of the double kernel,
@@ -58,6 +60,12 @@ SuperQuadric random_shape(std::mt19937_64& rng, int k) {
   if (k % 7 == 0) q.n1 = 2.0;  // exponent-2 limits (exact powers in the kernels)
   if (k % 11 == 0) q.n2 = 2.0;
   if (k % 13 == 0) q.n2 = 14.0;  // beyond the random range, up to kMaxBlockiness
+  if (k % 3 == 0) {              // the fixed-power pairs (both exponents in {2, 3, 4, 8}, n1 != n2)
+    constexpr double fixed[4] = {2.0, 3.0, 4.0, 8.0};
+    const int i = static_cast<int>(rng() % 4), j = (i + 1 + static_cast<int>(rng() % 3)) % 4;
+    q.n1 = fixed[i];
+    q.n2 = fixed[j];
+  }
   return q;
 }
 

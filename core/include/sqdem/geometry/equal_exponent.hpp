@@ -38,9 +38,10 @@ KOKKOS_INLINE_FUNCTION double int_pow(double v, double e) {
 // a degree-5 fit c of m^(1/k) about 0.75 (interpolation at Chebyshev nodes,
 // relative error <= 1.8e-6) times 2^(r/k), one Halley step for y^k = m 2^r
 // (cubic: leaves ~ (1.8e-6)^3, below round-off; measured <= 2.4 ulp against
-// a long-double reference), then 2^q into the exponent bits. Zero,
+// a long-double reference), then 2^q into the exponent bits (forced inline:
+// as calls, the three roots of a support point did not overlap). Zero,
 // subnormal, infinite and NaN inputs go to pow.
-KOKKOS_INLINE_FUNCTION double fitted_root(double v, int k, const double* c, const double* two_pow) {
+KOKKOS_FORCEINLINE_FUNCTION double fitted_root(double v, int k, const double* c, const double* two_pow) {
   if (!(v > 0.0)) return v == 0.0 ? 0.0 : std::pow(v, 1.0 / k);
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
@@ -66,25 +67,24 @@ KOKKOS_INLINE_FUNCTION double fitted_root(double v, int k, const double* c, cons
   return y;
 }
 
-KOKKOS_INLINE_FUNCTION double root3(double v) {
-  constexpr double c[6] = {0.9085592690577596,  0.40380569186578763,  -0.17917406709709918,
-                           0.13261988277201828, -0.13043573792734756, 0.12884498312171738};
-  constexpr double two_pow[3] = {1.0, 1.2599210498948732, 1.5874010519681994};  // 2^(r/3)
-  return fitted_root(v, 3, c, two_pow);
-}
+// Coefficients at namespace scope: read-only data, not an array rebuilt on
+// the stack at every call (function-local constexpr arrays whose address is
+// taken are).
+inline constexpr double kRoot3Fit[6] = {0.9085592690577596,  0.40380569186578763,  -0.17917406709709918,
+                                        0.13261988277201828, -0.13043573792734756, 0.12884498312171738};
+inline constexpr double kRoot3TwoPow[3] = {1.0, 1.2599210498948732, 1.5874010519681994};  // 2^(r/3)
+KOKKOS_FORCEINLINE_FUNCTION double root3(double v) { return fitted_root(v, 3, kRoot3Fit, kRoot3TwoPow); }
 
-KOKKOS_INLINE_FUNCTION double root7(double v) {
-  constexpr double c[6] = {0.959734822264122,  0.182807666156467,    -0.10423522558252782,
-                           0.0859685758762425, -0.09150249267553594, 0.09497720985838719};
-  constexpr double two_pow[7] = {1.0,
-                                 1.1040895136738123,
-                                 1.2190136542044754,
-                                 1.3459001926323562,
-                                 1.4859942891369484,
-                                 1.640670712015276,
-                                 1.8114473285278132};  // 2^(r/7)
-  return fitted_root(v, 7, c, two_pow);
-}
+inline constexpr double kRoot7Fit[6] = {0.959734822264122,  0.182807666156467,    -0.10423522558252782,
+                                        0.0859685758762425, -0.09150249267553594, 0.09497720985838719};
+inline constexpr double kRoot7TwoPow[7] = {1.0,
+                                           1.1040895136738123,
+                                           1.2190136542044754,
+                                           1.3459001926323562,
+                                           1.4859942891369484,
+                                           1.640670712015276,
+                                           1.8114473285278132};  // 2^(r/7)
+KOKKOS_FORCEINLINE_FUNCTION double root7(double v) { return fitted_root(v, 7, kRoot7Fit, kRoot7TwoPow); }
 
 // v^(1/k) for v >= 0 and k >= 1 without pow where square/cube roots do it.
 KOKKOS_INLINE_FUNCTION double root(double v, double k) {
@@ -124,15 +124,26 @@ namespace detail {
 // same order, so the results are bit-identical to the runtime path.
 template <int N>
 struct FixedExponent {
-  static_assert(N == 4 || N == 8, "only the two common blocky exponents are specialised");
-  KOKKOS_INLINE_FUNCTION static double root_nm1(double v) { return N == 8 ? root7(v) : root3(v); }
-  KOKKOS_INLINE_FUNCTION static double root_n(double v) {
-    const double r = std::sqrt(std::sqrt(v));
-    return N == 8 ? std::sqrt(r) : r;
+  static_assert(N == 2 || N == 3 || N == 4 || N == 8, "exponents with square / cube / 7-th roots only");
+  KOKKOS_FORCEINLINE_FUNCTION static double root_nm1(double v) {  // v^(1/(N-1))
+    if constexpr (N == 2) return v;
+    if constexpr (N == 3) return std::sqrt(v);
+    if constexpr (N == 4) return root3(v);
+    if constexpr (N == 8) return root7(v);
   }
-  KOKKOS_INLINE_FUNCTION static double pow_nm2(double v) {  // int_pow(v, N - 2) by squaring
+  KOKKOS_FORCEINLINE_FUNCTION static double root_n(double v) {  // v^(1/N)
+    if constexpr (N == 2) return std::sqrt(v);
+    if constexpr (N == 3) return root3(v);
+    const double r = std::sqrt(std::sqrt(v));
+    if constexpr (N == 8) return std::sqrt(r);
+    return r;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static double pow_nm2(double v) {  // int_pow(v, N - 2) by squaring
+    if constexpr (N == 2) return 1.0;
+    if constexpr (N == 3) return v;
     const double v2 = v * v;
-    return N == 8 ? v2 * (v2 * v2) : v2;
+    if constexpr (N == 8) return v2 * (v2 * v2);
+    return v2;
   }
 };
 

@@ -20,6 +20,7 @@
 // powers the support point computes anyway (no further pow, see
 // nested_support). A world Hessian is R diag(D) R^T + alpha (Rq)(Rq)^T -
 // c (R grad)(R grad)^T: three rank-one updates instead of R H R^T.
+#include <sqdem/geometry/equal_exponent.hpp>
 #include <sqdem/geometry/power.hpp>
 #include <sqdem/geometry/superquadric.hpp>
 
@@ -57,6 +58,99 @@ KOKKOS_INLINE_FUNCTION double power_ratio(double num_den2, double den_t, double 
 }
 }  // namespace detail
 
+// The powers of the two kernels, by exponent policy. RuntimePowers: any
+// n1, n2, as exp2(e log2 v) with log2 S2 shared by sigma2 and tP (5
+// logarithms and 6 exponentials per support point, 5 + 5 per gauge).
+// FixedPowers<N1, N2>: exponents in {2, 3, 4, 8} (the FixedExponent roots of
+// equal_exponent.hpp: square, cube and fitted 7-th roots, integer powers),
+// no libm call: u^(n1/n2 - 1) = P^n1 / u with P = u^(1/n2), and
+// phi^(1/n1 - 1) = phi^(1/n1) / phi.
+namespace detail {
+struct SupportPowers {
+  double tA = 0.0, tB = 0.0, S2 = 0.0, sigma2 = 0.0, P = 0.0, tP = 0.0, tC = 0.0, S = 0.0, sigma = 0.0;
+};
+struct GaugePowers {
+  double pX = 0.0, pY = 0.0, QX = 0.0, QY = 0.0, u = 0.0, w = 0.0, pZ = 0.0, QZ = 0.0, phi = 0.0, k = 0.0;
+};
+
+struct RuntimePowers {
+  KOKKOS_INLINE_FUNCTION static SupportPowers support(double n1, double n2, double A, double B, double C) {
+    SupportPowers p;
+    const double e2 = 1.0 / (n2 - 1.0), e1 = 1.0 / (n1 - 1.0);
+    p.tA = pow_log(A, e2);
+    p.tB = pow_log(B, e2);
+    p.S2 = A * p.tA + B * p.tB;
+    if (p.S2 > 0.0) {  // log2 P = log2 S2 - log2 sigma2: one logarithm for sigma2 and tP
+      const double lS2 = std::log2(p.S2), lsigma2 = lS2 / n2;
+      p.sigma2 = std::exp2(lsigma2);
+      p.P = p.S2 / p.sigma2;
+      p.tP = std::exp2(e1 * (lS2 - lsigma2));
+    }
+    p.tC = pow_log(C, e1);
+    p.S = p.P * p.tP + C * p.tC;
+    if (p.S > 0.0) p.sigma = std::exp2(std::log2(p.S) / n1);
+    return p;
+  }
+  KOKKOS_INLINE_FUNCTION static GaugePowers gauge(double n1, double n2, double Xp, double Yp, double Zp) {
+    GaugePowers p;
+    p.pX = pow_log(Xp, n2 - 2.0);
+    p.pY = pow_log(Yp, n2 - 2.0);
+    p.QX = p.pX * Xp;  // Xp^(n2-1)
+    p.QY = p.pY * Yp;
+    p.u = p.QX * Xp + p.QY * Yp;
+    p.w = p.u > 0.0 ? pow_log(p.u, n1 / n2 - 1.0) : 0.0;
+    p.pZ = pow_log(Zp, n1 - 2.0);
+    p.QZ = p.pZ * Zp;
+    p.phi = p.w * p.u + p.QZ * Zp;
+    p.k = pow_log(p.phi, 1.0 / n1 - 1.0);
+    return p;
+  }
+};
+
+template <int N1, int N2>
+struct FixedPowers {
+  using E1 = FixedExponent<N1>;
+  using E2 = FixedExponent<N2>;
+  KOKKOS_INLINE_FUNCTION static SupportPowers support(double, double, double A, double B, double C) {
+    SupportPowers p;
+    p.tA = E2::root_nm1(A);
+    p.tB = E2::root_nm1(B);
+    p.tC = E1::root_nm1(C);
+    p.S2 = A * p.tA + B * p.tB;
+    if (p.S2 > 0.0) {
+      p.sigma2 = E2::root_n(p.S2);
+      p.P = p.S2 / p.sigma2;
+      p.tP = E1::root_nm1(p.P);
+    }
+    p.S = p.P * p.tP + C * p.tC;
+    if (p.S > 0.0) p.sigma = E1::root_n(p.S);
+    return p;
+  }
+  KOKKOS_INLINE_FUNCTION static GaugePowers gauge(double, double, double Xp, double Yp, double Zp) {
+    GaugePowers p;
+    p.pX = E2::pow_nm2(Xp);
+    p.pY = E2::pow_nm2(Yp);
+    p.QX = p.pX * Xp;
+    p.QY = p.pY * Yp;
+    p.u = p.QX * Xp + p.QY * Yp;
+    if (p.u > 0.0) {
+      const double P = E2::root_n(p.u);
+      p.w = E1::pow_nm2(P) * P * P / p.u;
+    }
+    p.pZ = E1::pow_nm2(Zp);
+    p.QZ = p.pZ * Zp;
+    p.phi = p.w * p.u + p.QZ * Zp;
+    p.k = E1::root_n(p.phi) / p.phi;
+    return p;
+  }
+};
+
+// Index of an exponent with fixed powers (2, 3, 4, 8), or -1.
+KOKKOS_INLINE_FUNCTION int fixed_exponent_index(double n) {
+  return n == 2.0 ? 0 : n == 3.0 ? 1 : n == 4.0 ? 2 : n == 8.0 ? 3 : -1;
+}
+}  // namespace detail
+
 // Dual nested norm with conjugate exponents m = n/(n-1) (support.hpp):
 //   A = a|nx|, B = b|ny|, C = c|nz|,
 //   tA = A^(1/(n2-1)), tB = B^(1/(n2-1)), S2 = A tA + B tB (= A^m2 + B^m2),
@@ -68,25 +162,17 @@ KOKKOS_INLINE_FUNCTION double power_ratio(double num_den2, double den_t, double 
 //   P_x = tP / sigma with P_x^(n1-1) = P / h, so (P_x)^(n1-2) = P sigma / (h tP);
 //   X/P_x = tA / sigma2 with (X/P_x)^(n2-1) = A / P, (X/P_x)^(n2-2) = A sigma2 / (P tA);
 //   Z = tC / sigma with Z^(n1-2) = C sigma / (h tC).
-KOKKOS_INLINE_FUNCTION NestedSupport nested_support(const SuperQuadric& q, const Vec3& n,
-                                                    bool want_curvature) {
+namespace detail {
+template <class Powers>
+KOKKOS_INLINE_FUNCTION NestedSupport nested_support_with(const SuperQuadric& q, const Vec3& n,
+                                                         bool want_curvature) {
   NestedSupport r;
   const double n1 = q.n1, n2 = q.n2;
   const double A = q.a * std::fabs(n.x), B = q.b * std::fabs(n.y), C = q.c * std::fabs(n.z);
-  const double e2 = 1.0 / (n2 - 1.0), e1 = 1.0 / (n1 - 1.0);
-  const double tA = detail::pow_log(A, e2), tB = detail::pow_log(B, e2);
-  const double S2 = A * tA + B * tB;
-  double sigma2 = 0.0, P = 0.0, tP = 0.0;
-  if (S2 > 0.0) {  // log2 P = log2 S2 - log2 sigma2: one logarithm for sigma2 and tP
-    const double lS2 = std::log2(S2), lsigma2 = lS2 / n2;
-    sigma2 = std::exp2(lsigma2);
-    P = S2 / sigma2;
-    tP = std::exp2(e1 * (lS2 - lsigma2));
-  }
-  const double tC = detail::pow_log(C, e1);
-  const double S = P * tP + C * tC;
+  const SupportPowers w = Powers::support(n1, n2, A, B, C);
+  const double tA = w.tA, tB = w.tB, S2 = w.S2, sigma2 = w.sigma2, P = w.P, tP = w.tP, tC = w.tC, S = w.S;
   if (!(S > 0.0)) return r;
-  const double sigma = std::exp2(std::log2(S) / n1);
+  const double sigma = w.sigma;
   const double inv_sigma = 1.0 / sigma;
   r.h = S * inv_sigma;
   const double sx = n.x < 0.0 ? -1.0 : 1.0, sy = n.y < 0.0 ? -1.0 : 1.0, sz = n.z < 0.0 ? -1.0 : 1.0;
@@ -110,6 +196,41 @@ KOKKOS_INLINE_FUNCTION NestedSupport nested_support(const SuperQuadric& q, const
   r.D.z = (n1 - 1.0) * detail::power_ratio(C * sigma, r.h * tC, tC, n1) * ic * ic;
   return r;
 }
+}  // namespace detail
+
+// Both exponents in {2, 3, 4, 8} (n1 != n2): FixedPowers, else RuntimePowers.
+KOKKOS_INLINE_FUNCTION NestedSupport nested_support(const SuperQuadric& q, const Vec3& n,
+                                                    bool want_curvature) {
+  const int i1 = detail::fixed_exponent_index(q.n1), i2 = detail::fixed_exponent_index(q.n2);
+  switch (i1 >= 0 && i2 >= 0 ? 4 * i1 + i2 : -1) {
+    case 1:
+      return detail::nested_support_with<detail::FixedPowers<2, 3>>(q, n, want_curvature);
+    case 2:
+      return detail::nested_support_with<detail::FixedPowers<2, 4>>(q, n, want_curvature);
+    case 3:
+      return detail::nested_support_with<detail::FixedPowers<2, 8>>(q, n, want_curvature);
+    case 4:
+      return detail::nested_support_with<detail::FixedPowers<3, 2>>(q, n, want_curvature);
+    case 6:
+      return detail::nested_support_with<detail::FixedPowers<3, 4>>(q, n, want_curvature);
+    case 7:
+      return detail::nested_support_with<detail::FixedPowers<3, 8>>(q, n, want_curvature);
+    case 8:
+      return detail::nested_support_with<detail::FixedPowers<4, 2>>(q, n, want_curvature);
+    case 9:
+      return detail::nested_support_with<detail::FixedPowers<4, 3>>(q, n, want_curvature);
+    case 11:
+      return detail::nested_support_with<detail::FixedPowers<4, 8>>(q, n, want_curvature);
+    case 12:
+      return detail::nested_support_with<detail::FixedPowers<8, 2>>(q, n, want_curvature);
+    case 13:
+      return detail::nested_support_with<detail::FixedPowers<8, 3>>(q, n, want_curvature);
+    case 14:
+      return detail::nested_support_with<detail::FixedPowers<8, 4>>(q, n, want_curvature);
+    default:
+      return detail::nested_support_with<detail::RuntimePowers>(q, n, want_curvature);
+  }
+}
 
 // Gauge G, grad G and the parts of Hess G = diag(D) + alpha q q^T - rank_one grad G grad G^T
 // at a body-frame point x (all body coordinates). Normalised by
@@ -128,7 +249,9 @@ struct NestedGauge {
   double rank_one = 0.0;
 };
 
-KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, const Vec3& x) {
+namespace detail {
+template <class Powers>
+KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts_with(const SuperQuadric& q, const Vec3& x) {
   NestedGauge out;
   const double n1 = q.n1, n2 = q.n2;
   const double ia[3] = {1.0 / q.a, 1.0 / q.b, 1.0 / q.c};
@@ -141,13 +264,9 @@ KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, con
   if (!(s > 0.0)) return out;
   const double inv_s = 1.0 / s;
   const double Xp = v[0] * inv_s, Yp = v[1] * inv_s, Zp = v[2] * inv_s;
-  const double pX = detail::pow_log(Xp, n2 - 2.0), pY = detail::pow_log(Yp, n2 - 2.0);
-  const double QX = pX * Xp, QY = pY * Yp;  // Xp^(n2-1), Yp^(n2-1)
-  const double u = QX * Xp + QY * Yp;
-  const double w = u > 0.0 ? detail::pow_log(u, n1 / n2 - 1.0) : 0.0;
-  const double pZ = detail::pow_log(Zp, n1 - 2.0), QZ = pZ * Zp;
-  const double phi = w * u + QZ * Zp;
-  const double k = detail::pow_log(phi, 1.0 / n1 - 1.0);
+  const GaugePowers gp = Powers::gauge(n1, n2, Xp, Yp, Zp);
+  const double pX = gp.pX, pY = gp.pY, QX = gp.QX, QY = gp.QY, u = gp.u, w = gp.w, pZ = gp.pZ, QZ = gp.QZ;
+  const double phi = gp.phi, k = gp.k;
   out.G = s * k * phi;
   const double gx = k * w * QX, gy = k * w * QY, gz = k * QZ;
   out.gradient = {(x.x < 0.0 ? -gx : gx) * ia[0], (x.y < 0.0 ? -gy : gy) * ia[1],
@@ -164,6 +283,39 @@ KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, con
   }
   out.rank_one = (n1 - 1.0) / out.G;
   return out;
+}
+}  // namespace detail
+
+KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, const Vec3& x) {
+  const int i1 = detail::fixed_exponent_index(q.n1), i2 = detail::fixed_exponent_index(q.n2);
+  switch (i1 >= 0 && i2 >= 0 ? 4 * i1 + i2 : -1) {
+    case 1:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<2, 3>>(q, x);
+    case 2:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<2, 4>>(q, x);
+    case 3:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<2, 8>>(q, x);
+    case 4:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<3, 2>>(q, x);
+    case 6:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<3, 4>>(q, x);
+    case 7:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<3, 8>>(q, x);
+    case 8:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<4, 2>>(q, x);
+    case 9:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<4, 3>>(q, x);
+    case 11:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<4, 8>>(q, x);
+    case 12:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<8, 2>>(q, x);
+    case 13:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<8, 3>>(q, x);
+    case 14:
+      return detail::nested_gauge_parts_with<detail::FixedPowers<8, 4>>(q, x);
+    default:
+      return detail::nested_gauge_parts_with<detail::RuntimePowers>(q, x);
+  }
 }
 
 // The same as a ShapeFunction (value G - 1, full Hessian): for tests and
