@@ -74,7 +74,8 @@ struct GaugePowers {
 };
 
 struct RuntimePowers {
-  KOKKOS_INLINE_FUNCTION static SupportPowers support(double n1, double n2, double A, double B, double C) {
+  KOKKOS_FORCEINLINE_FUNCTION static SupportPowers support(double n1, double n2, double A, double B,
+                                                           double C) {
     SupportPowers p;
     const double e2 = 1.0 / (n2 - 1.0), e1 = 1.0 / (n1 - 1.0);
     p.tA = pow_log(A, e2);
@@ -91,7 +92,8 @@ struct RuntimePowers {
     if (p.S > 0.0) p.sigma = std::exp2(std::log2(p.S) / n1);
     return p;
   }
-  KOKKOS_INLINE_FUNCTION static GaugePowers gauge(double n1, double n2, double Xp, double Yp, double Zp) {
+  KOKKOS_FORCEINLINE_FUNCTION static GaugePowers gauge(double n1, double n2, double Xp, double Yp,
+                                                       double Zp) {
     GaugePowers p;
     p.pX = pow_log(Xp, n2 - 2.0);
     p.pY = pow_log(Yp, n2 - 2.0);
@@ -111,7 +113,7 @@ template <int N1, int N2>
 struct FixedPowers {
   using E1 = FixedExponent<N1>;
   using E2 = FixedExponent<N2>;
-  KOKKOS_INLINE_FUNCTION static SupportPowers support(double, double, double A, double B, double C) {
+  KOKKOS_FORCEINLINE_FUNCTION static SupportPowers support(double, double, double A, double B, double C) {
     SupportPowers p;
     p.tA = E2::root_nm1(A);
     p.tB = E2::root_nm1(B);
@@ -126,7 +128,7 @@ struct FixedPowers {
     if (p.S > 0.0) p.sigma = E1::root_n(p.S);
     return p;
   }
-  KOKKOS_INLINE_FUNCTION static GaugePowers gauge(double, double, double Xp, double Yp, double Zp) {
+  KOKKOS_FORCEINLINE_FUNCTION static GaugePowers gauge(double, double, double Xp, double Yp, double Zp) {
     GaugePowers p;
     p.pX = E2::pow_nm2(Xp);
     p.pY = E2::pow_nm2(Yp);
