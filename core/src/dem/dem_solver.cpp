@@ -50,6 +50,9 @@ struct DemSolver::Impl {
   Kokkos::View<contact::PairState*> pair_state, spare_state;
   Kokkos::View<Vec3*> pair_spring, spare_spring;
   Kokkos::View<contact::ContactGeometry*> pair_geometry;
+  // Per-particle rotation matrices (and ellipsoid moments) of this step,
+  // filled by the narrow phase and read again by the wall contacts.
+  contact::NarrowPhaseWorkspace narrow;
   // Per (particle, wall): index i * walls + w.
   Kokkos::View<Vec3*> wall_spring;
   Kokkos::View<contact::ContactGeometry*> wall_geometry;
@@ -283,8 +286,9 @@ void DemSolver::compute_forces() {
   if (!spheres) {
     contact::NarrowPhaseParticles particles{state_.position, state_.orientation, state_.shape,
                                             shapes_.device_shapes, shapes_.bounding_radius};
-    const contact::ContactCounters narrow_counts = contact::run_narrow_phase(
-        m.broad.pairs(), num_pairs, particles, periodic_box, m.pair_state, m.pair_geometry, options_.newton);
+    const contact::ContactCounters narrow_counts =
+        contact::run_narrow_phase(m.broad.pairs(), num_pairs, particles, periodic_box, m.pair_state,
+                                  m.pair_geometry, options_.newton, m.narrow);
     counters_ += narrow_counts;
     if (narrow_counts.failures > 0) {
       // Report the first unresolved pair by particle ids; never drop it silently.
@@ -313,7 +317,7 @@ void DemSolver::compute_forces() {
       m.wall_geometry = Kokkos::View<contact::ContactGeometry*>("wall_geometry", n * num_walls);
     const auto walls = m.walls;
     const auto pos = state_.position;
-    const auto q = state_.orientation;
+    const auto rotation = m.narrow.rotation;  // this step's, from the narrow phase above
     const auto shape = state_.shape;
     const auto shapes = shapes_.device_shapes;
     const auto bounding = shapes_.bounding_radius;
@@ -325,7 +329,7 @@ void DemSolver::compute_forces() {
           contact::PosedShape body;
           body.shape = shapes(shape(i));
           body.x = pos(i);
-          body.R = rotation_matrix(q(i));
+          body.R = rotation(i);
           body.bounding_radius = bounding(shape(i));
           for (int w = 0; w < num_walls; ++w)
             geo(i * num_walls + w) = wall_contact(body, sphere(shape(i)), walls(w), time);

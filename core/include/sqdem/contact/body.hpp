@@ -11,6 +11,11 @@ struct PosedShape {
   Vec3 x;                        // centroid, world
   Mat3 R;                        // body -> world, M(q) of eq. 10
   double bounding_radius = 0.0;  // geometry::bounding_radius(shape), precomputed per shape
+  // Ellipsoids and spheres: M = R diag(a^2, b^2, c^2) R^T when the batch
+  // narrow phase formed it once per particle and step (points into its
+  // workspace, read only by the ellipsoid kernels); null: the kernels form
+  // it from R (ellipsoid_width.hpp, the same bits either way).
+  const Mat3* moment = nullptr;
 
   KOKKOS_INLINE_FUNCTION Vec3 to_body(const Vec3& w) const { return transpose_times(R, w - x); }
   KOKKOS_INLINE_FUNCTION Vec3 to_world(const Vec3& b) const { return x + R * b; }

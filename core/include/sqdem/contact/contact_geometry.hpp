@@ -29,13 +29,15 @@ enum ContactStatus : unsigned {
 };
 
 struct ContactGeometry {
+  // First, together: all the batch narrow phase writes for a pair it finds
+  // apart without a solve (one cache line instead of the whole record).
   bool in_contact = false;
+  unsigned status = kConverged;
+  int iterations = 0;     // Newton iterations spent, all attempts
   double overlap = 0.0;   // delta >= 0 [m] (definition above)
   Vec3 normal;            // unit, from A to B
   Vec3 point;             // world contact point
   Vec3 lever_a, lever_b;  // point - x_A, point - x_B
-  int iterations = 0;     // Newton iterations spent, all attempts
-  unsigned status = kConverged;
 };
 
 // Per-pair state the caller keeps between steps (contact history keyed by

@@ -16,17 +16,22 @@
 namespace sqdem::contact::detail {
 
 // M = R diag(a^2, b^2, c^2) R^T: n^T M n = h(n)^2 in world coordinates.
-KOKKOS_INLINE_FUNCTION Mat3 ellipsoid_moment(const PosedShape& b) {
-  const double D[3] = {b.shape.a * b.shape.a, b.shape.b * b.shape.b, b.shape.c * b.shape.c};
+KOKKOS_INLINE_FUNCTION Mat3 ellipsoid_moment(const geometry::SuperQuadric& q, const Mat3& R) {
+  const double D[3] = {q.a * q.a, q.b * q.b, q.c * q.c};
   Mat3 M;
   for (int i = 0; i < 3; ++i)
     for (int j = i; j < 3; ++j) {
-      const double v = b.R.m[i][0] * D[0] * b.R.m[j][0] + b.R.m[i][1] * D[1] * b.R.m[j][1] +
-                       b.R.m[i][2] * D[2] * b.R.m[j][2];
+      const double v =
+          R.m[i][0] * D[0] * R.m[j][0] + R.m[i][1] * D[1] * R.m[j][1] + R.m[i][2] * D[2] * R.m[j][2];
       M.m[i][j] = v;
       M.m[j][i] = v;
     }
   return M;
+}
+
+// The body's M: precomputed per particle by the batch narrow phase, else formed here.
+KOKKOS_INLINE_FUNCTION Mat3 ellipsoid_moment(const PosedShape& b) {
+  return b.moment ? *b.moment : ellipsoid_moment(b.shape, b.R);
 }
 
 struct EllipsoidNormal {

@@ -31,11 +31,34 @@ struct PeriodicBox {
   Kokkos::Array<bool, 3> periodic{false, false, false};
 };
 
+// Per-particle products of the orientation that every pair of a particle
+// would otherwise rebuild: the rotation matrix and, for ellipsoids and
+// spheres, M = R diag(a^2, b^2, c^2) R^T of the closed-form ellipsoid
+// kernels. Filled once per call in one pass over the particles; keep one
+// per caller so its views are reused (grown when the particle count grows).
+struct NarrowPhaseWorkspace {
+  Kokkos::View<Mat3*> rotation;
+  Kokkos::View<Mat3*> moment;  // entries of super-quadric particles are not written
+};
+
 // Runs the narrow phase for pairs [0, num_pairs) of `pairs`; results and
 // states must hold at least num_pairs entries. Returns the counters of this
 // call (add them to the run's total). Pairs flagged kUnresolved are counted
 // in `failures`; the caller turns a non-zero count into an error with the
-// pair's ids.
+// pair's ids. Same results, bit for bit, as superquadric_contact() on each
+// pair: pairs beyond their bounding spheres are decided before any rotation
+// is looked at, the others read the workspace's per-particle matrices.
+// A pair found apart without a solve (bounding spheres, separation
+// certificate, OBB) gets only in_contact = false, status and iterations = 0
+// written: its other result fields keep whatever they held (read none of
+// them for a pair out of contact).
+ContactCounters run_narrow_phase(const Kokkos::View<const CandidatePair*>& pairs, int num_pairs,
+                                 const NarrowPhaseParticles& particles, const PeriodicBox& box,
+                                 const Kokkos::View<PairState*>& states,
+                                 const Kokkos::View<ContactGeometry*>& results, const NewtonOptions& options,
+                                 NarrowPhaseWorkspace& workspace);
+
+// As above with a workspace of its own (allocated per call).
 ContactCounters run_narrow_phase(const Kokkos::View<const CandidatePair*>& pairs, int num_pairs,
                                  const NarrowPhaseParticles& particles, const PeriodicBox& box,
                                  const Kokkos::View<PairState*>& states,
