@@ -1,0 +1,122 @@
+// Batch narrow phase (run_narrow_phase) against the per-pair kernel
+// superquadric_contact() called pair by pair, as the driver did before it
+// took the quick decisions itself and read per-particle rotations and
+// ellipsoid moments. The driver promises the same arithmetic in the same
+// order, so results, pair states and counters must agree bit for bit (a
+// tolerance would hide a changed code path) over several steps of moving,
+// rotating spheres, AR-2 ellipsoids and n = 4 super-quadrics, warm starts,
+// separation certificates and OBB rejects included.
+#include <gtest/gtest.h>
+#include <sqdem/contact/narrow_phase.hpp>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace sqdem::contact {
+namespace {
+
+bool same(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+TEST(NarrowPhaseBatch, MatchesPerPairKernelBitForBit) {
+  std::mt19937_64 rng(20261212);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  std::normal_distribution<double> N(0.0, 1.0);
+  // Shapes of volume-equivalent diameter ~1 (exactly for the first two).
+  const double e = 0.5 / std::cbrt(2.0);
+  const geometry::SuperQuadric shapes_h[3] = {
+      {0.5, 0.5, 0.5, 2.0, 2.0}, {e, e, 2.0 * e, 2.0, 2.0}, {0.36, 0.36, 0.72, 4.0, 4.0}};
+  // A jittered lattice of spacing 0.9 in a periodic box: many touching and
+  // nearly touching pairs, through the periodic boundary too.
+  const int side = 5, n = side * side * side;
+  const double spacing = 0.9, L = side * spacing;
+  Kokkos::View<Vec3*> x("x", n);
+  Kokkos::View<Quat*> q("q", n);
+  Kokkos::View<int*> sid("sid", n);
+  Kokkos::View<geometry::SuperQuadric*> shapes("shapes", 3);
+  Kokkos::View<double*> rad("rad", 3);
+  for (int s = 0; s < 3; ++s) {
+    shapes(s) = shapes_h[s];
+    rad(s) = geometry::bounding_radius(shapes_h[s]);
+  }
+  for (int i = 0; i < n; ++i) {
+    const int a = i % side, b = (i / side) % side, c = i / (side * side);
+    x(i) = {(a + 0.5) * spacing + 0.1 * U(rng), (b + 0.5) * spacing + 0.1 * U(rng),
+            (c + 0.5) * spacing + 0.1 * U(rng)};
+    q(i) = normalized(Quat{N(rng), N(rng), N(rng), N(rng)});
+    sid(i) = static_cast<int>(rng() % 3);
+  }
+  PeriodicBox box{{L, L, L}, {true, true, true}};
+  // Candidates: every pair within the bounding spheres plus 0.4 (some fail
+  // the bounding-sphere test as the particles move).
+  std::vector<CandidatePair> list;
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const Vec3 d = CellListBroadPhase::minimum_image(x(j) - x(i), box.length, box.periodic);
+      const double reach = rad(sid(i)) + rad(sid(j)) + 0.4;
+      if (norm2(d) < reach * reach) list.push_back({i, j});
+    }
+  const int np = static_cast<int>(list.size());
+  Kokkos::View<CandidatePair*> pairs("pairs", np);
+  for (int k = 0; k < np; ++k) pairs(k) = list[static_cast<std::size_t>(k)];
+  Kokkos::View<PairState*> states("states", np);
+  Kokkos::View<ContactGeometry*> results("results", np);
+  std::vector<PairState> ref_states(static_cast<std::size_t>(np));
+  NarrowPhaseWorkspace workspace;
+  const NewtonOptions opt;
+  ContactCounters total, ref_total;
+  for (int step = 0; step < 12; ++step) {
+    total += run_narrow_phase(pairs, np, {x, q, sid, shapes, rad}, box, states, results, opt, workspace);
+    for (int k = 0; k < np; ++k) {
+      const int i = pairs(k).i, j = pairs(k).j;
+      const PosedShape A = make_posed(shapes(sid(i)), x(i), rotation_matrix(q(i)));
+      const PosedShape B = make_posed(
+          shapes(sid(j)), x(i) + CellListBroadPhase::minimum_image(x(j) - x(i), box.length, box.periodic),
+          rotation_matrix(q(j)));
+      PairState& rs = ref_states[static_cast<std::size_t>(k)];
+      const ContactGeometry g = superquadric_contact(A, B, rs, opt);
+      ref_total.add(g);
+      const ContactGeometry& r = results(k);
+      ASSERT_EQ(r.in_contact, g.in_contact) << "step " << step << " pair " << k;
+      ASSERT_EQ(r.status, g.status) << "step " << step << " pair " << k;
+      ASSERT_EQ(r.iterations, g.iterations);
+      if (g.in_contact) {
+        EXPECT_EQ(r.overlap, g.overlap);
+        EXPECT_TRUE(same(r.normal, g.normal) && same(r.point, g.point) && same(r.lever_a, g.lever_a) &&
+                    same(r.lever_b, g.lever_b));
+      }
+      const PairState& s = states(k);
+      ASSERT_EQ(s.valid, rs.valid);
+      ASSERT_EQ(s.has_separation, rs.has_separation);
+      ASSERT_EQ(s.separating_axis, rs.separating_axis);
+      EXPECT_EQ(s.lambda, rs.lambda);
+      EXPECT_TRUE(same(s.midway_in_a, rs.midway_in_a) && same(s.midway_in_b, rs.midway_in_b) &&
+                  same(s.normal_in_a, rs.normal_in_a) && same(s.normal_in_b, rs.normal_in_b) &&
+                  same(s.separation_in_a, rs.separation_in_a) && same(s.separation_in_b, rs.separation_in_b));
+    }
+    // Small moves and turns (a few per cent of a diameter / a few degrees per step).
+    for (int i = 0; i < n; ++i) {
+      x(i) += Vec3{0.02 * U(rng), 0.02 * U(rng), 0.02 * U(rng)};
+      q(i) = normalized(q(i) * Quat::from_axis_angle(Vec3{N(rng), N(rng), N(rng)}, 0.05 * U(rng)));
+    }
+  }
+  EXPECT_EQ(total.pairs, ref_total.pairs);
+  EXPECT_EQ(total.obb_rejects, ref_total.obb_rejects);
+  EXPECT_EQ(total.newton_solves, ref_total.newton_solves);
+  EXPECT_EQ(total.iterations, ref_total.iterations);
+  EXPECT_EQ(total.warm_starts, ref_total.warm_starts);
+  EXPECT_EQ(total.contacts, ref_total.contacts);
+  EXPECT_EQ(total.warm_polish, ref_total.warm_polish);
+  EXPECT_EQ(total.separation_certificates, ref_total.separation_certificates);
+  EXPECT_EQ(total.failures, 0);
+  // Every path the driver takes itself was exercised.
+  EXPECT_GT(total.obb_rejects, 0);
+  EXPECT_GT(total.separation_certificates, 0);
+  EXPECT_GT(total.warm_polish, 0);
+  EXPECT_GT(total.contacts, 0);
+  EXPECT_LT(total.contacts + total.obb_rejects + total.separation_certificates,
+            total.pairs);  // sphere rejects
+}
+
+}  // namespace
+}  // namespace sqdem::contact
