@@ -356,16 +356,22 @@ void DemSolver::compute_forces() {
       shapes_.bounding_radius, shapes_.device_shapes};
   const detail::GatherBatch gathered{m.batch_source, m.kinematics, m.spring};
   int num_pair_contacts = 0, num_wall_contacts = 0;
-  if (spheres) {
-    Kokkos::parallel_scan("sqdem::dem::sphere_pairs", num_pairs,
-                          detail::GatherPairs<true>{m.broad.pairs(), bodies, periodic_box, m.pair_geometry,
-                                                    m.pair_spring, gathered},
+  // The same two scans; all-sphere scenes compute the contacts in them (kSpheres).
+  auto gather = [&](auto all_spheres) {
+    constexpr bool kSpheres = decltype(all_spheres)::value;
+    Kokkos::parallel_scan(kSpheres ? "sqdem::dem::sphere_pairs" : "sqdem::dem::gather_pairs", num_pairs,
+                          detail::GatherPairs<kSpheres>{m.broad.pairs(), bodies, periodic_box,
+                                                        m.pair_geometry, m.pair_spring, gathered},
                           num_pair_contacts);
     if (num_walls > 0)
-      Kokkos::parallel_scan("sqdem::dem::sphere_walls", num_wall_slots,
-                            detail::GatherWalls<true>{bodies, m.walls, num_walls, time_, num_pair_contacts,
-                                                      m.wall_geometry, m.wall_spring, gathered},
-                            num_wall_contacts);
+      Kokkos::parallel_scan(
+          kSpheres ? "sqdem::dem::sphere_walls" : "sqdem::dem::gather_walls", num_wall_slots,
+          detail::GatherWalls<kSpheres>{bodies, m.walls, num_walls, time_, num_pair_contacts, m.wall_geometry,
+                                        m.wall_spring, gathered},
+          num_wall_contacts);
+  };
+  if (spheres) {
+    gather(std::true_type{});
     contact::ContactCounters sphere_counts;  // what the narrow phase counts for the sphere short path
     sphere_counts.pairs = sphere_counts.newton_solves = num_pairs;
     sphere_counts.contacts = num_pair_contacts;
@@ -373,15 +379,7 @@ void DemSolver::compute_forces() {
     timers_.narrow += seconds_since(t0);
     t0 = Clock::now();
   } else {
-    Kokkos::parallel_scan("sqdem::dem::gather_pairs", num_pairs,
-                          detail::GatherPairs<false>{m.broad.pairs(), bodies, periodic_box, m.pair_geometry,
-                                                     m.pair_spring, gathered},
-                          num_pair_contacts);
-    if (num_walls > 0)
-      Kokkos::parallel_scan("sqdem::dem::gather_walls", num_wall_slots,
-                            detail::GatherWalls<false>{bodies, m.walls, num_walls, time_, num_pair_contacts,
-                                                       m.wall_geometry, m.wall_spring, gathered},
-                            num_wall_contacts);
+    gather(std::false_type{});
   }
   const int num_contacts = num_pair_contacts + num_wall_contacts;
   const auto source = m.batch_source;
