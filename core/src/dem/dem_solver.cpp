@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>
@@ -507,6 +508,21 @@ const io::ExtraArray& need(const io::CheckpointData& c, const std::string& name)
   return *a;
 }
 
+// The pair history is stored as raw words, so a checkpoint records the
+// layout it was written with: sizes and field offsets of the stored structs.
+// A build whose layout differs refuses it instead of reading shifted fields.
+std::vector<std::int64_t> history_layout() {
+  using contact::PairState;
+  return {static_cast<std::int64_t>(sizeof(PairState)),
+          static_cast<std::int64_t>(offsetof(PairState, normal_in_a)),
+          static_cast<std::int64_t>(offsetof(PairState, lambda)),
+          static_cast<std::int64_t>(offsetof(PairState, separating_axis)),
+          static_cast<std::int64_t>(offsetof(PairState, valid)),
+          static_cast<std::int64_t>(offsetof(PairState, separation_in_a)),
+          static_cast<std::int64_t>(offsetof(PairState, has_separation)),
+          static_cast<std::int64_t>(sizeof(contact::CandidatePair))};
+}
+
 }  // namespace
 
 std::vector<io::ExtraArray> DemSolver::history() const {
@@ -522,11 +538,18 @@ std::vector<io::ExtraArray> DemSolver::history() const {
           words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
           words_array("dem_wall_spring", to_words(m.wall_spring)),
           words_array("dem_external_force", to_words(external_force_)),
-          words_array("dem_rebuilds", {rebuilds_, deleted_})};
+          words_array("dem_rebuilds", {rebuilds_, deleted_}),
+          words_array("dem_history_layout", history_layout())};
 }
 
 void DemSolver::restore_history(const io::CheckpointData& c) {
   Impl& m = *impl_;
+  // Checkpoints written before the layout record have today's layout.
+  if (const io::ExtraArray* layout = c.find_extra("dem_history_layout"))
+    if (layout->as_integers() != history_layout())
+      throw std::runtime_error(
+          "checkpoint contact history was written by a build with another PairState/CandidatePair layout; "
+          "restart it with the sqdem build that wrote it");
   Kokkos::View<contact::CandidatePair*> pairs;
   Kokkos::View<Vec3*> ref;
   from_words(need(c, "dem_pairs").as_integers(), pairs, "dem_pairs");

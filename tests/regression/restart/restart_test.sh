@@ -53,6 +53,23 @@ done
 # The monitor kept its first rows and continued after them.
 [[ $(grep -c ',main,' "$work/resumed/monitors/dem.csv") -ge $(grep -c ',main,' "$work/ref/monitors/dem.csv") ]]
 
+# A checkpoint whose contact-history layout differs from this build's is
+# refused with a message, not read as shifted fields.
+cp -r "$work/ref" "$work/foreign"
+for d in $(checkpoint_dirs "$work/foreign"); do
+  /usr/bin/python3 - "$d/$(basename "${cps[0]}")" <<'PY'
+import sys, h5py
+with h5py.File(sys.argv[1], "r+") as f:
+    f["extra/dem_history_layout"][0] += 8  # as if PairState had grown by a double
+PY
+done
+set +e
+run "$deck" --out "$work/foreign" --restart-from "$work/foreign/checkpoints/$(basename "${cps[0]}")" >"$work/foreign.log" 2>&1
+code=$?
+set -e
+[[ $code -ne 0 ]] || { echo "a checkpoint with another history layout was accepted"; exit 1; }
+grep -q "another PairState/CandidatePair layout" "$work/foreign.log" || { cat "$work/foreign.log"; exit 1; }
+
 if [[ "$mode" == interval-only ]]; then
   echo "1 passed, 0 failed"
   exit 0
