@@ -20,6 +20,16 @@
 
 namespace sqdem::dem::detail {
 
+// The geometric part of a contact record, written field by field in place:
+// a ContactKinematics built on the stack and copied costs store-forwarding
+// stalls (~15% of the gather kernel).
+KOKKOS_INLINE_FUNCTION void write_geometry(ContactKinematics& c, const contact::ContactGeometry& g) {
+  c.overlap = g.overlap;
+  c.normal = g.normal;
+  c.lever_a = g.lever_a;
+  c.lever_b = g.lever_b;
+}
+
 // Per-particle data the kinematics read.
 struct GatherBodies {
   Kokkos::View<const Vec3*> position, velocity, angular_velocity;
@@ -93,13 +103,8 @@ struct GatherPairs {
   KOKKOS_INLINE_FUNCTION void write(const int s, const int i, const int j, const contact::ContactGeometry& g,
                                     const int k) const {
     const GatherBodies& b = bodies;
-    // Fields written in place: a ContactKinematics built on the stack and
-    // copied costs store-forwarding stalls (~15% of this kernel).
     ContactKinematics& c = out.kinematics(k);
-    c.overlap = g.overlap;
-    c.normal = g.normal;
-    c.lever_a = g.lever_a;
-    c.lever_b = g.lever_b;
+    write_geometry(c, g);
     c.relative_velocity = (b.velocity(j) + cross(b.angular_velocity(j), g.lever_b)) -
                           (b.velocity(i) + cross(b.angular_velocity(i), g.lever_a));
     c.relative_angular_velocity = b.angular_velocity(j) - b.angular_velocity(i);
@@ -153,13 +158,8 @@ struct GatherWalls {
   KOKKOS_INLINE_FUNCTION void write(const int slot, const int i, const int w,
                                     const contact::ContactGeometry& g, const int k) const {
     const GatherBodies& b = bodies;
-    // Fields written in place: a ContactKinematics built on the stack and
-    // copied costs store-forwarding stalls (~15% of this kernel).
     ContactKinematics& c = out.kinematics(k);
-    c.overlap = g.overlap;
-    c.normal = g.normal;
-    c.lever_a = g.lever_a;
-    c.lever_b = g.lever_b;
+    write_geometry(c, g);
     c.relative_velocity = -(b.velocity(i) + cross(b.angular_velocity(i), g.lever_a));  // walls are at rest
     c.relative_angular_velocity = -b.angular_velocity(i);
     c.effective_mass = b.mass(i);
