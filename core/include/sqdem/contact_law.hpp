@@ -10,6 +10,14 @@
 //
 // Host-virtual, device-static: compute() launches one Kokkos kernel over
 // the batch that calls an inline per-pair function.
+//
+// Fused path (optional): compute_fused() goes from the candidate pairs and
+// wall slots straight to the per-particle forces and torques in one kernel
+// per kind, with no ContactKinematics array in between (the gather -> law ->
+// scatter passes write and re-read ~200 bytes per contact). A law that does
+// not override it keeps working through compute(). Every PairContactLaw
+// (contact_laws/pair_contact_law.hpp) implements it; the batch and the
+// per-contact helpers are in contact_laws/fused_contact.hpp.
 #include <Kokkos_Core.hpp>
 
 #include "sqdem/math/vec3.hpp"
@@ -48,12 +56,31 @@ struct ContactBatch {
   double dt = 0.0;                                // DEM step [s]
 };
 
+struct FusedContactBatch;  // contact_laws/fused_contact.hpp
+
+// What a fused evaluation found.
+struct FusedContactCounts {
+  int pair_contacts = 0;  // candidate pairs in contact
+  int wall_contacts = 0;  // (particle, wall) slots in contact
+};
+
 class ContactLaw : public Model {
  public:
   ~ContactLaw() override;
   // Called once with the deck's materials before any compute().
   virtual void set_materials(const std::vector<ContactMaterial>& materials) = 0;
   virtual void compute(const ContactBatch& batch) const = 0;
+  // Fused path: for every candidate pair in order, then every wall slot in
+  // order, evaluate the contact and add its forces and torques to the
+  // particles (and the wall impulse) exactly as the core's scatter adds the
+  // results of compute(), update the springs (reset those of slots out of
+  // contact) and count the contacts. Returns false, touching nothing, if the
+  // law offers no fused path (the default): the core then gathers the
+  // contacts and calls compute(). Throws on the host like compute() for an
+  // invalid contact.
+  virtual bool compute_fused(const FusedContactBatch& /*batch*/, FusedContactCounts& /*counts*/) const {
+    return false;
+  }
   // Normal stiffness scale [N/m] at overlap `overlap` for the material pair,
   // used by the time-step check; for linear laws independent of overlap.
   virtual double normal_stiffness(int material_a, int material_b, double effective_radius,

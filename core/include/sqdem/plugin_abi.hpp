@@ -14,7 +14,9 @@ namespace sqdem {
 class Registrar;
 
 // Bump whenever a plugin-visible interface or struct layout changes.
-inline constexpr std::uint32_t kPluginAbiVersion = 3;  // 2: CsvWriter append mode; 3: GasFrame, Observer::needs_gas
+// 2: CsvWriter append mode; 3: GasFrame, Observer::needs_gas;
+// 4: ContactLaw::compute_fused (new virtual: vtable layout) and FusedContactBatch.
+inline constexpr std::uint32_t kPluginAbiVersion = 4;
 
 using Scalar = double;
 using Ordinal = std::int64_t;

@@ -13,6 +13,7 @@
 #include "contact_gather.hpp"
 #include "sqdem/contact/broad_phase.hpp"
 #include "sqdem/contact/narrow_phase.hpp"
+#include "sqdem/contact_laws/fused_contact.hpp"
 #include "sqdem/dem/integrator.hpp"
 
 namespace sqdem::dem {
@@ -24,10 +25,9 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-KOKKOS_INLINE_FUNCTION void atomic_add_vec(Vec3& target, const Vec3& v) {
-  Kokkos::atomic_add(&target.x, v.x);
-  Kokkos::atomic_add(&target.y, v.y);
-  Kokkos::atomic_add(&target.z, v.z);
+// Per-particle sums of the scatter: atomic on threaded backends, plain on Serial (fused_contact.hpp).
+KOKKOS_INLINE_FUNCTION void add_to(Vec3& target, const Vec3& v) {
+  contact_laws::accumulate<Kokkos::DefaultExecutionSpace>(target, v);
 }
 
 contact::BroadPhaseOptions broad_options(const DemOptions& o) {
@@ -338,10 +338,52 @@ void DemSolver::compute_forces() {
   }
   if (!spheres) timers_.narrow += seconds_since(t0);
 
-  // Gather the contacts into one batch, with their kinematics: pairs first,
-  // then walls. The batch views hold every slot, so the scan writes directly.
-  if (!spheres) t0 = Clock::now();
   const int num_wall_slots = static_cast<int>(n) * num_walls;
+  const detail::GatherBodies bodies{
+      state_.position,         state_.velocity,      state_.angular_velocity, state_.mass,
+      state_.material,         state_.shape,         shapes_.contact_radius,  shapes_.effective_radius,
+      shapes_.bounding_radius, shapes_.device_shapes};
+  if (static_cast<int>(m.wall_impulse.extent(0)) != num_walls)
+    Kokkos::resize(m.wall_impulse, static_cast<std::size_t>(num_walls));
+  if (!spheres) t0 = Clock::now();
+  auto count_sphere_pairs = [&](int contacts) {
+    contact::ContactCounters sphere_counts;  // what the narrow phase counts for the sphere short path
+    sphere_counts.pairs = sphere_counts.newton_solves = num_pairs;
+    sphere_counts.contacts = contacts;
+    counters_ += sphere_counts;
+  };
+
+  // Fused path: the law goes from the contacts to the particle forces in
+  // one kernel per kind (for spheres geometry included), no batch arrays.
+  FusedContactBatch fused;
+  fused.pairs = m.broad.pairs();
+  fused.num_pairs = num_pairs;
+  fused.bodies = bodies;
+  fused.box = periodic_box;
+  fused.walls = m.walls;
+  fused.num_walls = num_walls;
+  fused.time = time_;
+  fused.spheres = spheres;
+  fused.pair_geometry = m.pair_geometry;
+  fused.wall_geometry = m.wall_geometry;
+  fused.pair_spring = m.pair_spring;
+  fused.wall_spring = m.wall_spring;
+  fused.force = force;
+  fused.torque = torque;
+  fused.wall_impulse = m.wall_impulse;
+  fused.dt = options_.dt;
+  FusedContactCounts fused_counts;
+  if (law_->compute_fused(fused, fused_counts)) {
+    if (spheres) count_sphere_pairs(fused_counts.pair_contacts);
+    last_wall_contacts_ = fused_counts.wall_contacts;
+    last_contacts_ = fused_counts.pair_contacts;
+    timers_.forces += seconds_since(t0);
+    return;
+  }
+
+  // Batched path (laws with compute() only): gather the contacts into one
+  // batch, with their kinematics: pairs first, then walls. The batch views
+  // hold every slot, so the scan writes directly.
   const int slots = num_pairs + num_wall_slots;
   if (static_cast<int>(m.batch_source.extent(0)) < slots) {
     const int capacity = slots + slots / 4 + 16;
@@ -351,10 +393,6 @@ void DemSolver::compute_forces() {
     m.force = Kokkos::View<double* [3]>("force", capacity);
     m.rolling = Kokkos::View<double* [3]>("rolling", capacity);
   }
-  const detail::GatherBodies bodies{
-      state_.position,         state_.velocity,      state_.angular_velocity, state_.mass,
-      state_.material,         state_.shape,         shapes_.contact_radius,  shapes_.effective_radius,
-      shapes_.bounding_radius, shapes_.device_shapes};
   const detail::GatherBatch gathered{m.batch_source, m.kinematics, m.spring};
   int num_pair_contacts = 0, num_wall_contacts = 0;
   // The same two scans; all-sphere scenes compute the contacts in them (kSpheres).
@@ -373,10 +411,7 @@ void DemSolver::compute_forces() {
   };
   if (spheres) {
     gather(std::true_type{});
-    contact::ContactCounters sphere_counts;  // what the narrow phase counts for the sphere short path
-    sphere_counts.pairs = sphere_counts.newton_solves = num_pairs;
-    sphere_counts.contacts = num_pair_contacts;
-    counters_ += sphere_counts;
+    count_sphere_pairs(num_pair_contacts);
     timers_.narrow += seconds_since(t0);
     t0 = Clock::now();
   } else {
@@ -399,8 +434,6 @@ void DemSolver::compute_forces() {
   law_->compute(batch);
 
   // Scatter forces and torques (eq. 9) and store the springs back.
-  if (static_cast<int>(m.wall_impulse.extent(0)) != num_walls)
-    Kokkos::resize(m.wall_impulse, static_cast<std::size_t>(num_walls));
   const auto wall_impulse = m.wall_impulse;
   const double dt = options_.dt;
   const auto f_b = m.force;
@@ -414,16 +447,16 @@ void DemSolver::compute_forces() {
         const ContactKinematics& c = kin(k);
         if (s >= 0) {
           const int i = pairs(s).i, j = pairs(s).j;
-          atomic_add_vec(force(j), F);
-          atomic_add_vec(force(i), -F);
-          atomic_add_vec(torque(j), cross(c.lever_b, F) + Mr);
-          atomic_add_vec(torque(i), cross(c.lever_a, -F) - Mr);
+          add_to(force(j), F);
+          add_to(force(i), -F);
+          add_to(torque(j), cross(c.lever_b, F) + Mr);
+          add_to(torque(i), cross(c.lever_a, -F) - Mr);
           pair_spring(s) = xi;
         } else {
           const int slot = -s - 1, i = slot / num_walls;
-          atomic_add_vec(force(i), -F);
-          atomic_add_vec(wall_impulse(slot % num_walls), dt * F);
-          atomic_add_vec(torque(i), cross(c.lever_a, -F) - Mr);
+          add_to(force(i), -F);
+          add_to(wall_impulse(slot % num_walls), dt * F);
+          add_to(torque(i), cross(c.lever_a, -F) - Mr);
           wall_spring(slot) = xi;
         }
       });

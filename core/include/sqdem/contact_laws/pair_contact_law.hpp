@@ -14,12 +14,19 @@
 // clipped at zero so that the dashpot never pulls the bodies together at the
 // end of a contact. The lever-arm torques L x F (eq. 9) are applied by the
 // core from force_on_b; the law adds only the rolling torque.
+//
+// Two paths run the same evaluate_pair(): compute() over a gathered batch of
+// ContactKinematics, and compute_fused() (fused_contact.hpp), whose kernels
+// compute each contact's geometry and kinematics themselves and add forces
+// and torques to the particles directly, with the same expressions in the
+// same order, so both give the same bits.
 #include <Kokkos_Core.hpp>
 #include <climits>
 #include <string>
 #include <vector>
 
 #include "sqdem/contact_law.hpp"
+#include "sqdem/contact_laws/fused_contact.hpp"
 #include "sqdem/contact_laws/material_pair.hpp"
 #include "sqdem/contact_laws/rolling_resistance.hpp"
 #include "sqdem/contact_laws/tangential_spring.hpp"
@@ -44,9 +51,10 @@ struct PairContactResult {
 // One contact, one step. A pair that no longer overlaps gets zero force and a
 // reset spring, so a later contact of the same pair starts fresh.
 template <class NormalModel>
-KOKKOS_INLINE_FUNCTION PairContactResult evaluate_pair(const NormalModel& model, const PairMaterial& pair,
-                                                       const ContactKinematics& c, const Vec3& spring,
-                                                       double dt) {
+KOKKOS_FORCEINLINE_FUNCTION PairContactResult evaluate_pair(const NormalModel& model,
+                                                            const PairMaterial& pair,
+                                                            const ContactKinematics& c, const Vec3& spring,
+                                                            double dt) {
   PairContactResult out;
   if (!(c.overlap > 0.0)) return out;
   const Vec3 n = c.normal;
@@ -66,6 +74,144 @@ KOKKOS_INLINE_FUNCTION PairContactResult evaluate_pair(const NormalModel& model,
                                                     c.effective_radius, out.normal_force);
   return out;
 }
+
+// A contact the law can evaluate: known materials and, when touching, a
+// positive effective mass and radius; a NaN overlap is invalid too.
+KOKKOS_INLINE_FUNCTION bool contact_is_valid(const ContactKinematics& c, int materials) {
+  const bool valid_materials =
+      c.material_a >= 0 && c.material_a < materials && c.material_b >= 0 && c.material_b < materials;
+  const bool valid_geometry = !(c.overlap > 0.0) || (c.effective_mass > 0.0 && c.effective_radius > 0.0);
+  return valid_materials && valid_geometry && c.overlap == c.overlap;
+}
+
+// The host error for contact `index` of the batch (pair contacts first, then wall contacts).
+inline ContactLawError invalid_contact_error(int index, const ContactKinematics& c, int materials) {
+  return ContactLawError("contact law: pair " + std::to_string(index) + " is invalid (materials " +
+                         std::to_string(c.material_a) + ", " + std::to_string(c.material_b) + " of " +
+                         std::to_string(materials) + "; overlap " + std::to_string(c.overlap) +
+                         " m, effective mass " + std::to_string(c.effective_mass) + " kg, radius " +
+                         std::to_string(c.effective_radius) + " m)");
+}
+
+// Geometry of a candidate pair or wall slot of a fused batch: computed for
+// spheres (kSpheres), else read from the narrow phase's results.
+template <bool kSpheres>
+struct FusedGeometry {
+  FusedContactBatch batch;
+  KOKKOS_INLINE_FUNCTION contact::ContactGeometry pair(int s) const {
+    if constexpr (kSpheres)
+      return sphere_pair_geometry(batch.bodies, batch.box, batch.pairs(s).i, batch.pairs(s).j);
+    else
+      return batch.pair_geometry(s);
+  }
+  KOKKOS_INLINE_FUNCTION contact::ContactGeometry wall(int slot) const {
+    if constexpr (kSpheres)
+      return sphere_wall_geometry(batch.bodies, batch.walls(slot % batch.num_walls), batch.time,
+                                  slot / batch.num_walls);
+    else
+      return batch.wall_geometry(slot);
+  }
+};
+
+// Shared by the fused kernels: the law's constants and the tally's reduction.
+template <class NormalModel>
+struct FusedKernelBase {
+  using value_type = FusedTally;
+  NormalModel model;
+  Kokkos::View<const PairMaterial**> table;
+  int materials = 0;
+  FusedContactBatch batch;
+
+  KOKKOS_INLINE_FUNCTION void init(value_type& t) const { t = FusedTally{}; }
+  KOKKOS_INLINE_FUNCTION void join(volatile value_type& dst, const volatile value_type& src) const {
+    dst.contacts += src.contacts;
+    if (src.first_bad < dst.first_bad) dst.first_bad = src.first_bad;
+  }
+};
+
+// One candidate pair s = (i, j) per work item: geometry, kinematics, force,
+// accumulation (fused_contact.hpp for the order).
+template <class NormalModel, bool kSpheres, class ExecutionSpace>
+struct FusedPairKernel : FusedKernelBase<NormalModel> {
+  using value_type = FusedTally;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int s, FusedTally& t) const {
+    const FusedContactBatch& b = this->batch;
+    const int i = b.pairs(s).i, j = b.pairs(s).j;
+    if constexpr (kSpheres) {
+      const contact::ContactGeometry g = sphere_pair_geometry(b.bodies, b.box, i, j);
+      apply(s, i, j, g, t);
+    } else {
+      apply(s, i, j, b.pair_geometry(s), t);
+    }
+  }
+
+  KOKKOS_FORCEINLINE_FUNCTION void apply(const int s, const int i, const int j,
+                                         const contact::ContactGeometry& g, FusedTally& t) const {
+    const FusedContactBatch& b = this->batch;
+    if (!g.in_contact) {
+      b.pair_spring(s) = Vec3{};  // the contact is broken: its tangential spring is forgotten
+      return;
+    }
+    ++t.contacts;
+    ContactKinematics c;
+    write_pair_kinematics(c, b.bodies, i, j, g);
+    if (!contact_is_valid(c, this->materials)) {
+      if (s < t.first_bad) t.first_bad = s;
+      return;
+    }
+    const PairContactResult r =
+        evaluate_pair(this->model, this->table(c.material_a, c.material_b), c, b.pair_spring(s), b.dt);
+    b.pair_spring(s) = r.spring;
+    const Vec3& F = r.force_on_b;
+    const Vec3& Mr = r.rolling_torque_on_b;
+    accumulate<ExecutionSpace>(b.force(j), F);
+    accumulate<ExecutionSpace>(b.force(i), -F);
+    accumulate<ExecutionSpace>(b.torque(j), cross(g.lever_b, F) + Mr);
+    accumulate<ExecutionSpace>(b.torque(i), cross(g.lever_a, -F) - Mr);
+  }
+};
+
+// One wall slot (particle i, wall w) per work item.
+template <class NormalModel, bool kSpheres, class ExecutionSpace>
+struct FusedWallKernel : FusedKernelBase<NormalModel> {
+  using value_type = FusedTally;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int slot, FusedTally& t) const {
+    const FusedContactBatch& b = this->batch;
+    const int i = slot / b.num_walls, w = slot % b.num_walls;
+    if constexpr (kSpheres) {
+      const contact::ContactGeometry g = sphere_wall_geometry(b.bodies, b.walls(w), b.time, i);
+      apply(slot, i, w, g, t);
+    } else {
+      apply(slot, i, w, b.wall_geometry(slot), t);
+    }
+  }
+
+  KOKKOS_FORCEINLINE_FUNCTION void apply(const int slot, const int i, const int w,
+                                         const contact::ContactGeometry& g, FusedTally& t) const {
+    const FusedContactBatch& b = this->batch;
+    if (!g.in_contact) {
+      b.wall_spring(slot) = Vec3{};
+      return;
+    }
+    ++t.contacts;
+    ContactKinematics c;
+    write_wall_kinematics(c, b.bodies, i, b.walls(w).material, g);
+    if (!contact_is_valid(c, this->materials)) {
+      if (slot < t.first_bad) t.first_bad = slot;
+      return;
+    }
+    const PairContactResult r =
+        evaluate_pair(this->model, this->table(c.material_a, c.material_b), c, b.wall_spring(slot), b.dt);
+    b.wall_spring(slot) = r.spring;
+    const Vec3& F = r.force_on_b;
+    const Vec3& Mr = r.rolling_torque_on_b;
+    accumulate<ExecutionSpace>(b.force(i), -F);
+    accumulate<ExecutionSpace>(b.wall_impulse(w), b.dt * F);
+    accumulate<ExecutionSpace>(b.torque(i), cross(g.lever_a, -F) - Mr);
+  }
+};
 
 // ContactLaw for a normal model: pair table on the device, one kernel per batch.
 template <class NormalModel>
@@ -111,11 +257,7 @@ class PairContactLaw : public ContactLaw {
         "sqdem::contact_laws::PairContactLaw", Kokkos::RangePolicy<>(0, count),
         KOKKOS_LAMBDA(const int i, int& bad) {
           const ContactKinematics c = kin(i);
-          const bool valid_materials =
-              c.material_a >= 0 && c.material_a < materials && c.material_b >= 0 && c.material_b < materials;
-          const bool valid_geometry =
-              !(c.overlap > 0.0) || (c.effective_mass > 0.0 && c.effective_radius > 0.0);
-          if (!valid_materials || !valid_geometry || c.overlap != c.overlap) {
+          if (!contact_is_valid(c, materials)) {
             if (i < bad) bad = i;
             for (int d = 0; d < 3; ++d) force(i, d) = torque(i, d) = 0.0;
             return;
@@ -132,13 +274,26 @@ class PairContactLaw : public ContactLaw {
     if (first_bad != INT_MAX) {
       auto one = Kokkos::create_mirror_view_and_copy(
           Kokkos::HostSpace(), Kokkos::subview(kin, std::make_pair(first_bad, first_bad + 1)));
-      const ContactKinematics& c = one(0);
-      throw ContactLawError("contact law: pair " + std::to_string(first_bad) + " is invalid (materials " +
-                            std::to_string(c.material_a) + ", " + std::to_string(c.material_b) + " of " +
-                            std::to_string(materials) + "; overlap " + std::to_string(c.overlap) +
-                            " m, effective mass " + std::to_string(c.effective_mass) + " kg, radius " +
-                            std::to_string(c.effective_radius) + " m)");
+      throw invalid_contact_error(first_bad, one(0), materials);
     }
+  }
+
+  bool compute_fused(const FusedContactBatch& batch, FusedContactCounts& counts) const override {
+    const std::size_t slots = batch.bodies.position.extent(0) * static_cast<std::size_t>(batch.num_walls);
+    if (batch.pair_spring.extent(0) < static_cast<std::size_t>(batch.num_pairs) ||
+        batch.pairs.extent(0) < static_cast<std::size_t>(batch.num_pairs) ||
+        batch.wall_spring.extent(0) < slots ||
+        (!batch.spheres && (batch.pair_geometry.extent(0) < static_cast<std::size_t>(batch.num_pairs) ||
+                            batch.wall_geometry.extent(0) < slots)))
+      throw ContactLawError("contact law: fused batch views shorter than its " +
+                            std::to_string(batch.num_pairs) + " pairs and " + std::to_string(slots) +
+                            " wall slots");
+    if (pairs_.extent(0) == 0) throw ContactLawError("contact law: compute_fused() before set_materials()");
+    if (batch.spheres)
+      run_fused<true>(batch, counts);
+    else
+      run_fused<false>(batch, counts);
+    return true;
   }
 
   double normal_stiffness(int material_a, int material_b, double effective_radius,
@@ -157,6 +312,59 @@ class PairContactLaw : public ContactLaw {
   const NormalModel& model() const { return model_; }
 
  private:
+  template <bool kSpheres>
+  void run_fused(const FusedContactBatch& batch, FusedContactCounts& counts) const {
+    using Exec = Kokkos::DefaultExecutionSpace;
+    const int materials = static_cast<int>(pairs_.extent(0));
+    const FusedKernelBase<NormalModel> base{model_, pairs_, materials, batch};
+    FusedTally pair_tally, wall_tally;
+    Kokkos::parallel_reduce(
+        kSpheres ? "sqdem::contact_laws::fused_sphere_pairs" : "sqdem::contact_laws::fused_pairs",
+        Kokkos::RangePolicy<Exec>(0, batch.num_pairs), FusedPairKernel<NormalModel, kSpheres, Exec>{base},
+        pair_tally);
+    if (pair_tally.first_bad != INT_MAX) report_invalid<kSpheres>(batch, true, pair_tally.first_bad, 0);
+    const int slots = static_cast<int>(batch.bodies.position.extent(0)) * batch.num_walls;
+    if (slots > 0) {
+      Kokkos::parallel_reduce(
+          kSpheres ? "sqdem::contact_laws::fused_sphere_walls" : "sqdem::contact_laws::fused_walls",
+          Kokkos::RangePolicy<Exec>(0, slots), FusedWallKernel<NormalModel, kSpheres, Exec>{base},
+          wall_tally);
+      if (wall_tally.first_bad != INT_MAX)
+        report_invalid<kSpheres>(batch, false, wall_tally.first_bad, pair_tally.contacts);
+    }
+    counts.pair_contacts = pair_tally.contacts;
+    counts.wall_contacts = wall_tally.contacts;
+  }
+
+  // Throws the error compute() would throw for the invalid contact at pair
+  // (or wall slot) `bad`: its batch index is `offset` plus the contacts
+  // before it, its record is rebuilt from the batch.
+  template <bool kSpheres>
+  [[noreturn]] void report_invalid(const FusedContactBatch& batch, bool pair, int bad, int offset) const {
+    const FusedGeometry<kSpheres> geometry{batch};
+    int before = 0;
+    Kokkos::parallel_reduce(
+        "sqdem::contact_laws::fused_invalid_index", bad,
+        KOKKOS_LAMBDA(const int s, int& n) {
+          if ((pair ? geometry.pair(s) : geometry.wall(s)).in_contact) ++n;
+        },
+        before);
+    Kokkos::View<ContactKinematics*> record("sqdem::contact_laws::invalid_contact", 1);
+    Kokkos::parallel_for(
+        "sqdem::contact_laws::fused_invalid_record", 1, KOKKOS_LAMBDA(const int) {
+          const FusedContactBatch& b = geometry.batch;
+          if (pair) {
+            write_pair_kinematics(record(0), b.bodies, b.pairs(bad).i, b.pairs(bad).j, geometry.pair(bad));
+          } else {
+            const int w = bad % b.num_walls;
+            write_wall_kinematics(record(0), b.bodies, bad / b.num_walls, b.walls(w).material,
+                                  geometry.wall(bad));
+          }
+        });
+    const auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), record);
+    throw invalid_contact_error(offset + before, host(0), static_cast<int>(pairs_.extent(0)));
+  }
+
   NormalModel model_;
   PairMixing mixing_;
   Kokkos::View<PairMaterial**> pairs_;

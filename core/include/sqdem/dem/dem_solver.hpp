@@ -3,7 +3,8 @@
 //   half kick + drift (integrator), periodic wrap,
 //   broad phase (rebuilt when a particle moved more than skin/2),
 //   narrow phase per candidate pair, wall contacts,
-//   contact law (plugin) -> forces and torques (eq. 9 lever arms),
+//   contact law (plugin) -> forces and torques (eq. 9 lever arms), in one
+//   fused kernel per kind when the law offers it (ContactLaw::compute_fused),
 //   external forces (e.g. drag from the coupling), half kick.
 // Contact history (tangential springs and the narrow phase's warm start)
 // is keyed by particle-id pairs, so it survives rebuilds and deletions.
@@ -32,10 +33,13 @@ struct DemOptions {
 
 // Wall-clock seconds spent in each part of the step (summed over steps).
 // broad: rebuild checks and rebuilds (history carried over included);
-// narrow: contact detection (for all-sphere scenes the gather scan, which
-// computes the sphere contacts and their kinematics in one pass); forces:
-// the gather from the narrow-phase results (other shapes), the contact law
-// and the scatter; integration: both half kicks, the drift and the wrap.
+// narrow: contact detection by the narrow phase and the wall contacts
+// (other shapes), or for all-sphere scenes on the batched path the gather
+// scan, which computes the sphere contacts and their kinematics in one
+// pass; forces: the contact law's fused kernels (for all-sphere scenes they
+// compute the sphere contacts too, so narrow stays 0), or on the batched
+// path the gather from the narrow-phase results, compute() and the
+// scatter; integration: both half kicks, the drift and the wrap.
 struct DemTimers {
   double broad = 0.0, narrow = 0.0, forces = 0.0, integration = 0.0;
 };

@@ -1,0 +1,95 @@
+#pragma once
+// Geometry and kinematics of one contact from the particle arrays, shared by
+// the core's batched gather (core/src/dem/contact_gather.hpp, for laws that
+// only implement compute()) and the fused contact-law kernels
+// (fused_contact.hpp): every expression is defined once here, so both paths
+// produce the same bits.
+//
+// Signs follow ContactKinematics: A is the pair's first particle i (or the
+// particle of a wall slot), B the second particle j (or the wall); the normal
+// points from A to B.
+#include <Kokkos_Core.hpp>
+
+#include "sqdem/contact/broad_phase.hpp"
+#include "sqdem/contact/contact_geometry.hpp"
+#include "sqdem/contact/narrow_phase.hpp"
+#include "sqdem/contact/sphere_contact.hpp"
+#include "sqdem/contact_law.hpp"
+#include "sqdem/dem/walls.hpp"
+#include "sqdem/geometry/superquadric.hpp"
+
+namespace sqdem::contact_laws {
+
+// Per-particle and per-shape data the contacts read.
+struct ContactBodies {
+  Kokkos::View<const Vec3*> position, velocity, angular_velocity;
+  Kokkos::View<const double*> mass;
+  Kokkos::View<const int*> material, shape;
+  Kokkos::View<const double*> contact_radius;     // per shape: d_v / 2 [m]
+  Kokkos::View<const double**> effective_radius;  // per shape pair: r_a r_b / (r_a + r_b) [m]
+  Kokkos::View<const double*> bounding_radius;    // per shape [m]
+  Kokkos::View<const geometry::SuperQuadric*> shapes;
+};
+
+// Sphere-sphere geometry of candidate pair (i, j) as superquadric_contact()
+// computes it: B's nearest periodic image, the bounding-sphere test, then
+// sphere_sphere() (spheres never touch PairState).
+KOKKOS_FORCEINLINE_FUNCTION contact::ContactGeometry sphere_pair_geometry(const ContactBodies& b,
+                                                                          const contact::PeriodicBox& box,
+                                                                          int i, int j) {
+  const int si = b.shape(i), sj = b.shape(j);
+  const Vec3 xa = b.position(i);
+  const Vec3 xb =
+      xa + contact::CellListBroadPhase::minimum_image(b.position(j) - xa, box.length, box.periodic);
+  const double reach = b.bounding_radius(si) + b.bounding_radius(sj);
+  if (norm2(xb - xa) >= reach * reach) return contact::ContactGeometry{};
+  return contact::sphere_sphere(xa, b.shapes(si).a, xb, b.shapes(sj).a);
+}
+
+// Sphere-wall geometry of particle i as wall_contact() computes it for a
+// sphere (it reads only the centre and the radius).
+KOKKOS_FORCEINLINE_FUNCTION contact::ContactGeometry sphere_wall_geometry(const ContactBodies& b,
+                                                                          const dem::Wall& wall, double time,
+                                                                          int i) {
+  contact::PosedShape body;
+  body.shape = b.shapes(b.shape(i));
+  body.x = b.position(i);
+  return dem::wall_contact(body, true, wall, time);
+}
+
+// The geometric part of a contact record, written field by field into `c`
+// (the core writes records in place in its batch array: a record built on
+// the stack and copied costs store-forwarding stalls).
+KOKKOS_FORCEINLINE_FUNCTION void write_geometry(ContactKinematics& c, const contact::ContactGeometry& g) {
+  c.overlap = g.overlap;
+  c.normal = g.normal;
+  c.lever_a = g.lever_a;
+  c.lever_b = g.lever_b;
+}
+
+// Contact record of particles i (A) and j (B) with geometry g.
+KOKKOS_FORCEINLINE_FUNCTION void write_pair_kinematics(ContactKinematics& c, const ContactBodies& b, int i,
+                                                       int j, const contact::ContactGeometry& g) {
+  write_geometry(c, g);
+  c.relative_velocity = (b.velocity(j) + cross(b.angular_velocity(j), g.lever_b)) -
+                        (b.velocity(i) + cross(b.angular_velocity(i), g.lever_a));
+  c.relative_angular_velocity = b.angular_velocity(j) - b.angular_velocity(i);
+  c.effective_mass = b.mass(i) * b.mass(j) / (b.mass(i) + b.mass(j));
+  c.effective_radius = b.effective_radius(b.shape(i), b.shape(j));
+  c.material_a = b.material(i);
+  c.material_b = b.material(j);
+}
+
+// Contact record of particle i (A) against a wall (B, at rest) of material wall_material.
+KOKKOS_FORCEINLINE_FUNCTION void write_wall_kinematics(ContactKinematics& c, const ContactBodies& b, int i,
+                                                       int wall_material, const contact::ContactGeometry& g) {
+  write_geometry(c, g);
+  c.relative_velocity = -(b.velocity(i) + cross(b.angular_velocity(i), g.lever_a));
+  c.relative_angular_velocity = -b.angular_velocity(i);
+  c.effective_mass = b.mass(i);
+  c.effective_radius = b.contact_radius(b.shape(i));
+  c.material_a = b.material(i);
+  c.material_b = wall_material;
+}
+
+}  // namespace sqdem::contact_laws
