@@ -75,6 +75,7 @@ std::vector<Pair> make_pairs(const Family& f, int n, std::mt19937_64& rng, doubl
 
 struct Stats {
   double ns = 0.0, mean_it = 0.0, fallback_rate = 0.0, failure_rate = 0.0, max_err = 0.0;
+  double max_abs_err = 0.0;  // warm: max |warm - cold| overlap, d_v = 1 (round-off is ~1e-16)
   double polish_rate = 0.0,
          miss_rate = 0.0;  // warm: resolved by the warm polish alone / sent on to the full method
   double certificate_rate = 0.0, obb_rate = 0.0, contact_rate = 0.0;
@@ -143,6 +144,7 @@ Stats run_warm(std::vector<Pair> pairs, const NewtonOptions& opt, double angle, 
           s.max_err = 1.0;
         } else if (c0.in_contact) {
           s.max_err = std::max(s.max_err, std::fabs(w.overlap - c0.overlap) / c0.overlap);
+          s.max_abs_err = std::max(s.max_abs_err, std::fabs(w.overlap - c0.overlap));
         }
       }
     }
@@ -175,11 +177,15 @@ geometry::SuperQuadric shape(double a, double b, double c, double n1, double n2)
 int main(int argc, char** argv) {
   // --quick: only the per-family tables (for repeated comparisons).
   // --profile K: only the warm run of family K, repeated (for perf record).
+  // --accept X: NewtonOptions::polish_accept of the tables (0 = only the
+  // turn <= tolerance rule of the ellipsoid common normal, as before 2026-12-12 14:00).
   bool quick = false;
   int profile = -1;
+  NewtonOptions opt;
   for (int i = 1; i < argc; ++i) {
     quick = quick || std::strcmp(argv[i], "--quick") == 0;
     if (std::strcmp(argv[i], "--profile") == 0 && i + 1 < argc) profile = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--accept") == 0 && i + 1 < argc) opt.polish_accept = std::atof(argv[i + 1]);
   }
   Kokkos::initialize(argc, argv);
   {
@@ -201,27 +207,28 @@ int main(int argc, char** argv) {
     if (profile >= 0 && profile < static_cast<int>(families.size())) {
       auto pairs = make_pairs(families[profile], npairs, rng);
       double ns = 0.0;
-      for (int k = 0; k < 10; ++k) ns += run_warm(pairs, NewtonOptions{}, 2e-4, 1e-4, 20, rng).ns / 10.0;
+      for (int k = 0; k < 10; ++k) ns += run_warm(pairs, opt, 2e-4, 1e-4, 20, rng).ns / 10.0;
       std::printf("%s: warm %.0f ns\n", families[profile].name, ns);
       Kokkos::finalize();
       return 0;
     }
     std::printf(
         "== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerances (Newton 1e-6, "
-        "polish 1e-6 rad) ==\n");
+        "polish 1e-6 rad, ellipsoid accept %.0e rad) ==\n",
+        opt.polish_accept);
     std::printf("warm: 20 steps, each body turned by 2e-4 rad, B shifted by 1e-4 d_v per step\n");
-    std::printf("%-26s %8s %6s %8s %8s | %8s %6s %8s %8s %7s %8s | %9s %9s\n", "family", "cold ns", "cold it",
-                "cold fb", "cold fail", "warm ns", "warm it", "warm fb", "warm fail", "polish", "miss",
-                "cold err", "warm-cold");
-    NewtonOptions opt;
+    std::printf("%-26s %8s %6s %8s %8s | %8s %6s %8s %8s %7s %8s | %9s %9s %9s\n", "family", "cold ns",
+                "cold it", "cold fb", "cold fail", "warm ns", "warm it", "warm fb", "warm fail", "polish",
+                "miss", "cold err", "warm-cold", "abs");
     for (const auto& f : families) {
       auto pairs = make_pairs(f, npairs, rng_for(f));
       const Stats cold = run_cold(pairs, opt);
       const Stats warm = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng_for(f));
-      std::printf("%-26s %8.0f %6.2f %8.1e %8.1e | %8.0f %6.2f %8.1e %8.1e %6.1f%% %8.1e | %9.1e %9.1e\n",
-                  f.name, cold.ns, cold.mean_it, cold.fallback_rate, cold.failure_rate, warm.ns, warm.mean_it,
-                  warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate,
-                  cold.max_err, warm.max_err);
+      std::printf(
+          "%-26s %8.0f %6.2f %8.1e %8.1e | %8.0f %6.2f %8.1e %8.1e %6.1f%% %8.1e | %9.1e %9.1e %9.1e\n",
+          f.name, cold.ns, cold.mean_it, cold.fallback_rate, cold.failure_rate, warm.ns, warm.mean_it,
+          warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate, cold.max_err,
+          warm.max_err, warm.max_abs_err);
     }
 
     std::printf("\n== Settling-like motion: 2e-3 rad and 1e-3 d_v per step (10x the above) ==\n");

@@ -59,6 +59,11 @@ struct NewtonOptions {
   // Normal polish: stop when the Newton turn (rad) is below this; the width
   // error left is ~ R turn^2 / 2, i.e. ~1e-13 d_v at 1e-6.
   double polish_tolerance = 1e-6;
+  // Ellipsoid common normal (ellipsoid_width.hpp): a normal is also accepted
+  // without a further full Newton turn when the turn it still needs is
+  // provably (or, after a chord turn, estimated) below this (rad), an error
+  // that leaves the width exact to round-off. 0: only the turn <= tol rule.
+  double polish_accept = 1e-9;
   // Warm polish: a pair in contact last call first polishes its stored
   // normal (no midway solve); more than this many iterations -> full method.
   bool use_warm_polish = true;
@@ -471,7 +476,7 @@ KOKKOS_INLINE_FUNCTION Vec3 contact_point(const PolishedNormal& p, const PosedSh
 // up to the midway tolerance (the certificate re-checks it exactly).
 KOKKOS_INLINE_FUNCTION void midway_to_contact(const PosedShape& A, const PosedShape& B,
                                               const MidwayIterate& it, const Vec3& start, double tol,
-                                              ContactGeometry& g, Vec3& separating) {
+                                              double accept, ContactGeometry& g, Vec3& separating) {
   const GaugeEval ea = eval_gauge(A.shape, A, it.X), eb = eval_gauge(B.shape, B, it.X);
   const double s = 0.5 * (ea.G + eb.G);
   Vec3 n0 = normalized(ea.g / norm(ea.g) - eb.g / norm(eb.g));
@@ -484,7 +489,8 @@ KOKKOS_INLINE_FUNCTION void midway_to_contact(const PosedShape& A, const PosedSh
     // Ellipsoids: closed-form Newton; the contact point is the middle of the
     // common-normal segment s_B(-n) -> s_A(n) (on the normal line exactly).
     const EllipsoidNormal e =
-        ellipsoid_common_normal(ellipsoid_moment(A), ellipsoid_moment(B), A.x, B.x, n0, tol, 12);
+        ellipsoid_common_normal(ellipsoid_moment(A), ellipsoid_moment(B), ellipsoid_min_axis2(A.shape),
+                                ellipsoid_min_axis2(B.shape), A.x, B.x, n0, tol, accept, 12);
     g.iterations += e.iterations;
     if (e.converged) {
       g.in_contact = true;
@@ -549,11 +555,14 @@ KOKKOS_INLINE_FUNCTION bool separation_certified(const PosedShape& A, const Pose
 // separated or whose contact jumped never gets a stale answer.
 KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const PosedShape& B, PairState& state,
                                                 const NewtonOptions& opt, ContactGeometry& g) {
-  const Vec3 n0 = normalized(A.R * state.normal_in_a + B.R * state.normal_in_b);
   if (A.shape.kind() != geometry::ShapeKind::SuperQuadric &&
       B.shape.kind() != geometry::ShapeKind::SuperQuadric) {
-    const EllipsoidNormal e = ellipsoid_common_normal(ellipsoid_moment(A), ellipsoid_moment(B), A.x, B.x, n0,
-                                                      opt.polish_tolerance, opt.warm_polish_iterations);
+    // The mean of the two carried unit normals is unit up to the square of
+    // their angle: normalised by series (same direction as normalized()).
+    const Vec3 n0 = unit_near_sphere(0.5 * (A.R * state.normal_in_a + B.R * state.normal_in_b));
+    const EllipsoidNormal e = ellipsoid_common_normal(
+        ellipsoid_moment(A), ellipsoid_moment(B), ellipsoid_min_axis2(A.shape), ellipsoid_min_axis2(B.shape),
+        A.x, B.x, n0, opt.polish_tolerance, opt.polish_accept, opt.warm_polish_iterations);
     g.iterations += e.iterations;
     if (!e.converged) return false;
     if (!(e.width > 0.0)) {  // n separates the bodies: exact no-contact certificate
@@ -563,7 +572,11 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
       return true;
     }
     const Vec3 m = 0.5 * (e.support_a + e.support_b);
-    if (!(ellipsoid_gauge2(A, m) < 1.0 && ellipsoid_gauge2(B, m) < 1.0)) return false;
+    // Inside both: from the common-normal geometry (no body-frame transform),
+    // else, for the rare pairs that does not prove, from the gauges.
+    if (!ellipsoid_midpoint_inside(e, ellipsoid_rolling_radius(A.shape), ellipsoid_rolling_radius(B.shape)) &&
+        !(ellipsoid_gauge2(A, m) < 1.0 && ellipsoid_gauge2(B, m) < 1.0))
+      return false;
     g.in_contact = true;
     g.overlap = e.width;
     g.normal = e.n;
@@ -571,6 +584,7 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
     store_state(A, B, m, state.lambda, g, state);
     return true;
   }
+  const Vec3 n0 = normalized(A.R * state.normal_in_a + B.R * state.normal_in_b);
   // Super-quadrics: the carried midway point certifies contact when it lies
   // inside both bodies; one Newton step of the midway system keeps it
   // tracking (it places the contact point tangentially, stable on flat faces).
@@ -712,7 +726,7 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
     return g;
   }
   Vec3 separating;
-  detail::midway_to_contact(A, B, it, start_normal, opt.polish_tolerance, g, separating);
+  detail::midway_to_contact(A, B, it, start_normal, opt.polish_tolerance, opt.polish_accept, g, separating);
   // Keep the warm start only for pairs in contact: a separated pair keeps
   // its separating direction for the certificate instead.
   detail::store_state(A, B, it.X, it.lambda, g, state);
