@@ -53,12 +53,14 @@ KOKKOS_FORCEINLINE_FUNCTION double fitted_root(double v, int k, const double* c,
   std::memcpy(&m, &mbits, sizeof m);
   const int q = e >= 0 ? e / k : -((k - 1 - e) / k);  // floor(e / k)
   const int r = e - k * q;
-  const double u = m - 0.75;
-  const double p = c[0] + u * (c[1] + u * (c[2] + u * (c[3] + u * (c[4] + u * c[5]))));
+  const double u = m - 0.75, u2 = u * u;
+  // Estrin form: a dependent chain of 3 multiply-adds instead of Horner's 5
+  // (these roots sit on the critical path of every support point).
+  const double p = (c[0] + u * c[1]) + u2 * ((c[2] + u * c[3]) + u2 * (c[4] + u * c[5]));
   const double w = m * static_cast<double>(std::uint64_t{1} << r);  // m 2^r
   double y = p * two_pow[r];
-  double yk = y;
-  for (int i = 1; i < k; ++i) yk *= y;
+  const double y2 = y * y;
+  const double yk = k == 7 ? (y2 * y2) * (y2 * y) : y2 * y;  // y^7 in 3 dependent products, y^3
   y *= ((k - 1) * yk + (k + 1) * w) / ((k + 1) * yk + (k - 1) * w);
   std::uint64_t ybits;
   std::memcpy(&ybits, &y, sizeof ybits);

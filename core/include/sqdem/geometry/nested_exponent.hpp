@@ -21,6 +21,7 @@
 // nested_support). A world Hessian is R diag(D) R^T + alpha (Rq)(Rq)^T -
 // c (R grad)(R grad)^T: three rank-one updates instead of R H R^T.
 #include <sqdem/geometry/equal_exponent.hpp>
+#include <sqdem/geometry/exp2_log2.hpp>
 #include <sqdem/geometry/power.hpp>
 #include <sqdem/geometry/superquadric.hpp>
 
@@ -38,15 +39,15 @@ struct NestedSupport {
 };
 
 namespace detail {
-// v^e for v >= 0 as exp2(e log2 v): glibc log2 + exp2 cost ~0.75 of one pow
-// and a caller can share a logarithm between powers of the same base. The
-// rounding of e log2 v (|e log2 v| ulp of its size) adds ~|e log2 v| 1.1e-16
-// relative to the result: ~1e-15 for the O(1e-10) components of a nearly
-// axis-aligned normal, whose absolute contribution is negligible
-// (tests/unit/geometry/test_nested_exponent.cpp bounds the kernels against
-// long-double pow). 0^e = 0 for e > 0, 0^0 = 1.
-KOKKOS_INLINE_FUNCTION double pow_log(double v, double e) {
-  if (v > 0.0) return std::exp2(e * std::log2(v));
+// v^e for v >= 0 as exp2(e log2 v) with the inline fast_log2 / fast_exp2
+// (exp2_log2.hpp): a caller can share a logarithm between powers of the
+// same base. The rounding of e log2 v (|e log2 v| ulp of its size) and the
+// two approximations add <= ~(1 + |e log2 v|) 4e-16 relative to the result:
+// ~1e-14 for the O(1e-10) components of a nearly axis-aligned normal, whose
+// absolute contribution is negligible (tests/unit/geometry/test_nested_exponent.cpp
+// bounds the kernels against long-double pow). 0^e = 0 for e > 0, 0^0 = 1.
+KOKKOS_FORCEINLINE_FUNCTION double pow_log(double v, double e) {  // inline: independent powers overlap
+  if (v > 0.0) return fast_exp2(e * fast_log2(v));
   return e == 0.0 ? 1.0 : 0.0;
 }
 
@@ -59,38 +60,76 @@ KOKKOS_INLINE_FUNCTION double power_ratio(double num_den2, double den_t, double 
 }  // namespace detail
 
 // The powers of the two kernels, by exponent policy. RuntimePowers: any
-// n1, n2, as exp2(e log2 v) with log2 S2 shared by sigma2 and tP (5
-// logarithms and 6 exponentials per support point, 5 + 5 per gauge).
-// FixedPowers<N1, N2>: exponents in {2, 3, 4, 8} (the FixedExponent roots of
-// equal_exponent.hpp: square, cube and fitted 7-th roots, integer powers),
-// no libm call: u^(n1/n2 - 1) = P^n1 / u with P = u^(1/n2), and
-// phi^(1/n1 - 1) = phi^(1/n1) / phi.
+// n1, n2, as exp2(e log2 v) with the inline fast_exp2 / fast_log2 and the
+// logarithms shared (5 logarithms and 8 exponentials per support point,
+// 5 + 5 per gauge). FixedPowers<N1, N2>: exponents in {2, 3, 4, 8} (the
+// FixedExponent roots of equal_exponent.hpp: square, cube and fitted 7-th
+// roots, integer powers), no libm call: u^(n1/n2 - 1) = P^n1 / u with
+// P = u^(1/n2), and phi^(1/n1 - 1) = phi^(1/n1) / phi.
 namespace detail {
 struct SupportPowers {
-  double tA = 0.0, tB = 0.0, S2 = 0.0, sigma2 = 0.0, P = 0.0, tP = 0.0, tC = 0.0, S = 0.0, sigma = 0.0;
+  double tA = 0.0, tB = 0.0, S2 = 0.0, sigma2 = 0.0, P = 0.0, tP = 0.0, tC = 0.0, S = 0.0;
+  double inv_sigma = 0.0, outer = 0.0;  // 1 / sigma and tP / (sigma2 sigma) (0 when S2 = 0)
+};
+// The power ratios of the tangent curvature at the support point (see
+// nested_support_with): (P_x)^(n1-2), (X/P_x)^(n2-2), (Y/P_x)^(n2-2), Z^(n1-2)
+// and q = ((X/P_x)^(n2-1), (Y/P_x)^(n2-1)) = (A, B) / P.
+struct CurvaturePowers {
+  double rP = 0.0, xiA = 0.0, xiB = 0.0, zC = 0.0, qA = 0.0, qB = 0.0;
 };
 struct GaugePowers {
   double pX = 0.0, pY = 0.0, QX = 0.0, QY = 0.0, u = 0.0, w = 0.0, pZ = 0.0, QZ = 0.0, phi = 0.0, k = 0.0;
+  double inv_u = 0.0, inv_G_scaled = 0.0;  // 1 / u (0 at u = 0) and 1 / (k phi) = s / G
 };
 
 struct RuntimePowers {
+  // A support point is a chain of three logarithm -> exponential levels
+  // (components, S2, S); everything else is taken off that chain: the
+  // reciprocal exponents are formed while the first logarithms run, and P,
+  // tP, sigma2, 1 / sigma and tP / (sigma2 sigma) are exponentials of sums
+  // of the shared logarithms, evaluated side by side instead of by divisions
+  // after each other (5 logarithms, 8 exponentials: a warm contact waits on
+  // the latency of these chains more than on their count).
   KOKKOS_FORCEINLINE_FUNCTION static SupportPowers support(double n1, double n2, double A, double B,
                                                            double C) {
     SupportPowers p;
-    const double e2 = 1.0 / (n2 - 1.0), e1 = 1.0 / (n1 - 1.0);
+    const double e2 = 1.0 / (n2 - 1.0), e1 = 1.0 / (n1 - 1.0), i2 = 1.0 / n2, i1 = 1.0 / n1;
     p.tA = pow_log(A, e2);
     p.tB = pow_log(B, e2);
-    p.S2 = A * p.tA + B * p.tB;
-    if (p.S2 > 0.0) {  // log2 P = log2 S2 - log2 sigma2: one logarithm for sigma2 and tP
-      const double lS2 = std::log2(p.S2), lsigma2 = lS2 / n2;
-      p.sigma2 = std::exp2(lsigma2);
-      p.P = p.S2 / p.sigma2;
-      p.tP = std::exp2(e1 * (lS2 - lsigma2));
-    }
     p.tC = pow_log(C, e1);
+    p.S2 = A * p.tA + B * p.tB;
+    double lP = 0.0, lsigma2 = 0.0;
+    if (p.S2 > 0.0) {  // log2 P = log2 S2 - log2 sigma2: one logarithm for sigma2, P and tP
+      const double lS2 = fast_log2(p.S2);
+      lsigma2 = lS2 * i2;
+      lP = lS2 - lsigma2;
+      p.sigma2 = fast_exp2(lsigma2);
+      p.P = fast_exp2(lP);
+      p.tP = fast_exp2(e1 * lP);
+    }
     p.S = p.P * p.tP + C * p.tC;
-    if (p.S > 0.0) p.sigma = std::exp2(std::log2(p.S) / n1);
+    if (p.S > 0.0) {
+      const double lsigma = fast_log2(p.S) * i1;
+      p.inv_sigma = fast_exp2(-lsigma);
+      if (p.S2 > 0.0) p.outer = fast_exp2(e1 * lP - lsigma2 - lsigma);
+    }
     return p;
+  }
+  // Ratios of the powers above (four divisions and 1 / P; no further power).
+  KOKKOS_FORCEINLINE_FUNCTION static CurvaturePowers curvature(double n1, double n2, double A, double B,
+                                                               double C, const SupportPowers& w, double h) {
+    CurvaturePowers c;
+    const double h_over_sigma = h * w.inv_sigma;
+    c.rP = power_ratio(w.P, h_over_sigma * w.tP, w.tP, n1);
+    if (w.P > 0.0) {
+      const double iP = 1.0 / w.P;
+      c.xiA = power_ratio(A * w.sigma2, w.P * w.tA, w.tA, n2);
+      c.xiB = power_ratio(B * w.sigma2, w.P * w.tB, w.tB, n2);
+      c.qA = A * iP;
+      c.qB = B * iP;
+    }
+    c.zC = power_ratio(C, h_over_sigma * w.tC, w.tC, n1);
+    return c;
   }
   KOKKOS_FORCEINLINE_FUNCTION static GaugePowers gauge(double n1, double n2, double Xp, double Yp,
                                                        double Zp) {
@@ -100,14 +139,31 @@ struct RuntimePowers {
     p.QX = p.pX * Xp;  // Xp^(n2-1)
     p.QY = p.pY * Yp;
     p.u = p.QX * Xp + p.QY * Yp;
-    p.w = p.u > 0.0 ? pow_log(p.u, n1 / n2 - 1.0) : 0.0;
+    if (p.u > 0.0) {
+      p.inv_u = 1.0 / p.u;  // beside the power, not after it
+      p.w = pow_log(p.u, n1 / n2 - 1.0);
+    }
     p.pZ = pow_log(Zp, n1 - 2.0);
     p.QZ = p.pZ * Zp;
     p.phi = p.w * p.u + p.QZ * Zp;
     p.k = pow_log(p.phi, 1.0 / n1 - 1.0);
+    p.inv_G_scaled = 1.0 / (p.k * p.phi);
     return p;
   }
 };
+
+// v^K for a compile-time K >= 1 by squaring (K <= 7 here).
+template <int K>
+KOKKOS_FORCEINLINE_FUNCTION double int_power(double v) {
+  static_assert(K >= 1 && K <= 7, "exponents n - 1 of the fixed powers");
+  if constexpr (K == 1) return v;
+  if constexpr (K == 2) return v * v;
+  if constexpr (K == 3) return (v * v) * v;
+  if constexpr (K == 7) {
+    const double v2 = v * v;
+    return (v2 * v2) * (v2 * v);
+  }
+}
 
 template <int N1, int N2>
 struct FixedPowers {
@@ -119,14 +175,40 @@ struct FixedPowers {
     p.tB = E2::root_nm1(B);
     p.tC = E1::root_nm1(C);
     p.S2 = A * p.tA + B * p.tB;
+    double inv_sigma2 = 0.0;
     if (p.S2 > 0.0) {
+      // P = S2^(1-1/N2) = sigma2^(N2-1) and tP = P^(1/(N1-1)) = (sigma2^(1/(N1-1)))^(N2-1):
+      // the root of tP starts from sigma2 instead of waiting for S2 / sigma2.
       p.sigma2 = E2::root_n(p.S2);
-      p.P = p.S2 / p.sigma2;
-      p.tP = E1::root_nm1(p.P);
+      inv_sigma2 = 1.0 / p.sigma2;
+      p.P = int_power<N2 - 1>(p.sigma2);
+      p.tP = int_power<N2 - 1>(E1::root_nm1(p.sigma2));
     }
     p.S = p.P * p.tP + C * p.tC;
-    if (p.S > 0.0) p.sigma = E1::root_n(p.S);
+    if (p.S > 0.0) {
+      p.inv_sigma = 1.0 / E1::root_n(p.S);
+      p.outer = p.tP * p.inv_sigma * inv_sigma2;
+    }
     return p;
+  }
+  // Integer exponents: the ratios are integer powers of the support point's
+  // own scaled coordinates P_x = tP / sigma, X/P_x = tA / sigma2, Z = tC / sigma
+  // (multiplications; the limits at a zero coordinate come out of pow_nm2:
+  // 1 for exponent 2, else 0). No division besides 1 / sigma2.
+  KOKKOS_FORCEINLINE_FUNCTION static CurvaturePowers curvature(double, double, double, double, double,
+                                                               const SupportPowers& w, double) {
+    CurvaturePowers c;
+    c.rP = E1::pow_nm2(w.tP * w.inv_sigma);
+    if (w.S2 > 0.0) {
+      const double inv_sigma2 = 1.0 / w.sigma2;  // the same value support() formed: CSE'd when inlined
+      const double uA = w.tA * inv_sigma2, uB = w.tB * inv_sigma2;
+      c.xiA = E2::pow_nm2(uA);
+      c.xiB = E2::pow_nm2(uB);
+      c.qA = c.xiA * uA;
+      c.qB = c.xiB * uB;
+    }
+    c.zC = E1::pow_nm2(w.tC * w.inv_sigma);
+    return c;
   }
   KOKKOS_FORCEINLINE_FUNCTION static GaugePowers gauge(double, double, double Xp, double Yp, double Zp) {
     GaugePowers p;
@@ -135,14 +217,18 @@ struct FixedPowers {
     p.QX = p.pX * Xp;
     p.QY = p.pY * Yp;
     p.u = p.QX * Xp + p.QY * Yp;
-    if (p.u > 0.0) {
+    if (p.u > 0.0) {  // 1 / u while the root runs (the same for 1 / phi below)
+      p.inv_u = 1.0 / p.u;
       const double P = E2::root_n(p.u);
-      p.w = E1::pow_nm2(P) * P * P / p.u;
+      p.w = E1::pow_nm2(P) * P * P * p.inv_u;
     }
     p.pZ = E1::pow_nm2(Zp);
     p.QZ = p.pZ * Zp;
     p.phi = p.w * p.u + p.QZ * Zp;
-    p.k = E1::root_n(p.phi) / p.phi;
+    const double inv_phi = 1.0 / p.phi;
+    const double root = E1::root_n(p.phi);  // phi^(1/N1), k phi = root
+    p.k = root * inv_phi;
+    p.inv_G_scaled = int_power<N1 - 1>(root) * inv_phi;  // 1 / root = root^(N1-1) / phi: no division
     return p;
   }
 };
@@ -172,30 +258,24 @@ KOKKOS_INLINE_FUNCTION NestedSupport nested_support_with(const SuperQuadric& q, 
   const double n1 = q.n1, n2 = q.n2;
   const double A = q.a * std::fabs(n.x), B = q.b * std::fabs(n.y), C = q.c * std::fabs(n.z);
   const SupportPowers w = Powers::support(n1, n2, A, B, C);
-  const double tA = w.tA, tB = w.tB, S2 = w.S2, sigma2 = w.sigma2, P = w.P, tP = w.tP, tC = w.tC, S = w.S;
-  if (!(S > 0.0)) return r;
-  const double sigma = w.sigma;
-  const double inv_sigma = 1.0 / sigma;
-  r.h = S * inv_sigma;
+  if (!(w.S > 0.0)) return r;
+  r.h = w.S * w.inv_sigma;
   const double sx = n.x < 0.0 ? -1.0 : 1.0, sy = n.y < 0.0 ? -1.0 : 1.0, sz = n.z < 0.0 ? -1.0 : 1.0;
-  const double outer = S2 > 0.0 ? tP * inv_sigma / sigma2 : 0.0;
-  r.x = {sx * q.a * tA * outer, sy * q.b * tB * outer, sz * q.c * tC * inv_sigma};
+  r.x = {sx * q.a * w.tA * w.outer, sy * q.b * w.tB * w.outer, sz * q.c * w.tC * w.inv_sigma};
   if (!want_curvature) return r;
-  const double ia = 1.0 / q.a, ib = 1.0 / q.b, ic = 1.0 / q.c;
-  const double rP = detail::power_ratio(P * sigma, r.h * tP, tP, n1);  // (P_x)^(n1-2)
-  if (P > 0.0) {
-    const double iP = 1.0 / P;
-    const double xiA = detail::power_ratio(A * sigma2, P * tA, tA, n2);  // (X/P_x)^(n2-2)
-    const double xiB = detail::power_ratio(B * sigma2, P * tB, tB, n2);
-    r.D.x = (n2 - 1.0) * rP * xiA * ia * ia;
-    r.D.y = (n2 - 1.0) * rP * xiB * ib * ib;
-    r.q = {sx * A * iP * ia, sy * B * iP * ib, 0.0};
-    r.alpha = (n1 - n2) * rP;
+  const CurvaturePowers c = Powers::curvature(n1, n2, A, B, C, w, r.h);
+  const double iabc = 1.0 / (q.a * q.b * q.c);  // one division for the three reciprocal semi-axes
+  const double ia = q.b * q.c * iabc, ib = q.a * q.c * iabc, ic = q.a * q.b * iabc;
+  if (w.P > 0.0) {
+    r.D.x = (n2 - 1.0) * c.rP * c.xiA * ia * ia;
+    r.D.y = (n2 - 1.0) * c.rP * c.xiB * ib * ib;
+    r.q = {sx * c.qA * ia, sy * c.qB * ib, 0.0};
+    r.alpha = (n1 - n2) * c.rP;
   } else if (n1 == 2.0) {  // z axis of an n1 = 2 shape: the x-axis limit (inside_outside.hpp)
     r.D.x = ia * ia;
     r.D.y = ib * ib;
   }
-  r.D.z = (n1 - 1.0) * detail::power_ratio(C * sigma, r.h * tC, tC, n1) * ic * ic;
+  r.D.z = (n1 - 1.0) * c.zC * ic * ic;
   return r;
 }
 }  // namespace detail
@@ -277,13 +357,13 @@ KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts_with(const SuperQuadric& q
   out.D = {(n2 - 1.0) * kd * w * pX * ia[0] * ia[0], (n2 - 1.0) * kd * w * pY * ia[1] * ia[1],
            (n1 - 1.0) * kd * pZ * ia[2] * ia[2]};
   if (u > 0.0) {
-    out.alpha = (n1 - n2) * kd * w / u;
+    out.alpha = (n1 - n2) * kd * w * gp.inv_u;
     out.q = {(x.x < 0.0 ? -QX : QX) * ia[0], (x.y < 0.0 ? -QY : QY) * ia[1], 0.0};
   } else if (n1 == 2.0) {  // z axis of an n1 = 2 shape: the x-axis limit (inside_outside.hpp)
     out.D.x = kd * ia[0] * ia[0];
     out.D.y = kd * ia[1] * ia[1];
   }
-  out.rank_one = (n1 - 1.0) / out.G;
+  out.rank_one = (n1 - 1.0) * inv_s * gp.inv_G_scaled;  // (n1 - 1) / G
   return out;
 }
 }  // namespace detail
