@@ -73,8 +73,8 @@ struct NarrowPhaseKernel {
         }
       }
     }
-    const ContactGeometry g = superquadric_contact(A, B, state, solve_options);
-    results(k) = g;
+    ContactGeometry& g = results(k);  // written in place, not returned and copied
+    superquadric_contact_into(A, B, state, solve_options, g);
     c.add(g);
   }
 

@@ -48,10 +48,10 @@ struct NarrowPhaseWorkspace {
 // pair's ids. Same results, bit for bit, as superquadric_contact() on each
 // pair: pairs beyond their bounding spheres are decided before any rotation
 // is looked at, the others read the workspace's per-particle matrices.
-// A pair found apart without a solve (bounding spheres, separation
-// certificate, OBB) gets only in_contact = false, status and iterations = 0
-// written: its other result fields keep whatever they held (read none of
-// them for a pair out of contact).
+// A pair out of contact (found apart without a solve, or by one) gets only
+// in_contact = false, status and iterations written: its other result
+// fields keep whatever they held (read none of them for a pair out of
+// contact). Results are written in place (superquadric_contact_into()).
 ContactCounters run_narrow_phase(const Kokkos::View<const CandidatePair*>& pairs, int num_pairs,
                                  const NarrowPhaseParticles& particles, const PeriodicBox& box,
                                  const Kokkos::View<PairState*>& states,

@@ -515,8 +515,9 @@ KOKKOS_INLINE_FUNCTION void store_state(const PosedShape& A, const PosedShape& B
   state.separating_axis = -1;
   state.midway_in_a = A.to_body(X);
   state.midway_in_b = B.to_body(X);
-  state.normal_in_a = transpose_times(A.R, g.normal);
-  state.normal_in_b = transpose_times(B.R, g.normal);
+  // g.normal is only written for a pair in contact (superquadric_contact_into()).
+  state.normal_in_a = g.in_contact ? transpose_times(A.R, g.normal) : Vec3{};
+  state.normal_in_b = g.in_contact ? transpose_times(B.R, g.normal) : Vec3{};
   state.lambda = lambda;
   state.valid = g.in_contact;
   state.has_separation = false;  // the caller stores a separating direction for a separated pair
@@ -644,22 +645,30 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
 // Full narrow phase for one pair: bounding spheres, OBB (starting from the
 // cached axis), sphere short path, Newton with the fallback chain. `state`
 // is read for the warm start and updated.
-KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A, const PosedShape& B,
-                                                            PairState& state, const NewtonOptions& opt = {}) {
-  ContactGeometry g;
+// Writes into g in place: in_contact, status and iterations always, the
+// other fields only for a pair in contact (read none of them otherwise), so
+// the batch narrow phase neither zero-fills nor copies a whole record.
+KOKKOS_INLINE_FUNCTION void superquadric_contact_into(const PosedShape& A, const PosedShape& B,
+                                                      PairState& state, const NewtonOptions& opt,
+                                                      ContactGeometry& g) {
+  g.in_contact = false;
+  g.status = kConverged;
+  g.iterations = 0;
   const Vec3 d = B.x - A.x;
   const double reach = A.bounding_radius + B.bounding_radius;
   if (norm2(d) >= reach * reach) {
     state.valid = false;
-    return g;
+    return;
   }
   if (opt.sphere_short_path && A.shape.kind() == geometry::ShapeKind::Sphere &&
-      B.shape.kind() == geometry::ShapeKind::Sphere)
-    return sphere_sphere(A.x, A.shape.a, B.x, B.shape.a);
+      B.shape.kind() == geometry::ShapeKind::Sphere) {
+    g = sphere_sphere(A.x, A.shape.a, B.x, B.shape.a);
+    return;
+  }
   if (opt.use_separation_certificate && state.has_separation && !state.valid) {
     if (detail::separation_certified(A, B, state)) {
       g.status = kSeparationCertificate;
-      return g;
+      return;
     }
     state.has_separation = false;  // the full method below finds a new one if still apart
   }
@@ -672,7 +681,7 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
       state.separating_axis = axis;
       state.valid = false;
       g.status = kRejectedByObb;
-      return g;
+      return;
     }
   }
   const double L = 0.5 * reach;      // length scale of the residual
@@ -684,7 +693,7 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
     g.status |= kWarmStarted;
     if (detail::warm_polish_contact(A, B, state, opt, g)) {
       g.status |= kWarmPolish;
-      return g;
+      return;
     }
     g.status |= kWarmMiss;
   }
@@ -723,7 +732,7 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
   if (!ok) {
     g.status |= kUnresolved;
     state.valid = false;
-    return g;
+    return;
   }
   Vec3 separating;
   detail::midway_to_contact(A, B, it, start_normal, opt.polish_tolerance, opt.polish_accept, g, separating);
@@ -731,6 +740,13 @@ KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A,
   // its separating direction for the certificate instead.
   detail::store_state(A, B, it.X, it.lambda, g, state);
   if (!g.in_contact) detail::store_separation(A, B, separating, state);
+}
+
+// As above, into a fresh record (every field of a pair out of contact zero).
+KOKKOS_INLINE_FUNCTION ContactGeometry superquadric_contact(const PosedShape& A, const PosedShape& B,
+                                                            PairState& state, const NewtonOptions& opt = {}) {
+  ContactGeometry g;
+  superquadric_contact_into(A, B, state, opt, g);
   return g;
 }
 
