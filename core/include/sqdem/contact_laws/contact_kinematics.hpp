@@ -31,36 +31,54 @@ struct ContactBodies {
   Kokkos::View<const geometry::SuperQuadric*> shapes;
 };
 
-// Sphere-sphere geometry of candidate pair (i, j) as superquadric_contact()
+// Sphere-sphere contact of candidate pair (i, j) as superquadric_contact()
 // computes it: B's nearest periodic image, the bounding-sphere test, then
-// sphere_sphere() (spheres never touch PairState).
-KOKKOS_FORCEINLINE_FUNCTION contact::ContactGeometry sphere_pair_geometry(const ContactBodies& b,
-                                                                          const contact::PeriodicBox& box,
-                                                                          int i, int j) {
+// sphere_sphere() (spheres never touch PairState). Fills f and returns true
+// on contact.
+KOKKOS_FORCEINLINE_FUNCTION bool sphere_pair_frame(const ContactBodies& b, const contact::PeriodicBox& box,
+                                                   int i, int j, contact::ContactFrame& f) {
   const int si = b.shape(i), sj = b.shape(j);
   const Vec3 xa = b.position(i);
   const Vec3 xb =
       xa + contact::CellListBroadPhase::minimum_image(b.position(j) - xa, box.length, box.periodic);
   const double reach = b.bounding_radius(si) + b.bounding_radius(sj);
-  if (norm2(xb - xa) >= reach * reach) return contact::ContactGeometry{};
-  return contact::sphere_sphere(xa, b.shapes(si).a, xb, b.shapes(sj).a);
+  if (norm2(xb - xa) >= reach * reach) return false;
+  return contact::sphere_sphere_frame(xa, b.shapes(si).a, xb, b.shapes(sj).a, f);
 }
 
-// Sphere-wall geometry of particle i as wall_contact() computes it for a
-// sphere (it reads only the centre and the radius).
+// The same as a ContactGeometry record.
+KOKKOS_FORCEINLINE_FUNCTION contact::ContactGeometry sphere_pair_geometry(const ContactBodies& b,
+                                                                          const contact::PeriodicBox& box,
+                                                                          int i, int j) {
+  contact::ContactFrame f;
+  if (!sphere_pair_frame(b, box, i, j, f)) return contact::ContactGeometry{};
+  return contact::to_geometry(f);
+}
+
+// Sphere-wall contact of particle i: wall_contact() of a sphere (the same
+// sphere_plane() and covers() test) without its super-quadric branch, so
+// that it inlines into the kernels. Fills f and returns true on contact.
+KOKKOS_FORCEINLINE_FUNCTION bool sphere_wall_frame(const ContactBodies& b, const dem::Wall& wall, double time,
+                                                   int i, contact::ContactFrame& f) {
+  return contact::sphere_plane_frame(b.position(i), b.shapes(b.shape(i)).a, wall.point, wall.normal, f) &&
+         wall.covers(f.point, time);
+}
+
+// The same as a ContactGeometry record.
 KOKKOS_FORCEINLINE_FUNCTION contact::ContactGeometry sphere_wall_geometry(const ContactBodies& b,
                                                                           const dem::Wall& wall, double time,
                                                                           int i) {
-  contact::PosedShape body;
-  body.shape = b.shapes(b.shape(i));
-  body.x = b.position(i);
-  return dem::wall_contact(body, true, wall, time);
+  contact::ContactFrame f;
+  if (!sphere_wall_frame(b, wall, time, i, f)) return contact::ContactGeometry{};
+  return contact::to_geometry(f);
 }
 
 // The geometric part of a contact record, written field by field into `c`
 // (the core writes records in place in its batch array: a record built on
-// the stack and copied costs store-forwarding stalls).
-KOKKOS_FORCEINLINE_FUNCTION void write_geometry(ContactKinematics& c, const contact::ContactGeometry& g) {
+// the stack and copied costs store-forwarding stalls). Geometry: a
+// contact::ContactGeometry or a contact::ContactFrame.
+template <class Geometry>
+KOKKOS_FORCEINLINE_FUNCTION void write_geometry(ContactKinematics& c, const Geometry& g) {
   c.overlap = g.overlap;
   c.normal = g.normal;
   c.lever_a = g.lever_a;
@@ -68,8 +86,9 @@ KOKKOS_FORCEINLINE_FUNCTION void write_geometry(ContactKinematics& c, const cont
 }
 
 // Contact record of particles i (A) and j (B) with geometry g.
+template <class Geometry>
 KOKKOS_FORCEINLINE_FUNCTION void write_pair_kinematics(ContactKinematics& c, const ContactBodies& b, int i,
-                                                       int j, const contact::ContactGeometry& g) {
+                                                       int j, const Geometry& g) {
   write_geometry(c, g);
   c.relative_velocity = (b.velocity(j) + cross(b.angular_velocity(j), g.lever_b)) -
                         (b.velocity(i) + cross(b.angular_velocity(i), g.lever_a));
@@ -81,8 +100,9 @@ KOKKOS_FORCEINLINE_FUNCTION void write_pair_kinematics(ContactKinematics& c, con
 }
 
 // Contact record of particle i (A) against a wall (B, at rest) of material wall_material.
+template <class Geometry>
 KOKKOS_FORCEINLINE_FUNCTION void write_wall_kinematics(ContactKinematics& c, const ContactBodies& b, int i,
-                                                       int wall_material, const contact::ContactGeometry& g) {
+                                                       int wall_material, const Geometry& g) {
   write_geometry(c, g);
   c.relative_velocity = -(b.velocity(i) + cross(b.angular_velocity(i), g.lever_a));
   c.relative_angular_velocity = -b.angular_velocity(i);

@@ -65,11 +65,10 @@ KOKKOS_FORCEINLINE_FUNCTION PairContactResult evaluate_pair(const NormalModel& m
   out.normal_force = fn_trial > 0.0 ? fn_trial : 0.0;
 
   const Vec3 xi = rotate_onto_tangent_plane(spring, n) + dt * vt;
-  const TangentialForce ft = coulomb_limited_force(xi, vt, r.tangential_stiffness, r.tangential_damping,
-                                                   pair.friction * out.normal_force);
-  out.spring = ft.spring;
-  out.sliding = ft.sliding;
-  out.force_on_b = out.normal_force * n + ft.force;
+  Vec3 ft;
+  coulomb_limit(xi, vt, r.tangential_stiffness, r.tangential_damping, pair.friction * out.normal_force, ft,
+                out.spring, out.sliding);
+  out.force_on_b = out.normal_force * n + ft;
   out.rolling_torque_on_b = constant_rolling_torque(c.relative_angular_velocity, pair.rolling_friction,
                                                     c.effective_radius, out.normal_force);
   return out;
@@ -130,7 +129,8 @@ struct FusedKernelBase {
 };
 
 // One candidate pair s = (i, j) per work item: geometry, kinematics, force,
-// accumulation (fused_contact.hpp for the order).
+// accumulation (fused_contact.hpp for the order). Spheres keep their
+// geometry in a ContactFrame (registers), others read the narrow phase's record.
 template <class NormalModel, bool kSpheres, class ExecutionSpace>
 struct FusedPairKernel : FusedKernelBase<NormalModel> {
   using value_type = FusedTally;
@@ -139,20 +139,24 @@ struct FusedPairKernel : FusedKernelBase<NormalModel> {
     const FusedContactBatch& b = this->batch;
     const int i = b.pairs(s).i, j = b.pairs(s).j;
     if constexpr (kSpheres) {
-      const contact::ContactGeometry g = sphere_pair_geometry(b.bodies, b.box, i, j);
-      apply(s, i, j, g, t);
+      contact::ContactFrame f;
+      if (sphere_pair_frame(b.bodies, b.box, i, j, f))
+        touching(s, i, j, f, t);
+      else
+        b.pair_spring(s) = Vec3{};  // the contact is broken: its tangential spring is forgotten
     } else {
-      apply(s, i, j, b.pair_geometry(s), t);
+      const contact::ContactGeometry& g = b.pair_geometry(s);
+      if (g.in_contact)
+        touching(s, i, j, g, t);
+      else
+        b.pair_spring(s) = Vec3{};
     }
   }
 
-  KOKKOS_FORCEINLINE_FUNCTION void apply(const int s, const int i, const int j,
-                                         const contact::ContactGeometry& g, FusedTally& t) const {
+  template <class Geometry>
+  KOKKOS_FORCEINLINE_FUNCTION void touching(const int s, const int i, const int j, const Geometry& g,
+                                            FusedTally& t) const {
     const FusedContactBatch& b = this->batch;
-    if (!g.in_contact) {
-      b.pair_spring(s) = Vec3{};  // the contact is broken: its tangential spring is forgotten
-      return;
-    }
     ++t.contacts;
     ContactKinematics c;
     write_pair_kinematics(c, b.bodies, i, j, g);
@@ -181,20 +185,24 @@ struct FusedWallKernel : FusedKernelBase<NormalModel> {
     const FusedContactBatch& b = this->batch;
     const int i = slot / b.num_walls, w = slot % b.num_walls;
     if constexpr (kSpheres) {
-      const contact::ContactGeometry g = sphere_wall_geometry(b.bodies, b.walls(w), b.time, i);
-      apply(slot, i, w, g, t);
+      contact::ContactFrame f;
+      if (sphere_wall_frame(b.bodies, b.walls(w), b.time, i, f))
+        touching(slot, i, w, f, t);
+      else
+        b.wall_spring(slot) = Vec3{};
     } else {
-      apply(slot, i, w, b.wall_geometry(slot), t);
+      const contact::ContactGeometry& g = b.wall_geometry(slot);
+      if (g.in_contact)
+        touching(slot, i, w, g, t);
+      else
+        b.wall_spring(slot) = Vec3{};
     }
   }
 
-  KOKKOS_FORCEINLINE_FUNCTION void apply(const int slot, const int i, const int w,
-                                         const contact::ContactGeometry& g, FusedTally& t) const {
+  template <class Geometry>
+  KOKKOS_FORCEINLINE_FUNCTION void touching(const int slot, const int i, const int w, const Geometry& g,
+                                            FusedTally& t) const {
     const FusedContactBatch& b = this->batch;
-    if (!g.in_contact) {
-      b.wall_spring(slot) = Vec3{};
-      return;
-    }
     ++t.contacts;
     ContactKinematics c;
     write_wall_kinematics(c, b.bodies, i, b.walls(w).material, g);

@@ -17,7 +17,7 @@
 
 namespace sqdem::contact_laws {
 
-KOKKOS_INLINE_FUNCTION Vec3 rotate_onto_tangent_plane(const Vec3& spring, const Vec3& normal) {
+KOKKOS_FORCEINLINE_FUNCTION Vec3 rotate_onto_tangent_plane(const Vec3& spring, const Vec3& normal) {
   const double length2 = norm2(spring);
   if (length2 == 0.0) return spring;
   const Vec3 projected = spring - dot(spring, normal) * normal;
@@ -33,19 +33,30 @@ struct TangentialForce {
   bool sliding = false;
 };
 
-// `spring` already on the tangent plane and incremented by v_t dt.
+// `spring` already on the tangent plane and incremented by v_t dt. Results
+// through scalar references (evaluate_pair() keeps them in registers; a
+// struct result merged from two branches is kept on the stack by GCC, and a
+// Vec3 stored as two doubles and reloaded as one 16-byte pair stalls store
+// forwarding).
+KOKKOS_FORCEINLINE_FUNCTION void coulomb_limit(const Vec3& spring, const Vec3& tangential_velocity,
+                                               double stiffness, double damping, double limit, Vec3& force,
+                                               Vec3& new_spring, bool& sliding) {
+  force = -stiffness * spring - damping * tangential_velocity;
+  new_spring = spring;
+  sliding = false;
+  const double magnitude = norm(force);
+  if (magnitude <= limit) return;
+  sliding = true;
+  force *= limit / magnitude;
+  const double elastic = stiffness * norm(spring);
+  if (elastic > limit) new_spring *= limit / elastic;
+}
+
 KOKKOS_INLINE_FUNCTION TangentialForce coulomb_limited_force(const Vec3& spring,
                                                              const Vec3& tangential_velocity,
                                                              double stiffness, double damping, double limit) {
   TangentialForce out;
-  out.spring = spring;
-  out.force = -stiffness * spring - damping * tangential_velocity;
-  const double magnitude = norm(out.force);
-  if (magnitude <= limit) return out;
-  out.sliding = true;
-  out.force *= limit / magnitude;
-  const double elastic = stiffness * norm(spring);
-  if (elastic > limit) out.spring *= limit / elastic;
+  coulomb_limit(spring, tangential_velocity, stiffness, damping, limit, out.force, out.spring, out.sliding);
   return out;
 }
 
