@@ -7,14 +7,20 @@
 //    additions (<= 1 ulp of the result): |error| <= 3e-16 + 2.3e-16 |log2 v|;
 //  - fast_exp2: table entry (1.1e-16), fit (1.5e-16), the last multiply-add
 //    (1.1e-16): relative error <= 4e-16;
-//  - v^e = fast_exp2(e fast_log2(v)) over the bases and exponents the kernels
-//    use (bases 1e-30..8, exponents 1/(n-1), 1/n, n-2, n1/n2-1, 1/n1-1 for
-//    n in [2, 20]): the log2 error times |e|, the rounding of y = e log2 v
-//    and the exp2 error give relative error <= 6e-16 (1 + |y|).
+//  - v^e = pow_log(v, e) (fused fast_log2_split -> fast_exp2_split for
+//    |e| <= 1, else fast_exp2(e fast_log2(v))) over the bases and exponents
+//    the kernels use (bases 1e-30..8, exponents 1/(n-1), 1/n, n-2, n1/n2-1,
+//    1/n1-1 for n in [2, 20]): the log2 error times |e|, the rounding of
+//    y = e log2 v and the exp2 error give relative error <= 6e-16 (1 + |y|);
+//  - products of powers v1^c1 v2^c2 (|c1| + |c2| <= 1.5, as the support
+//    point's 1/sigma and outer factor) through fast_exp2_split: the same
+//    bound with |y| replaced by |c1 log2 v1| + |c2 log2 v2| (the terms'
+//    roundings, which a cancelling sum keeps).
 // These are ~3x glibc's errors; test_nested_exponent.cpp bounds the kernels
 // built on them (1e-13, unchanged).
 #include <gtest/gtest.h>
 #include <sqdem/geometry/exp2_log2.hpp>
+#include <sqdem/geometry/nested_exponent.hpp>  // pow_log
 
 #include <cmath>
 #include <cstdio>
@@ -83,12 +89,35 @@ TEST(FastExp2Log2, PowersOfTheKernelsMatchLongDoublePow) {
     const double y = e * fast_log2(v);
     const long double ref = powl(static_cast<long double>(v), static_cast<long double>(e));
     if (ref < 0x1p-1000L) continue;  // near the subnormal range: no relative precision in any double pow
-    const double rel = static_cast<double>(fabsl(static_cast<long double>(fast_exp2(y)) - ref) / ref);
+    const double rel = static_cast<double>(fabsl(static_cast<long double>(pow_log(v, e)) - ref) / ref);
     const double bound = 6e-16 * (1.0 + std::fabs(y));
     ASSERT_LE(rel, bound) << "v = " << v << " e = " << e;
     worst = std::max(worst, rel / bound);
   }
-  std::printf("fast_exp2(e fast_log2(v)): worst error %.2f of its bound\n", worst);
+  std::printf("pow_log(v, e): worst error %.2f of its bound\n", worst);
+}
+
+TEST(FastExp2Log2, ProductsOfPowersThroughTheSplitExponential) {
+  std::mt19937_64 rng(19);
+  std::uniform_real_distribution<double> L(std::log2(1e-30), 3.0), C(-1.0, 1.0);
+  double worst = 0.0;
+  for (int k = 0; k < 1000000; ++k) {
+    const double v1 = std::exp2(L(rng)), v2 = std::exp2(L(rng));
+    const double c1 = C(rng), c2 = 0.5 * C(rng);  // |c1| + |c2| <= 1.5
+    const Log2Split l1 = fast_log2_split(v1), l2 = fast_log2_split(v2);
+    const double hi = c1 * l1.hi + c2 * l2.hi, lo = c1 * l1.lo + c2 * l2.lo;
+    const long double ref = powl(static_cast<long double>(v1), static_cast<long double>(c1)) *
+                            powl(static_cast<long double>(v2), static_cast<long double>(c2));
+    const double rel =
+        static_cast<double>(fabsl(static_cast<long double>(fast_exp2_split(hi, lo)) - ref) / ref);
+    // Each term's rounding counts (the terms may cancel in y): |c1 log2 v1| + |c2 log2 v2|.
+    const double bound = 6e-16 * (1.0 + std::fabs(c1 * (l1.hi + l1.lo)) + std::fabs(c2 * (l2.hi + l2.lo)));
+    ASSERT_LE(rel, bound) << "v1 = " << v1 << " c1 = " << c1 << " v2 = " << v2 << " c2 = " << c2;
+    worst = std::max(worst, rel / bound);
+  }
+  std::printf("fast_exp2_split products: worst error %.2f of its bound\n", worst);
+  EXPECT_EQ(fast_exp2_split(3.0, 0.0), 8.0);
+  EXPECT_EQ(fast_exp2_split(-1100.0, 0.0), std::exp2(-1100.0));
 }
 
 }  // namespace

@@ -7,11 +7,14 @@
 //   fast_log2: v = m 2^k, m in [1, 2); c = 1 + i/128 the nearest table point
 //     (i = 0..128); r = (m - c)/c, |r| <= 1/256 (m - c is exact);
 //     log2 v = k + log2 c + r q(r), q a degree-4 Chebyshev fit.
-//     Absolute error <= ~2e-16 + ulp(log2 v) / 2 (measured in
+//     Absolute error <= 3e-16 + 2.3e-16 |log2 v| (about 1 ulp; asserted in
 //     tests/unit/geometry/test_exp2_log2.cpp against long double).
 //   fast_exp2: x = (k + j/128) + f, |f| <= 1/256 (f exact);
 //     2^x = 2^k 2^(j/128) (1 + f q(f)), q a degree-3 Chebyshev fit.
-//     Relative error <= ~3e-16 (~3 ulp).
+//     Relative error <= 4e-16 (measured 3.5e-16).
+//   fast_log2_split / fast_exp2_split: the same logarithm as two parts and
+//     an exponential that reduces only the table part, for powers and
+//     products of powers on a shorter dependency chain (see there).
 // In a power exp2(e log2 v) these add ~|e| 2e-16 + 3e-16 relative to the
 // rounding of e log2 v the glibc path has as well; the kernels stay within
 // their 1e-13 bound (test_nested_exponent.cpp). Zero, subnormal, infinite and
@@ -34,6 +37,9 @@ inline constexpr double kLog2Poly[5] = {1.4426950408889634, -0.72134752042698647
 // 2^f - 1 = f q(f), |f| <= 1/256: fit error 1.515e-16 absolute
 inline constexpr double kExp2Poly[4] = {0.69314718055990654, 0.24022650695909623, 0.055504129010221885,
                                         0.0096181314593457683};
+// 2^f - 1 = f q(f), |f| <= 0.0125: fit error 3.706e-17 absolute (fast_exp2_split)
+inline constexpr double kExp2WidePoly[5] = {0.69314718055994529, 0.24022650695792552, 0.055504108664705586,
+                                            0.0096181591926889458, 0.0013333587918555108};
 // {1/c_i, log2 c_i}, c_i = 1 + i/128
 inline constexpr double kLog2Table[129][2] = {
     {1, 0},
@@ -298,11 +304,17 @@ inline constexpr double kExp2Table[128] = {
     1.9891988469672663,
 };
 
-KOKKOS_FORCEINLINE_FUNCTION double fast_log2(double v) {
+// log2 v = hi + lo: hi = k + log2 c (integer and table parts, ready before
+// the polynomial), lo = r q(r) with |lo| <= log2(1 + 1/256) < 0.0057.
+struct Log2Split {
+  double hi = 0.0, lo = 0.0;
+};
+
+KOKKOS_FORCEINLINE_FUNCTION Log2Split fast_log2_split(double v) {
   std::uint64_t bits;
   std::memcpy(&bits, &v, sizeof bits);
   const int biased = static_cast<int>(bits >> 52);  // sign bit included: negative v goes to std::log2
-  if (biased == 0 || biased >= 0x7ff) return std::log2(v);
+  if (biased == 0 || biased >= 0x7ff) return {std::log2(v), 0.0};
   // i = round(128 (m - 1)) in 0..128 from the top 8 mantissa bits, and
   // c = 1 + i/128 by integer operations (off the floating-point chain; c = 2
   // for i = 128 carries into the exponent field). m in [1, 1 + 1/256) takes
@@ -317,7 +329,12 @@ KOKKOS_FORCEINLINE_FUNCTION double fast_log2(double v) {
   const double r2 = r * r;
   const double q =
       (kLog2Poly[0] + r * kLog2Poly[1]) + r2 * ((kLog2Poly[2] + r * kLog2Poly[3]) + r2 * kLog2Poly[4]);
-  return (static_cast<double>(biased - 1023) + kLog2Table[i][1]) + r * q;
+  return {static_cast<double>(biased - 1023) + kLog2Table[i][1], r * q};
+}
+
+KOKKOS_FORCEINLINE_FUNCTION double fast_log2(double v) {
+  const Log2Split l = fast_log2_split(v);
+  return l.hi + l.lo;
 }
 
 KOKKOS_FORCEINLINE_FUNCTION double fast_exp2(double x) {
@@ -336,6 +353,32 @@ KOKKOS_FORCEINLINE_FUNCTION double fast_exp2(double x) {
   std::memcpy(&scale, &sbits, sizeof scale);
   const double f2 = f * f;
   const double p = f * ((kExp2Poly[0] + f * kExp2Poly[1]) + f2 * (kExp2Poly[2] + f * kExp2Poly[3]));
+  return scale + scale * p;
+}
+
+// 2^(hi + lo) for |lo| <= 0.0086 (1.5 times the lo of fast_log2_split: a
+// power v^e, |e| <= 1, or a product of powers with sum |c_j| <= 1.5 is
+// exp2(sum c_j hi_j, sum c_j lo_j)). Only hi is reduced, f = (hi - K/128) + lo,
+// |f| < 0.0125, with a degree-5 fit (error 3.7e-17): the reduction runs while
+// the logarithms' polynomials still do, a shorter chain than
+// fast_exp2(e fast_log2(v)). Same error bound as fast_exp2.
+KOKKOS_FORCEINLINE_FUNCTION double fast_exp2_split(double hi, double lo) {
+  if (!(std::fabs(hi) < 1000.0)) return std::exp2(hi + lo);
+  constexpr double shift = 6755399441055744.0;  // 1.5 * 2^52
+  const double kd = hi * 128.0 + shift;
+  std::uint64_t kbits;
+  std::memcpy(&kbits, &kd, sizeof kbits);
+  const double f = (hi - (kd - shift) * (1.0 / 128.0)) + lo;
+  const std::uint64_t ki = kbits - std::uint64_t{0x4338000000000000ULL};
+  const int j = static_cast<int>(ki & 127);
+  double scale = kExp2Table[j];
+  std::uint64_t sbits;
+  std::memcpy(&sbits, &scale, sizeof sbits);
+  sbits += (ki >> 7) << 52;
+  std::memcpy(&scale, &sbits, sizeof scale);
+  const double f2 = f * f;
+  const double p = f * ((kExp2WidePoly[0] + f * kExp2WidePoly[1]) +
+                        f2 * ((kExp2WidePoly[2] + f * kExp2WidePoly[3]) + f2 * kExp2WidePoly[4]));
   return scale + scale * p;
 }
 

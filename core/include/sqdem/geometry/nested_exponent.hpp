@@ -39,15 +39,22 @@ struct NestedSupport {
 };
 
 namespace detail {
-// v^e for v >= 0 as exp2(e log2 v) with the inline fast_log2 / fast_exp2
-// (exp2_log2.hpp): a caller can share a logarithm between powers of the
-// same base. The rounding of e log2 v (|e log2 v| ulp of its size) and the
-// two approximations add <= ~(1 + |e log2 v|) 4e-16 relative to the result:
+// v^e for v >= 0 as exp2(e log2 v) with the inline approximations of
+// exp2_log2.hpp (split form for |e| <= 1): a caller can share a logarithm
+// between powers of the same base. The rounding of e log2 v (|e log2 v| ulp
+// of its size) and the approximations add <= (1 + |e log2 v|) 6e-16 relative
+// to the result (test_exp2_log2.cpp):
 // ~1e-14 for the O(1e-10) components of a nearly axis-aligned normal, whose
 // absolute contribution is negligible (tests/unit/geometry/test_nested_exponent.cpp
 // bounds the kernels against long-double pow). 0^e = 0 for e > 0, 0^0 = 1.
 KOKKOS_FORCEINLINE_FUNCTION double pow_log(double v, double e) {  // inline: independent powers overlap
-  if (v > 0.0) return fast_exp2(e * fast_log2(v));
+  if (v > 0.0) {
+    if (std::fabs(e) <= 1.0) {  // fused: the exponential's reduction overlaps the logarithm's polynomial
+      const Log2Split l = fast_log2_split(v);
+      return fast_exp2_split(e * l.hi, e * l.lo);
+    }
+    return fast_exp2(e * fast_log2(v));
+  }
   return e == 0.0 ? 1.0 : 0.0;
 }
 
@@ -98,20 +105,19 @@ struct RuntimePowers {
     p.tB = pow_log(B, e2);
     p.tC = pow_log(C, e1);
     p.S2 = A * p.tA + B * p.tB;
-    double lP = 0.0, lsigma2 = 0.0;
-    if (p.S2 > 0.0) {  // log2 P = log2 S2 - log2 sigma2: one logarithm for sigma2, P and tP
-      const double lS2 = fast_log2(p.S2);
-      lsigma2 = lS2 * i2;
-      lP = lS2 - lsigma2;
-      p.sigma2 = fast_exp2(lsigma2);
-      p.P = fast_exp2(lP);
-      p.tP = fast_exp2(e1 * lP);
+    const double cP = 1.0 - i2, cO = e1 * cP - i2;  // log2 P = cP log2 S2; outer = S2^cO / sigma
+    Log2Split lS2;
+    if (p.S2 > 0.0) {  // one logarithm for sigma2, P and tP
+      lS2 = fast_log2_split(p.S2);
+      p.sigma2 = fast_exp2_split(i2 * lS2.hi, i2 * lS2.lo);
+      p.P = fast_exp2_split(cP * lS2.hi, cP * lS2.lo);
+      p.tP = fast_exp2_split(e1 * cP * lS2.hi, e1 * cP * lS2.lo);
     }
     p.S = p.P * p.tP + C * p.tC;
     if (p.S > 0.0) {
-      const double lsigma = fast_log2(p.S) * i1;
-      p.inv_sigma = fast_exp2(-lsigma);
-      if (p.S2 > 0.0) p.outer = fast_exp2(e1 * lP - lsigma2 - lsigma);
+      const Log2Split lS = fast_log2_split(p.S);
+      p.inv_sigma = fast_exp2_split(-i1 * lS.hi, -i1 * lS.lo);
+      if (p.S2 > 0.0) p.outer = fast_exp2_split(cO * lS2.hi - i1 * lS.hi, cO * lS2.lo - i1 * lS.lo);
     }
     return p;
   }
