@@ -6,6 +6,16 @@
 namespace sqdem::contact {
 namespace {
 
+// A hint to start loading memory that is read a few pairs later (host
+// compilers; a no-op on device builds). Never faults, whatever the address.
+KOKKOS_INLINE_FUNCTION void prefetch(const void* address) {
+#if defined(__GNUC__) && !defined(__CUDA_ARCH__) && !defined(__HIP_DEVICE_COMPILE__)
+  __builtin_prefetch(address);
+#else
+  (void)address;
+#endif
+}
+
 // Reduction functor: evaluates one pair and folds its result into the
 // counters (a struct-valued reduction needs init/join).
 struct NarrowPhaseKernel {
@@ -20,8 +30,18 @@ struct NarrowPhaseKernel {
   // this kernel has already run when it calls superquadric_contact().
   NewtonOptions solve_options;
   Kokkos::View<const Mat3*> rotation, moment;  // per particle (NarrowPhaseWorkspace)
+  int num_pairs = 0;
+  static constexpr int kAhead = 4;  // pairs take ~50-200 ns each: enough to cover a miss
 
   KOKKOS_INLINE_FUNCTION void operator()(const int k, ContactCounters& c) const {
+    // Partner j is a random access (particles are stored in insertion
+    // order): start loading the data of the pair kAhead places on now, so
+    // that its misses overlap this pair's solve instead of stalling it.
+    if (k + kAhead < num_pairs) {
+      const CandidatePair next = pairs(k + kAhead);
+      prefetch_particle(next.i);
+      prefetch_particle(next.j);
+    }
     const int i = pairs(k).i, j = pairs(k).j;
     const int si = p.shape_id(i), sj = p.shape_id(j);
     const Vec3 xa = p.position(i);
@@ -76,6 +96,13 @@ struct NarrowPhaseKernel {
     ContactGeometry& g = results(k);  // written in place, not returned and copied
     superquadric_contact_into(A, B, state, solve_options, g);
     c.add(g);
+  }
+
+  KOKKOS_INLINE_FUNCTION void prefetch_particle(const int q) const {
+    prefetch(&p.position(q));
+    prefetch(&rotation(q));
+    prefetch(&moment(q));
+    prefetch(reinterpret_cast<const char*>(&moment(q)) + sizeof(Mat3) - 1);  // its last cache line
   }
 
   // A pair found apart without a solve: only the leading fields of its
@@ -144,7 +171,7 @@ ContactCounters run_narrow_phase(const Kokkos::View<const CandidatePair*>& pairs
   ContactCounters counters;
   Kokkos::parallel_reduce("sqdem::contact::narrow_phase", num_pairs,
                           NarrowPhaseKernel{pairs, particles, box, states, results, options, solve_options,
-                                            workspace.rotation, workspace.moment},
+                                            workspace.rotation, workspace.moment, num_pairs},
                           counters);
   return counters;
 }
