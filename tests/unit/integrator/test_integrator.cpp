@@ -5,6 +5,7 @@
 // and the error reporting of the batch API.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -135,6 +136,39 @@ TEST(Integrator, InertiaClassification) {
   EXPECT_EQ(dem::classify_inertia({3.0, 3.0, 1.0}, 1e-12).axis, 2);
   EXPECT_EQ(dem::classify_inertia({1.0, 2.0, 3.0}, 1e-12).path, RotationPath::kSplitting);
   EXPECT_EQ(dem::classify_inertia({1.0, 1.0 + 1e-9, 3.0}, 1e-12).path, RotationPath::kSplitting);
+}
+
+// The half-turn series of half_turn() against long-double sin/cos over the
+// whole series range (phi < 0.02) and across the switch to std::sin/cos: the
+// omitted Taylor terms are < 7e-19, so what remains is the rounding of a few
+// operations, hence 4 ulps.
+TEST(Integrator, HalfTurnSeriesMatchesSinCos) {
+  double worst_cos = 0.0, worst_sinc = 0.0;
+  for (int k = 0; k <= 20000; ++k) {
+    const double phi = 0.03 * k / 20000.0;  // beyond the switch at 0.02 too
+    const dem::HalfTurn t = dem::half_turn(phi * phi);
+    const long double p = phi;
+    const long double c = std::cos(p), sinc = phi > 0.0 ? std::sin(p) / p : 1.0L;
+    worst_cos = std::max(worst_cos, static_cast<double>(std::fabs(t.cos_half - c) / c));
+    worst_sinc = std::max(worst_sinc, static_cast<double>(std::fabs(t.sinc_half - sinc) / sinc));
+  }
+  EXPECT_LE(worst_cos, 4 * kEps);
+  EXPECT_LE(worst_sinc, 4 * kEps);
+  // turn_quaternion(v, h) is the turn by |v| h about v: unit, and equal to
+  // Quat::from_axis_angle (the sin/cos route) to a few ulps.
+  const Vec3 v{0.3, -1.2, 0.7};
+  for (const double h : {0.0, 1e-6, 1e-3, 1e-2, 0.5}) {
+    const Quat q = dem::turn_quaternion(v, h);
+    const Quat ref = h > 0.0 ? Quat::from_axis_angle(v, norm(v) * h) : Quat{1.0, 0.0, 0.0, 0.0};
+    EXPECT_LE(quat_distance(q, ref), 8 * kEps) << h;
+    EXPECT_NEAR(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, 4 * kEps) << h;
+  }
+  // renormalized(): the first-order inverse root near unit length and the
+  // exact division far from it both give |q| = 1 to an ulp or two.
+  for (const double scale : {1.0 + 3e-16, 1.0 - 5e-16, 1.0 + 1e-11, 1.3}) {
+    const Quat q = dem::renormalized(Quat{0.5 * scale, -0.5 * scale, 0.5 * scale, 0.5 * scale});
+    EXPECT_NEAR(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, 4 * kEps) << scale;
+  }
 }
 
 // Asymmetric torque-free top (1 : 2 : 3) tumbling near the intermediate

@@ -91,13 +91,61 @@ KOKKOS_INLINE_FUNCTION double rotational_energy(const Vec3& inertia, const Vec3&
   return 0.5 * dot(L_body, elementwise_divide(L_body, inertia));
 }
 
+// cos(phi) and sin(phi)/phi from phi^2, phi the half angle of a turn: the
+// rotation quaternion of a turn by theta about the unit axis u is
+// [cos(phi), sin(phi) u], phi = theta/2, and with u = v/|v| the vector part
+// sin(phi)/phi (phi/|v|) v needs neither the root of |v|^2 nor sin/cos.
+// A DEM step turns a particle by ~1e-4 rad, so below phi = 0.02 (phi^2 <
+// 4e-4) both come from their Taylor series to phi^6; the first omitted
+// terms, phi^8/8! and phi^8/9!, are < 7e-19, below half an ulp of 1.
+// Larger turns take std::sin / std::cos.
+struct HalfTurn {
+  double cos_half = 1.0;   // cos(phi)
+  double sinc_half = 1.0;  // sin(phi)/phi
+};
+
+KOKKOS_INLINE_FUNCTION HalfTurn half_turn(double phi2) {
+  HalfTurn t;
+  if (phi2 < 4e-4) {
+    t.cos_half = 1.0 - phi2 * (1.0 / 2.0 - phi2 * (1.0 / 24.0 - phi2 * (1.0 / 720.0)));
+    t.sinc_half = 1.0 - phi2 * (1.0 / 6.0 - phi2 * (1.0 / 120.0 - phi2 * (1.0 / 5040.0)));
+  } else {
+    const double phi = std::sqrt(phi2);
+    t.cos_half = std::cos(phi);
+    t.sinc_half = std::sin(phi) / phi;
+  }
+  return t;
+}
+
+// Rotation quaternion of a turn by |v| h about v (v any vector, h >= 0).
+KOKKOS_INLINE_FUNCTION Quat turn_quaternion(const Vec3& v, double h) {
+  const double half = 0.5 * h;
+  const HalfTurn t = half_turn(norm2(v) * half * half);
+  const double k = t.sinc_half * half;
+  return {t.cos_half, k * v.x, k * v.y, k * v.z};
+}
+
+// q / |q|. A product of unit quaternions is off unit length by a few
+// ulps, |q|^2 = 1 + e with |e| ~ 1e-16: then 1/|q| = 1 - e/2 + O(e^2) (one
+// Newton step for the inverse root, error 3 e^2 / 8 < 1e-30) replaces the
+// sqrt and the division that ended every particle's dependency chain
+// (~15% of the integration time). Anything further off is divided exactly.
+KOKKOS_INLINE_FUNCTION Quat renormalized(const Quat& q) {
+  const double n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
+  const double e = n2 - 1.0;
+  const double inv = (e < 1e-10 && e > -1e-10) ? 1.0 - 0.5 * e : 1.0 / std::sqrt(n2);
+  return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
+}
+
 // Exact flow of H_k = L_k^2 / (2 I_k) over a body-axis rotation by theta
 // (theta = L_k h / I_k): the body angular momentum turns by -theta about
 // body axis k (dL/dt = L x Omega) and the orientation by +theta
 // (q <- q (x) [cos theta/2, sin theta/2 e_k]). L_world = M(q) L_body is
 // unchanged. The caller renormalises q.
 KOKKOS_INLINE_FUNCTION void rotate_about_body_axis(int axis, double theta, Vec3& L_body, Quat& q) {
-  const double c = std::cos(0.5 * theta), s = std::sin(0.5 * theta);
+  const double half = 0.5 * theta;
+  const HalfTurn t = half_turn(half * half);
+  const double c = t.cos_half, s = t.sinc_half * half;
   const double cos_t = c * c - s * s, sin_t = 2.0 * s * c;
   const int j = (axis + 1) % 3, k = (axis + 2) % 3;  // cyclic: (x,y,z), (y,z,x), (z,x,y)
   const double Lj = L_body[j], Lk = L_body[k];
@@ -120,7 +168,7 @@ KOKKOS_INLINE_FUNCTION void free_rotation_splitting(const Vec3& inertia, double 
   rotate_about_body_axis(2, L_body.z * dt / inertia.z, L_body, q);
   rotate_about_body_axis(1, L_body.y * h / inertia.y, L_body, q);
   rotate_about_body_axis(0, L_body.x * h / inertia.x, L_body, q);
-  q = normalized(q);
+  q = renormalized(q);
 }
 
 // Exact free rotation of an axisymmetric body (moments i_perp, i_perp, i_axis
@@ -132,15 +180,14 @@ KOKKOS_INLINE_FUNCTION void free_rotation_splitting(const Vec3& inertia, double 
 KOKKOS_INLINE_FUNCTION void free_rotation_axisymmetric(int axis, double i_perp, double i_axis, double dt,
                                                        Vec3& L_body, Quat& q) {
   const Vec3 L_world = rotation_matrix(q) * L_body;
-  const double L = norm(L_world);
-  q = Quat::from_axis_angle(L_world, L * dt / i_perp) * q;
+  q = turn_quaternion(L_world, dt / i_perp) * q;
   rotate_about_body_axis(axis, L_body[axis] * (1.0 / i_axis - 1.0 / i_perp) * dt, L_body, q);
-  q = normalized(q);
+  q = renormalized(q);
 }
 
 // Exact free rotation of a sphere: a fixed world axis at the constant rate omega.
 KOKKOS_INLINE_FUNCTION void free_rotation_sphere(const Vec3& omega_world, double dt, Quat& q) {
-  q = normalized(Quat::from_axis_angle(omega_world, norm(omega_world) * dt) * q);
+  q = renormalized(turn_quaternion(omega_world, dt) * q);
 }
 
 // Per-particle kick-drift-kick with precomputed constants (trivially
@@ -155,7 +202,7 @@ struct RigidBodyStepper {
                                                         const Vec3& force, const Vec3& torque, double mass,
                                                         const Vec3& inertia) const {
     const double h = 0.5 * dt;
-    v += (force / mass + gravity) * h;
+    v += (force * (1.0 / mass) + gravity) * h;
     x += v * dt;
     const InertiaClass c =
         symmetric_shortcuts ? classify_inertia(inertia, symmetry_tolerance) : InertiaClass{};
@@ -177,7 +224,7 @@ struct RigidBodyStepper {
   KOKKOS_INLINE_FUNCTION void second_half_kick(Vec3& v, Vec3& omega, const Quat& q, const Vec3& force,
                                                const Vec3& torque, double mass, const Vec3& inertia) const {
     const double h = 0.5 * dt;
-    v += (force / mass + gravity) * h;
+    v += (force * (1.0 / mass) + gravity) * h;
     const InertiaClass c =
         symmetric_shortcuts ? classify_inertia(inertia, symmetry_tolerance) : InertiaClass{};
     if (c.path == RotationPath::kSphere) {
