@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "registered_contact_law.hpp"  // make_contact_law()
 #include "sqdem/contact_law.hpp"
 #include "sqdem/deck.hpp"
 #include "sqdem/registry.hpp"
@@ -16,14 +17,6 @@ namespace sqdem::test {
 static_assert(
     Kokkos::SpaceAccessibility<Kokkos::HostSpace, Kokkos::DefaultExecutionSpace::memory_space>::accessible,
     "contact-law test harness needs host-accessible default memory");
-
-inline std::unique_ptr<ContactLaw> make_contact_law(const std::string& name, const std::string& extra = "") {
-  Schema wrapper("test", "test");
-  wrapper.model("contact", "contact", std::nullopt, "law").is_required();
-  const auto deck =
-      Deck::load_string("contact: {model: " + name + extra + "}", "test.yaml", wrapper, Registry::global());
-  return Registry::global().create<ContactLaw>("contact", deck.root().section("contact"));
-}
 
 inline ContactMaterial material(double density, double young, double poisson, double restitution,
                                 double friction, double rolling_friction = 0.0) {

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "registered_contact_law.hpp"
 #include "sqdem/contact_laws/fused_contact.hpp"
 #include "sqdem/contact_laws/material_pair.hpp"
 #include "sqdem/deck.hpp"
@@ -34,13 +35,7 @@ namespace {
 
 using namespace sqdem;
 
-std::shared_ptr<ContactLaw> registered_law(const std::string& name) {
-  Schema wrapper("test", "test");
-  wrapper.model("contact", "contact", std::nullopt, "law").is_required();
-  const Deck deck =
-      Deck::load_string("contact: {model: " + name + "}", "test.yaml", wrapper, Registry::global());
-  return Registry::global().create<ContactLaw>("contact", deck.root().section("contact"));
-}
+std::shared_ptr<ContactLaw> registered_law(const std::string& name) { return test::make_contact_law(name); }
 
 // A law written against the plugin interface as a third party would: it
 // implements compute() only (here by forwarding to a registered law), so

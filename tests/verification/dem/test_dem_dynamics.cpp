@@ -11,6 +11,7 @@
 
 #include <cmath>
 
+#include "registered_contact_law.hpp"
 #include "sqdem/deck.hpp"
 #include "sqdem/dem/dem_solver.hpp"
 #include "sqdem/dem/insertion.hpp"
@@ -21,13 +22,7 @@ namespace {
 
 using namespace sqdem;
 
-std::shared_ptr<ContactLaw> law(const std::string& name) {
-  Schema wrapper("test", "test");
-  wrapper.model("contact", "contact", std::nullopt, "law").is_required();
-  const Deck deck =
-      Deck::load_string("contact: {model: " + name + "}", "test.yaml", wrapper, Registry::global());
-  return Registry::global().create<ContactLaw>("contact", deck.root().section("contact"));
-}
+std::shared_ptr<ContactLaw> law(const std::string& name) { return test::make_contact_law(name); }
 
 struct Body {
   geometry::SuperQuadric shape;
