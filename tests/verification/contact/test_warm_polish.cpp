@@ -143,6 +143,55 @@ TEST(WarmPolish, SeparatedPairIsNotReportedFromStaleState) {
   }
 }
 
+// Touching again after separation: a pair in contact is pulled apart (the
+// warm polish certifies the gap), then, after a small turn of B, pushed back
+// into contact along the same direction. The state still holds the last
+// midway point and normal, and the call restarts the warm polish from them.
+// Its result must equal a cold solve of the same configuration (bounds of
+// AgreesWithColdSolveAfterManySmallMotions: 1e-9 relative + 1e-12 d_v,
+// 1e-6 rad), and most such calls must be decided by the restart, or the
+// test would not test that path. Super-quadric families only (ellipsoid
+// pairs keep their own path, no restart).
+TEST(WarmPolish, RestartAfterSeparationEqualsColdSolve) {
+  std::mt19937_64 rng(2718);
+  for (const Family& fam : families()) {
+    if (!fam.superquadric && fam.exponent == 2.0) continue;
+    int tried = 0, restarted = 0;
+    double worst_rel = 0.0, worst_angle = 0.0;
+    for (int p = 0; p < 300; ++p) {
+      PosedShape A, B;
+      const Vec3 u = testing::random_unit(rng);
+      testing::draw_pair(fam, 0.0, rng, A, B);
+      testing::place_pair(A, B, u, testing::log_uniform(rng, 1e-4, 1e-2));
+      PairState state;
+      ASSERT_TRUE(superquadric_contact(A, B, state).in_contact);
+      testing::place_pair(A, B, u, -testing::log_uniform(rng, 1e-6, 1e-3));
+      const ContactGeometry apart = superquadric_contact(A, B, state);
+      ASSERT_FALSE(apart.in_contact);
+      if (!(apart.status & kWarmPolish)) continue;  // separated by the full method: no normal kept
+      ++tried;
+      B.R = rotation_matrix(Quat::from_axis_angle(testing::random_unit(rng), 1e-3)) * B.R;
+      testing::place_pair(A, B, u, testing::log_uniform(rng, 1e-4, 1e-2));
+      const ContactGeometry warm = superquadric_contact(A, B, state);
+      PairState fresh;
+      const ContactGeometry cold = superquadric_contact(A, B, fresh);
+      ASSERT_TRUE(cold.in_contact);
+      ASSERT_TRUE(warm.in_contact) << fam.name << " pair " << p;
+      ASSERT_FALSE(warm.status & kUnresolved);
+      EXPECT_NEAR(warm.overlap, cold.overlap, 1e-9 * cold.overlap + 1e-12) << fam.name << " pair " << p;
+      EXPECT_LT(angle_between(warm.normal, cold.normal), 1e-6) << fam.name << " pair " << p;
+      EXPECT_TRUE(state.valid);
+      restarted += (warm.status & kWarmPolish) ? 1 : 0;
+      worst_rel = std::max(worst_rel, std::fabs(warm.overlap - cold.overlap) / cold.overlap);
+      worst_angle = std::max(worst_angle, angle_between(warm.normal, cold.normal));
+    }
+    std::printf("%-26s touching again: %d of %d decided by the restarted polish, max rel %.1e, angle %.1e\n",
+                fam.name.c_str(), restarted, tried, worst_rel, worst_angle);
+    EXPECT_GT(tried, 150) << fam.name;
+    EXPECT_GT(restarted, tried / 2) << fam.name;
+  }
+}
+
 // The contact jumps: B is re-oriented at random and placed in contact along
 // another random direction. The warm call must find the new contact, equal
 // to a cold solve (bounds as above), whether the polish converges there

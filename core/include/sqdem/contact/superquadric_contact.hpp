@@ -129,33 +129,45 @@ KOKKOS_INLINE_FUNCTION double gauge_value(const PosedShape& b, const Vec3& X) {
 }
 
 // Solve the 4x4 system M y = r in place (Gaussian elimination, partial
-// pivoting). False if M is numerically singular.
+// pivoting). False if M is numerically singular (a pivot <= 1e-300).
+// Latency matters here (it sits on the warm polish's dependent chain): one
+// division per pivot, its reciprocal reused by the elimination and the back
+// substitution (4 divisions, was 10), and the pivot row brought up by
+// compare-and-swap with each row below (selects, no data-dependent branch
+// or indexing, so M stays in registers). The pivot is the same as the
+// classic search's (the largest |M[i][c]|, the first of equals), so the
+// results differ only by the rounding of x * (1/p) against x / p.
+KOKKOS_INLINE_FUNCTION void swap_rows_if(bool s, double (&a)[4], double& ra, double (&b)[4], double& rb,
+                                         int from) {
+  for (int j = from; j < 4; ++j) {
+    const double t = a[j];
+    a[j] = s ? b[j] : t;
+    b[j] = s ? t : b[j];
+  }
+  const double t = ra;
+  ra = s ? rb : t;
+  rb = s ? t : rb;
+}
+
 KOKKOS_INLINE_FUNCTION bool solve4(double M[4][4], double r[4]) {
+  double inv[4];
+  bool regular = true;
   for (int c = 0; c < 4; ++c) {
-    int p = c;
     for (int i = c + 1; i < 4; ++i)
-      if (std::fabs(M[i][c]) > std::fabs(M[p][c])) p = i;
-    if (!(std::fabs(M[p][c]) > 1e-300)) return false;
-    if (p != c) {
-      for (int j = 0; j < 4; ++j) {
-        const double t = M[c][j];
-        M[c][j] = M[p][j];
-        M[p][j] = t;
-      }
-      const double t = r[c];
-      r[c] = r[p];
-      r[p] = t;
-    }
+      swap_rows_if(std::fabs(M[i][c]) > std::fabs(M[c][c]), M[c], r[c], M[i], r[i], c);
+    regular = regular && std::fabs(M[c][c]) > 1e-300;
+    inv[c] = 1.0 / M[c][c];
     for (int i = c + 1; i < 4; ++i) {
-      const double f = M[i][c] / M[c][c];
-      for (int j = c; j < 4; ++j) M[i][j] -= f * M[c][j];
+      const double f = M[i][c] * inv[c];
+      for (int j = c + 1; j < 4; ++j) M[i][j] -= f * M[c][j];
       r[i] -= f * r[c];
     }
   }
+  if (!regular) return false;
   for (int c = 3; c >= 0; --c) {
     double s = r[c];
     for (int j = c + 1; j < 4; ++j) s -= M[c][j] * r[j];
-    r[c] = s / M[c][c];
+    r[c] = s * inv[c];
   }
   return true;
 }
@@ -683,6 +695,26 @@ KOKKOS_INLINE_FUNCTION void superquadric_contact_into(const PosedShape& A, const
       g.status = kRejectedByObb;
       return;
     }
+  }
+  // Touching again after the warm polish certified separation (and the
+  // certificate failed, or OBB did not reject): the state still holds that
+  // pair's last midway point and contact normal (a cold solve that ends
+  // separated stores a zero normal), so restart the warm polish from them,
+  // with its certificates (contact only from a point inside both bodies and
+  // a converged polish, separation only from a gap), before paying a cold
+  // solve. Here, after the quick decisions, so that the batch driver (which
+  // makes them itself) takes the same path. Super-quadric pairs only: the
+  // ellipsoid branch keeps its own path.
+  const bool super_quadric_pair = A.shape.kind() == geometry::ShapeKind::SuperQuadric ||
+                                  B.shape.kind() == geometry::ShapeKind::SuperQuadric;
+  if (opt.use_warm_start && opt.use_warm_polish && !state.valid && super_quadric_pair &&
+      norm2(state.normal_in_a) > 0.0) {
+    g.status |= kWarmStarted;
+    if (detail::warm_polish_contact(A, B, state, opt, g)) {
+      g.status |= kWarmPolish;
+      return;
+    }
+    g.status |= kWarmMiss;
   }
   const double L = 0.5 * reach;      // length scale of the residual
   const double max_step = 0.25 * L;  // trust radius (0.5 L left 1% of cold n = 8 solves to fallbacks)
