@@ -415,13 +415,17 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
     const double det = S[0][0] * S[1][1] - S[0][1] * S[1][0];
     if (!(std::fabs(det) > 0.0)) break;
     const double v[2] = {WA[0][0] * r[0] + WA[0][1] * r[1], WA[1][0] * r[0] + WA[1][1] * r[1]};
-    const double y[2] = {(S[1][1] * v[0] - S[0][1] * v[1]) / det, (S[0][0] * v[1] - S[1][0] * v[0]) / det};
+    // One reciprocal of det, and the turn's length compared squared (no
+    // root): both on the dependent chain of every polish step.
+    const double inv_det = 1.0 / det;
+    const double y[2] = {(S[1][1] * v[0] - S[0][1] * v[1]) * inv_det,
+                         (S[0][0] * v[1] - S[1][0] * v[0]) * inv_det};
     const double step[2] = {-(WB[0][0] * y[0] + WB[0][1] * y[1]), -(WB[1][0] * y[0] + WB[1][1] * y[1])};
-    const double len = std::sqrt(step[0] * step[0] + step[1] * step[1]);
-    if (!(len < 0.2)) break;  // a big turn means the quadratic model is not trusted here
+    const double len2 = step[0] * step[0] + step[1] * step[1];
+    if (!(len2 < 0.04)) break;  // a turn >= 0.2 rad: the quadratic model is not trusted here
     ++out.iterations;
     const Vec3 trial = normalized(n + step[0] * t1 + step[1] * t2);
-    if (len <= tol) {  // converged: the last Newton step is below tolerance, take it unchecked
+    if (len2 <= tol * tol) {  // converged: the last Newton step is below tolerance, take it unchecked
       // Skip the support points at n' = trial when a second-order update is
       // exact to round-off: h(n') = h(n) + s.(n' - n) + (1/2) y^T K y, with
       // K_A + K_B = Hess w + w I on the tangent plane and Hess w step = -r,
@@ -431,7 +435,7 @@ KOKKOS_INLINE_FUNCTION PolishedNormal polish_normal(const PosedShape& A, const P
       // at most c / 2: below kSkip (h_A + h_B), the contact point moves by
       // < 1e-13 d_v along n. Otherwise the support points at n' are evaluated.
       constexpr double kSkip = 1e-13;
-      const double c = 0.5 * (w * len * len - (r[0] * step[0] + r[1] * step[1]));
+      const double c = 0.5 * (w * len2 - (r[0] * step[0] + r[1] * step[1]));
       if (c >= 0.0 && c <= kSkip * (ha + hb)) {
         const Vec3 dn = trial - n;
         ha += dot(cur.a.body, transpose_times(A.R, dn)) + 0.5 * c;
