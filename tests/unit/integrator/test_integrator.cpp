@@ -163,7 +163,7 @@ TEST(Integrator, HalfTurnSeriesMatchesSinCos) {
     EXPECT_LE(quat_distance(q, ref), 8 * kEps) << h;
     EXPECT_NEAR(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z, 1.0, 4 * kEps) << h;
   }
-  // renormalized(): the first-order inverse root near unit length and the
+  // renormalized(): the inverse-root series near unit length and the
   // exact division far from it both give |q| = 1 to an ulp or two.
   for (const double scale : {1.0 + 3e-16, 1.0 - 5e-16, 1.0 + 1e-11, 1.3}) {
     const Quat q = dem::renormalized(Quat{0.5 * scale, -0.5 * scale, 0.5 * scale, 0.5 * scale});

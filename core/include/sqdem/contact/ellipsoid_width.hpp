@@ -35,12 +35,11 @@ KOKKOS_INLINE_FUNCTION Mat3 ellipsoid_moment(const PosedShape& b) {
 }
 
 // v / |v| for |v| near 1 (a unit normal turned by a small Newton step, or
-// the mean of two carried unit normals): for e = |v|^2 - 1, |e| <= 1e-6,
-// 1 / sqrt(1 + e) = 1 - e/2 + 3e^2/8 to within 5|e|^3/16 <= 3e-19, with no
-// square root or division on the chain; otherwise exact.
+// the mean of two carried unit normals): inverse_root_series (vec3.hpp);
+// otherwise exact.
 KOKKOS_INLINE_FUNCTION Vec3 unit_near_sphere(const Vec3& v) {
   const double e = norm2(v) - 1.0;
-  if (std::fabs(e) <= 1e-6) return (1.0 - e * (0.5 - 0.375 * e)) * v;
+  if (std::fabs(e) <= kInverseRootSeriesRange) return inverse_root_series(e) * v;
   return normalized(v);
 }
 

@@ -126,14 +126,14 @@ KOKKOS_INLINE_FUNCTION Quat turn_quaternion(const Vec3& v, double h) {
 }
 
 // q / |q|. A product of unit quaternions is off unit length by a few
-// ulps, |q|^2 = 1 + e with |e| ~ 1e-16: then 1/|q| = 1 - e/2 + O(e^2) (one
-// Newton step for the inverse root, error 3 e^2 / 8 < 1e-30) replaces the
-// sqrt and the division that ended every particle's dependency chain
-// (~15% of the integration time). Anything further off is divided exactly.
+// ulps, |q|^2 = 1 + e with |e| ~ 1e-16: inverse_root_series (vec3.hpp, the
+// same series the ellipsoid normals use) replaces the sqrt and the division
+// that ended every particle's dependency chain (~15% of the integration
+// time). Anything further off is divided exactly.
 KOKKOS_INLINE_FUNCTION Quat renormalized(const Quat& q) {
   const double n2 = q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z;
   const double e = n2 - 1.0;
-  const double inv = (e < 1e-10 && e > -1e-10) ? 1.0 - 0.5 * e : 1.0 / std::sqrt(n2);
+  const double inv = std::fabs(e) <= kInverseRootSeriesRange ? inverse_root_series(e) : 1.0 / std::sqrt(n2);
   return {q.w * inv, q.x * inv, q.y * inv, q.z * inv};
 }
 

@@ -88,6 +88,12 @@ KOKKOS_INLINE_FUNCTION Quat operator*(const Quat& p, const Quat& q) {
   return {p.w * q.w - p.x * q.x - p.y * q.y - p.z * q.z, p.w * q.x + p.x * q.w + p.y * q.z - p.z * q.y,
           p.w * q.y - p.x * q.z + p.y * q.w + p.z * q.x, p.w * q.z + p.x * q.y - p.y * q.x + p.z * q.w};
 }
+// 1/sqrt(1 + e) for |e| <= 1e-6 (a unit vector or quaternion after a small
+// turn or a product, |v|^2 = 1 + e): 1 - e/2 + 3e^2/8, within 5|e|^3/16 <=
+// 3e-19, with no square root or division on the dependency chain. Callers
+// check the range and normalise exactly outside it.
+inline constexpr double kInverseRootSeriesRange = 1e-6;
+KOKKOS_INLINE_FUNCTION constexpr double inverse_root_series(double e) { return 1.0 - e * (0.5 - 0.375 * e); }
 KOKKOS_INLINE_FUNCTION Quat conjugate(const Quat& q) { return {q.w, -q.x, -q.y, -q.z}; }
 KOKKOS_INLINE_FUNCTION Quat normalized(const Quat& q) {
   const double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
