@@ -8,6 +8,7 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace sqdem::contact {
 
@@ -45,6 +46,59 @@ bool CellListBroadPhase::needs_rebuild(const PositionView& positions) const {
       Kokkos::Max<double>(max_disp2));
   const double half_skin = 0.5 * options_.skin;
   return max_disp2 > half_skin * half_skin;
+}
+
+bool CellListBroadPhase::needs_rebuild(const PositionView& positions, const OrientationView& orientations,
+                                       const ExtentView& turn_extent) const {
+  const std::size_t n = positions.extent(0);
+  if (builds_ == 0 || n != reference_positions_.extent(0) || n != reference_orientations_.extent(0) ||
+      orientations.extent(0) != n || turn_extent.extent(0) != n)
+    return true;
+  const auto ref = reference_positions_;
+  const auto ref_q = reference_orientations_;
+  const Vec3 length = length_;
+  const Kokkos::Array<bool, 3> periodic{options_.periodic[0], options_.periodic[1], options_.periodic[2]};
+  double max_move = 0.0;
+  Kokkos::parallel_reduce(
+      "sqdem::contact::max_surface_displacement", n,
+      KOKKOS_LAMBDA(const int i, double& m) {
+        // v = sin(theta/2) u from the relative rotation, exact for small
+        // angles (no 1 - cos cancellation); the sign of q does not matter.
+        const Quat rel = conjugate(ref_q(i)) * orientations(i);
+        const double move = std::sqrt(norm2(minimum_image(positions(i) - ref(i), length, periodic))) +
+                            2.0 * max_surface_turn(turn_extent(i), Vec3{rel.x, rel.y, rel.z});
+        if (move > m) m = move;
+      },
+      Kokkos::Max<double>(max_move));
+  return max_move > 0.5 * options_.skin;
+}
+
+void CellListBroadPhase::record_orientations(const OrientationView& orientations) {
+  if (reference_orientations_.extent(0) != orientations.extent(0))
+    reference_orientations_ =
+        Kokkos::View<Quat*>("sqdem::contact::reference_orientations", orientations.extent(0));
+  Kokkos::deep_copy(reference_orientations_, orientations);
+}
+
+void CellListBroadPhase::retain(const Kokkos::View<const int*>& keep) {
+  if (static_cast<int>(keep.extent(0)) < num_pairs_)
+    throw std::invalid_argument("broad phase: retain() needs a flag per candidate pair");
+  if (spare_pairs_.extent(0) < pairs_.extent(0))
+    spare_pairs_ = PairView("sqdem::contact::pairs", pairs_.extent(0));
+  const auto from = pairs_;
+  const auto to = spare_pairs_;
+  int kept = 0;
+  // Stream compaction: each kept pair goes to the count of kept pairs before it.
+  Kokkos::parallel_scan(
+      "sqdem::contact::retain_pairs", num_pairs_,
+      KOKKOS_LAMBDA(const int p, int& partial, const bool final) {
+        if (keep(p) == 0) return;
+        if (final) to(partial) = from(p);
+        ++partial;
+      },
+      kept);
+  std::swap(pairs_, spare_pairs_);
+  num_pairs_ = kept;
 }
 
 void CellListBroadPhase::build(const PositionView& positions, const RadiusView& radii) {
@@ -210,27 +264,31 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
       }
   };
 
-  // One distance pass: each particle's first kCapacity partners go to a
-  // scratch row as they are counted; only a particle with more (rare: mixed
-  // sizes) needs the second pass below.
-  constexpr int kCapacity = 24;
-  if (static_cast<int>(scratch_.extent(0)) < n * kCapacity)
-    scratch_ = Kokkos::View<int*>("sqdem::contact::scratch", static_cast<std::size_t>(n) * kCapacity);
+  // One distance pass: each particle's first `capacity` partners go to a
+  // scratch row as they are counted; only a particle with more needs the
+  // second pass below. The capacity follows the largest count seen, so that
+  // pass runs at most once while the packing stays alike (elongated shapes
+  // have 30-40 bounding-sphere partners each, spheres about 7).
+  const int capacity = scratch_capacity_;
+  if (scratch_.extent(0) < static_cast<std::size_t>(n) * static_cast<std::size_t>(capacity))
+    scratch_ = Kokkos::View<int*>("sqdem::contact::scratch", static_cast<std::size_t>(n) * capacity);
   const auto scratch = scratch_;
   Kokkos::View<int*> offset("sqdem::contact::pair_offset", n + 1);
-  int overflow = 0;
+  int most = 0;
   Kokkos::parallel_reduce(
       "sqdem::contact::count_pairs", n,
-      KOKKOS_LAMBDA(const int i, int& over) {
+      KOKKOS_LAMBDA(const int i, int& m) {
         int count = 0;
         for_each_partner(i, [&](int j) {
-          if (count < kCapacity) scratch(i * kCapacity + count) = j;
+          if (count < capacity) scratch(i * capacity + count) = j;
           ++count;
         });
         offset(i + 1) = count;
-        if (count > kCapacity) ++over;
+        if (count > m) m = count;
       },
-      overflow);
+      Kokkos::Max<int>(most));
+  const bool overflow = most > capacity;
+  if (overflow) scratch_capacity_ = most + most / 4 + 4;
   int total = 0;
   Kokkos::parallel_scan(
       "sqdem::contact::pair_scan", n + 1,
@@ -242,11 +300,11 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
   if (static_cast<int>(pairs_.extent(0)) < total)
     pairs_ = PairView("sqdem::contact::pairs", total + total / 4 + 16);
   const auto pairs = pairs_;
-  if (overflow == 0) {
+  if (!overflow) {
     Kokkos::parallel_for(
         "sqdem::contact::copy_pairs", n, KOKKOS_LAMBDA(const int i) {
           const int b = offset(i), count = offset(i + 1) - b;
-          for (int k = 0; k < count; ++k) pairs(b + k) = CandidatePair{i, scratch(i * kCapacity + k)};
+          for (int k = 0; k < count; ++k) pairs(b + k) = CandidatePair{i, scratch(i * capacity + k)};
         });
   } else {
     Kokkos::parallel_for(

@@ -12,6 +12,7 @@
 
 #include "contact_gather.hpp"
 #include "sqdem/contact/broad_phase.hpp"
+#include "sqdem/contact/candidate_filter.hpp"
 #include "sqdem/contact/narrow_phase.hpp"
 #include "sqdem/contact_laws/fused_contact.hpp"
 #include "sqdem/dem/integrator.hpp"
@@ -30,6 +31,13 @@ KOKKOS_INLINE_FUNCTION void add_to(Vec3& target, const Vec3& v) {
   contact_laws::accumulate<Kokkos::DefaultExecutionSpace>(target, v);
 }
 
+contact::PeriodicBox periodic_box_of(const DemOptions& o) {
+  contact::PeriodicBox box;
+  box.length = o.box.length();
+  for (int k = 0; k < 3; ++k) box.periodic[k] = o.box.periodic[k];
+  return box;
+}
+
 contact::BroadPhaseOptions broad_options(const DemOptions& o) {
   contact::BroadPhaseOptions b;
   b.skin = o.skin;
@@ -45,6 +53,12 @@ struct DemSolver::Impl {
   explicit Impl(const DemOptions& o) : broad(broad_options(o)) {}
   contact::CellListBroadPhase broad;
   Kokkos::View<double*> radius;  // bounding radius per particle (broad phase)
+  // Scenes with non-spheres trim the candidates by shape at each rebuild
+  // (candidate_filter.hpp). Per particle, whether its pairs may be dropped,
+  // and for those the semi-axes of an ellipsoid containing it, which the
+  // rotation-aware rebuild test needs (zero: rotation not counted).
+  Kokkos::View<int*> may_drop;
+  Kokkos::View<Vec3*> turn_extent;
   // Per candidate pair, aligned with broad.pairs().
   // Entries [0, broad.num_pairs()) are live; the spares are the previous
   // rebuild's buffers, reused by the next one.
@@ -137,6 +151,7 @@ void DemSolver::rebuild_neighbours() {
   Kokkos::parallel_for(
       "sqdem::dem::radii", n, KOKKOS_LAMBDA(const int i) { radius(i) = bounding(shape(i)); });
   m.broad.build(state_.position, m.radius);
+  if (!all_spheres_) trim_candidates();
   ++rebuilds_;
 
   // New history in the spare buffers (reused: no allocation, no page faults
@@ -178,6 +193,53 @@ void DemSolver::rebuild_neighbours() {
     Kokkos::deep_copy(m.pair_spring, h_spring);
   }
   timers_.broad += seconds_since(t0);
+}
+
+// Drops the candidates that cannot touch before the next rebuild
+// (candidate_filter.hpp). A particle whose surface turns faster than a
+// quarter of the fastest centre moves keeps all its pairs and its rotation
+// is not counted: otherwise one spinning rattler would expire the list for
+// everyone. With that choice the rotation terms add at most a quarter to
+// the fastest translation, so lists last about as long as untrimmed ones.
+void DemSolver::trim_candidates() {
+  Impl& m = *impl_;
+  const std::size_t n = state_.size();
+  if (m.turn_extent.extent(0) != n) {
+    m.turn_extent = Kokkos::View<Vec3*>("turn_extent", n);
+    m.may_drop = Kokkos::View<int*>("may_drop", n);
+  }
+  const auto velocity = state_.velocity;
+  double fastest = 0.0;
+  Kokkos::parallel_reduce(
+      "sqdem::dem::fastest_centre", n,
+      KOKKOS_LAMBDA(const int i, double& v) { v = norm2(velocity(i)) > v ? norm2(velocity(i)) : v; },
+      Kokkos::Max<double>(fastest));
+  const double spin_limit = 0.25 * std::sqrt(fastest);
+  const auto extent = m.turn_extent;
+  const auto may_drop = m.may_drop;
+  const auto omega = state_.angular_velocity;
+  const auto shape = state_.shape;
+  const auto shapes = shapes_.device_shapes;
+  const auto bounding = shapes_.bounding_radius;
+  Kokkos::parallel_for(
+      "sqdem::dem::turn_extent", n, KOKKOS_LAMBDA(const int i) {
+        const geometry::SuperQuadric& q = shapes(shape(i));
+        const double r = bounding(shape(i));
+        if (q.kind() == geometry::ShapeKind::Sphere) {  // turning moves no surface
+          extent(i) = Vec3{};
+          may_drop(i) = 1;
+          return;
+        }
+        may_drop(i) = norm(omega(i)) * r <= spin_limit ? 1 : 0;
+        // Blocky shapes lie in their bounding sphere, not in the ellipsoid of their semi-axes.
+        const Vec3 e = q.kind() == geometry::ShapeKind::Ellipsoid ? Vec3{q.a, q.b, q.c} : Vec3{r, r, r};
+        extent(i) = may_drop(i) ? e : Vec3{};
+      });
+  const contact::NarrowPhaseParticles particles{state_.position, state_.orientation, state_.shape,
+                                                shapes_.device_shapes, shapes_.bounding_radius};
+  contact::drop_separated_candidates(m.broad, particles, periodic_box_of(options_), m.may_drop,
+                                     0.5 * options_.skin);
+  m.broad.record_orientations(state_.orientation);
 }
 
 void DemSolver::delete_fallen(std::vector<std::size_t>& keep) {
@@ -280,9 +342,7 @@ void DemSolver::compute_forces() {
   // Narrow phase over the candidate pairs (spheres: inside the gather below).
   auto t0 = Clock::now();
   const int num_pairs = m.broad.num_pairs();
-  contact::PeriodicBox periodic_box;
-  periodic_box.length = options_.box.length();
-  for (int k = 0; k < 3; ++k) periodic_box.periodic[k] = options_.box.periodic[k];
+  const contact::PeriodicBox periodic_box = periodic_box_of(options_);
   const bool spheres = all_spheres_ && options_.newton.sphere_short_path;
   if (!spheres) {
     contact::NarrowPhaseParticles particles{state_.position, state_.orientation, state_.shape,
@@ -494,7 +554,10 @@ void DemSolver::step() {
   timers_.integration += seconds_since(t0);
 
   t0 = Clock::now();
-  const bool rebuild = impl_->broad.needs_rebuild(state_.position);
+  // A trimmed list (non-spheres) also expires when a rotation has moved a surface too far.
+  const bool rebuild =
+      all_spheres_ ? impl_->broad.needs_rebuild(state_.position)
+                   : impl_->broad.needs_rebuild(state_.position, state_.orientation, impl_->turn_extent);
   timers_.broad += seconds_since(t0);
   if (rebuild) rebuild_neighbours();
   compute_forces();
@@ -565,8 +628,13 @@ std::vector<io::ExtraArray> DemSolver::history() const {
   if (n > 0) Kokkos::deep_copy(pairs, Kokkos::subview(m.broad.pairs(), std::make_pair(0, n)));
   Kokkos::View<Vec3*> ref("ref", m.broad.reference_positions().extent(0));
   Kokkos::deep_copy(ref, m.broad.reference_positions());
+  // Both empty in sphere scenes (their list is not trimmed by shape).
+  Kokkos::View<Quat*> ref_q("ref_q", m.broad.reference_orientations().extent(0));
+  Kokkos::deep_copy(ref_q, m.broad.reference_orientations());
   return {words_array("dem_pairs", to_words(pairs)),
           words_array("dem_reference_positions", to_words(ref)),
+          words_array("dem_reference_orientations", to_words(ref_q)),
+          words_array("dem_turn_extent", to_words(m.turn_extent)),
           words_array("dem_pair_state", to_words(Kokkos::subview(m.pair_state, std::make_pair(0, n)))),
           words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
           words_array("dem_wall_spring", to_words(m.wall_spring)),
@@ -599,6 +667,22 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
   const auto bounding = shapes_.bounding_radius;
   Kokkos::parallel_for(
       "sqdem::dem::radii", state_.size(), KOKKOS_LAMBDA(const int i) { radius(i) = bounding(shape(i)); });
+  if (!all_spheres_) {
+    // A checkpoint from before the shape trim holds an untrimmed list, which
+    // only needs the translation criterion: zero turn extents and today's
+    // orientations.
+    Kokkos::View<Quat*> ref_q;
+    if (const io::ExtraArray* q = c.find_extra("dem_reference_orientations"))
+      from_words(q->as_integers(), ref_q, "dem_reference_orientations");
+    if (const io::ExtraArray* e = c.find_extra("dem_turn_extent"))
+      from_words(e->as_integers(), m.turn_extent, "dem_turn_extent");
+    if (ref_q.extent(0) != state_.size() || m.turn_extent.extent(0) != state_.size()) {
+      ref_q = Kokkos::View<Quat*>("ref_q", state_.size());
+      Kokkos::deep_copy(ref_q, state_.orientation);
+      m.turn_extent = Kokkos::View<Vec3*>("turn_extent", state_.size());
+    }
+    m.broad.record_orientations(ref_q);
+  }
   const auto& counts = need(c, "dem_rebuilds").as_integers();
   rebuilds_ = counts.at(0);
   deleted_ = counts.at(1);

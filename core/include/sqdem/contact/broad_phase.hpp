@@ -4,6 +4,11 @@
 // bounding spheres, grown by a skin, overlap. The list stays valid until some
 // particle has moved more than skin/2 since the build (then two particles can
 // have closed the skin between them), which needs_rebuild() reports.
+//
+// Non-spherical shapes: a caller may drop candidates whose shapes are
+// provably more than a skin apart (candidate_filter.hpp) and then asks the
+// rotation-aware needs_rebuild(), which also counts how far a rotation since
+// the build has moved each particle's surface.
 #include <sqdem/math/vec3.hpp>
 
 #include <Kokkos_Core.hpp>
@@ -26,6 +31,7 @@ class CellListBroadPhase {
   using PositionView = Kokkos::View<const Vec3*>;
   using RadiusView = Kokkos::View<const double*>;
   using PairView = Kokkos::View<CandidatePair*>;
+  using OrientationView = Kokkos::View<const Quat*>;
 
   // Throws std::invalid_argument for a negative skin or a periodic box that is
   // not longer than twice the pair cutoff in a periodic direction (minimum
@@ -39,6 +45,46 @@ class CellListBroadPhase {
   // Host query: has any particle moved more than skin/2 since the last build
   // (minimum image in periodic directions)? True before the first build.
   bool needs_rebuild(const PositionView& positions) const;
+
+  // As above, for a list whose candidates were filtered by shape: has any
+  // surface point moved more than skin/2 since the build? With R = R0 R_r
+  // (R_r the rotation since the build, angle theta about the body-frame
+  // axis u, v = sin(theta/2) u the vector part of q0^* q), a point at body
+  // offset b moves by at most |dx| + |(R_r - I) b| = |dx| + 2 |b x v|.
+  // turn_extent(i) holds the semi-axes of a centred, body-aligned ellipsoid
+  // that contains particle i (its own semi-axes for an ellipsoid, the
+  // bounding radius thrice for other shapes, zero for a sphere, which a
+  // rotation does not move); max |b x v| over it is bounded by
+  // max_surface_turn(). Needs record_orientations() after the build; true
+  // if it is missing.
+  using ExtentView = Kokkos::View<const Vec3*>;
+  bool needs_rebuild(const PositionView& positions, const OrientationView& orientations,
+                     const ExtentView& turn_extent) const;
+
+  // Upper bound of max |b x v| over the ellipsoid of semi-axes e: the
+  // square root of the largest eigenvalue of |v|^2 E^2 - (E v)(E v)^T,
+  // E = diag(e), bounded by Gershgorin's row sums and by max(e) |v|. Exact
+  // for spin about a principal axis (a spheroid rolling about its axis
+  // moves its surface by its short semi-axis, not its long one).
+  KOKKOS_INLINE_FUNCTION static double max_surface_turn(const Vec3& e, const Vec3& v) {
+    const double v2 = norm2(v);
+    const double ax = e.x * std::fabs(v.x), ay = e.y * std::fabs(v.y), az = e.z * std::fabs(v.z);
+    const double rx = e.x * e.x * (v2 - v.x * v.x) + ax * (ay + az);
+    const double ry = e.y * e.y * (v2 - v.y * v.y) + ay * (ax + az);
+    const double rz = e.z * e.z * (v2 - v.z * v.z) + az * (ax + ay);
+    double row = rx > ry ? rx : ry;
+    row = row > rz ? row : rz;
+    const double emax = e.x > e.y ? (e.x > e.z ? e.x : e.z) : (e.y > e.z ? e.y : e.z);
+    const double sphere = emax * emax * v2;
+    return std::sqrt(row < sphere ? row : sphere);
+  }
+  // The orientations the current list holds for (after build() and any
+  // retain(); on a restart, those of the checkpoint).
+  void record_orientations(const OrientationView& orientations);
+  Kokkos::View<const Quat*> reference_orientations() const { return reference_orientations_; }
+
+  // Keeps the candidates p with keep(p) != 0, in their order (p < num_pairs()).
+  void retain(const Kokkos::View<const int*>& keep);
 
   // Candidate pairs of the last build, entries [0, num_pairs()).
   PairView pairs() const { return pairs_; }
@@ -74,9 +120,12 @@ class CellListBroadPhase {
   BroadPhaseOptions options_;
   Vec3 length_;
   std::array<int, 3> ncell_{1, 1, 1};
-  Kokkos::View<Vec3*> reference_positions_;  // positions at the last build
+  Kokkos::View<Vec3*> reference_positions_;     // positions at the last build
+  Kokkos::View<Quat*> reference_orientations_;  // orientations at the last build (if recorded)
+  PairView spare_pairs_;                        // retain()'s output buffer, swapped with pairs_
   PairView pairs_;
   Kokkos::View<int*> scratch_;         // per particle, its first candidates found by the counting pass
+  int scratch_capacity_ = 24;          // candidates per particle the scratch rows hold
   Kokkos::View<Vec3*> cell_position_;  // centres in cell order (reused between builds)
   Kokkos::View<double*> cell_radius_;  // radii in cell order
   int num_pairs_ = 0;

@@ -101,6 +101,7 @@ class DemSolver {
   struct Impl;
   void compute_forces();
   void rebuild_neighbours();
+  void trim_candidates();  // after a build, scenes with non-spheres (candidate_filter.hpp)
   void delete_fallen(std::vector<std::size_t>& kept);  // kept: new -> old index, empty if none deleted
   ParticleState state_;
   ShapeTable shapes_;
