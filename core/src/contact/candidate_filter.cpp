@@ -5,6 +5,13 @@
 #include <stdexcept>
 
 namespace sqdem::contact {
+namespace {
+
+KOKKOS_INLINE_FUNCTION double min_component(const Vec3& v) {
+  return v.x < v.y ? (v.x < v.z ? v.x : v.z) : (v.y < v.z ? v.y : v.z);
+}
+
+}  // namespace
 
 CandidateFilterCounts drop_separated_candidates(CellListBroadPhase& broad,
                                                 const NarrowPhaseParticles& particles, const PeriodicBox& box,
@@ -42,10 +49,18 @@ CandidateFilterCounts drop_separated_candidates(CellListBroadPhase& broad,
           keep(p) = 1;
           return;
         }
+        const Vec3 d = CellListBroadPhase::minimum_image(position(j) - position(i), box.length, box.periodic);
+        const Vec3 ea = geometry::obb_half_extents(qa) + grow, eb = geometry::obb_half_extents(qb) + grow;
+        // The balls inscribed in the grown boxes overlap: so do the boxes
+        // (most pairs of a dense packing end here, without the 15 axes).
+        const double inner = min_component(ea) + min_component(eb);
+        if (norm2(d) < inner * inner) {
+          keep(p) = 1;
+          return;
+        }
         const Vec3 xa = position(i);
-        const Vec3 xb = xa + CellListBroadPhase::minimum_image(position(j) - xa, box.length, box.periodic);
-        const Obb oa{xa, rotation(i), geometry::obb_half_extents(qa) + grow};
-        const Obb ob{xb, rotation(j), geometry::obb_half_extents(qb) + grow};
+        const Obb oa{xa, rotation(i), ea};
+        const Obb ob{xa + d, rotation(j), eb};
         const bool apart = obb_separating_axis(oa, ob) >= 0;
         keep(p) = apart ? 0 : 1;
         if (apart) ++drops;

@@ -59,6 +59,12 @@ struct DemSolver::Impl {
   // rotation-aware rebuild test needs (zero: rotation not counted).
   Kokkos::View<int*> may_drop;
   Kokkos::View<Vec3*> turn_extent;
+  // The trim pays when lists live long: it costs one OBB test per candidate
+  // at the build and saves the dropped candidates' narrow-phase rejects and
+  // force-kernel visits at every step the list lives (trim_candidates()).
+  long last_build_step = -1;   // step of the last build
+  long list_lifetime = 0;      // steps the list before it lived
+  double drop_fraction = 1.0;  // dropped / examined at the last trim (1 until measured)
   // Per candidate pair, aligned with broad.pairs().
   // Entries [0, broad.num_pairs()) are live; the spares are the previous
   // rebuild's buffers, reused by the next one.
@@ -151,6 +157,8 @@ void DemSolver::rebuild_neighbours() {
   Kokkos::parallel_for(
       "sqdem::dem::radii", n, KOKKOS_LAMBDA(const int i) { radius(i) = bounding(shape(i)); });
   m.broad.build(state_.position, m.radius);
+  if (m.last_build_step >= 0) m.list_lifetime = steps_ - m.last_build_step;
+  m.last_build_step = steps_;
   if (!all_spheres_) trim_candidates();
   ++rebuilds_;
 
@@ -201,12 +209,25 @@ void DemSolver::rebuild_neighbours() {
 // is not counted: otherwise one spinning rattler would expire the list for
 // everyone. With that choice the rotation terms add at most a quarter to
 // the fastest translation, so lists last about as long as untrimmed ones.
+//
+// Only when it pays: the test of a candidate costs about three times what
+// a dropped one costs per step (bench/dem/RESULTS.md), so the list is
+// trimmed when the last one lived at least kTrimPayback / drop_fraction
+// steps. Settled beds live 50-100 steps and drop a quarter; a discharging
+// hopper rebuilds every few steps and drops a few percent, so it is not
+// trimmed (and its rotation is not counted).
 void DemSolver::trim_candidates() {
+  constexpr double kTrimPayback = 4.0;
   Impl& m = *impl_;
   const std::size_t n = state_.size();
   if (m.turn_extent.extent(0) != n) {
     m.turn_extent = Kokkos::View<Vec3*>("turn_extent", n);
     m.may_drop = Kokkos::View<int*>("may_drop", n);
+  }
+  m.broad.record_orientations(state_.orientation);
+  if (static_cast<double>(m.list_lifetime) * m.drop_fraction < kTrimPayback) {
+    Kokkos::deep_copy(m.turn_extent, Vec3{});  // an untrimmed list: translation alone expires it
+    return;
   }
   const auto velocity = state_.velocity;
   double fastest = 0.0;
@@ -237,9 +258,11 @@ void DemSolver::trim_candidates() {
       });
   const contact::NarrowPhaseParticles particles{state_.position, state_.orientation, state_.shape,
                                                 shapes_.device_shapes, shapes_.bounding_radius};
-  contact::drop_separated_candidates(m.broad, particles, periodic_box_of(options_), m.may_drop,
-                                     0.5 * options_.skin);
-  m.broad.record_orientations(state_.orientation);
+  const contact::CandidateFilterCounts counts = contact::drop_separated_candidates(
+      m.broad, particles, periodic_box_of(options_), m.may_drop, 0.5 * options_.skin);
+  if (counts.examined > 0) m.drop_fraction = static_cast<double>(counts.dropped) / counts.examined;
+  ++trimmed_rebuilds_;
+  trimmed_pairs_ += counts.dropped;
 }
 
 void DemSolver::delete_fallen(std::vector<std::size_t>& keep) {
@@ -635,11 +658,14 @@ std::vector<io::ExtraArray> DemSolver::history() const {
           words_array("dem_reference_positions", to_words(ref)),
           words_array("dem_reference_orientations", to_words(ref_q)),
           words_array("dem_turn_extent", to_words(m.turn_extent)),
+          io::ExtraArray::doubles("dem_trim_schedule", {3},
+                                  {static_cast<double>(m.last_build_step),
+                                   static_cast<double>(m.list_lifetime), m.drop_fraction}),
           words_array("dem_pair_state", to_words(Kokkos::subview(m.pair_state, std::make_pair(0, n)))),
           words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
           words_array("dem_wall_spring", to_words(m.wall_spring)),
           words_array("dem_external_force", to_words(external_force_)),
-          words_array("dem_rebuilds", {rebuilds_, deleted_}),
+          words_array("dem_rebuilds", {rebuilds_, deleted_, trimmed_rebuilds_, trimmed_pairs_}),
           words_array("dem_history_layout", history_layout())};
 }
 
@@ -682,10 +708,18 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
       m.turn_extent = Kokkos::View<Vec3*>("turn_extent", state_.size());
     }
     m.broad.record_orientations(ref_q);
+    if (const io::ExtraArray* t = c.find_extra("dem_trim_schedule")) {
+      const auto& v = t->as_doubles();
+      m.last_build_step = static_cast<long>(v.at(0));
+      m.list_lifetime = static_cast<long>(v.at(1));
+      m.drop_fraction = v.at(2);
+    }
   }
   const auto& counts = need(c, "dem_rebuilds").as_integers();
   rebuilds_ = counts.at(0);
   deleted_ = counts.at(1);
+  trimmed_rebuilds_ = counts.size() > 3 ? counts[2] : 0;  // earlier checkpoints: no trims
+  trimmed_pairs_ = counts.size() > 3 ? counts[3] : 0;
   if (pairs.extent(0) != m.pair_state.extent(0) || m.wall_spring.extent(0) != state_.size() * walls_.size())
     throw std::runtime_error("checkpoint DEM history does not match its particles");
 }

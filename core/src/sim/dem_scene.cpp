@@ -932,6 +932,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   contact["fallbacks"] = c.fallbacks;
   contact["failures"] = c.failures;
   contact["neighbour_rebuilds"] = solver.rebuilds();
+  contact["trimmed_rebuilds"] = solver.trimmed_rebuilds();
+  contact["trimmed_pairs"] = solver.trimmed_pairs();
   summary["contact"] = contact;
   const auto& tm = solver.timers();
   YAML::Node timers;

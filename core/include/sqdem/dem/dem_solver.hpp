@@ -69,6 +69,10 @@ class DemSolver {
   long wall_contacts() const { return last_wall_contacts_; }
   const contact::ContactCounters& counters() const { return counters_; }
   long rebuilds() const { return rebuilds_; }
+  // Rebuilds whose list was trimmed by shape, and the candidates it dropped
+  // in all (candidate_filter.hpp; DemSolver::trim_candidates decides when).
+  long trimmed_rebuilds() const { return trimmed_rebuilds_; }
+  long trimmed_pairs() const { return trimmed_pairs_; }
   // Time integral over all steps so far of the force the particles exert on
   // the walls, summed over walls [N s]: its change over a window is the mean
   // wall load, which closes momentum balances (accumulated in the contact
@@ -115,6 +119,7 @@ class DemSolver {
   long steps_ = 0;
   bool all_spheres_ = false;  // every shape a sphere: the gather computes the contacts itself
   long last_contacts_ = 0, last_wall_contacts_ = 0, rebuilds_ = 0, deleted_ = 0;
+  long trimmed_rebuilds_ = 0, trimmed_pairs_ = 0;
   contact::ContactCounters counters_;
   DemTimers timers_;
 };
