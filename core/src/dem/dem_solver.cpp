@@ -410,13 +410,24 @@ void DemSolver::compute_forces() {
     const double time = time_;
     Kokkos::parallel_for(
         "sqdem::dem::wall_contacts", n, KOKKOS_LAMBDA(const int i) {
-          contact::PosedShape body;
-          body.shape = shapes(shape(i));
-          body.x = pos(i);
-          body.R = rotation(i);
-          body.bounding_radius = bounding(shape(i));
-          for (int w = 0; w < num_walls; ++w)
-            geo(i * num_walls + w) = wall_contact(body, sphere(shape(i)), walls(w), time);
+          const Vec3 x = pos(i);
+          const double reach = bounding(shape(i));
+          for (int w = 0; w < num_walls; ++w) {
+            contact::ContactGeometry& g = geo(i * num_walls + w);
+            // Most slots are beyond the bounding sphere: only the flag is
+            // written (the contact kernels read nothing else of a slot out
+            // of contact), not a whole zeroed record.
+            if (dot(x - walls(w).point, walls(w).normal) >= reach) {
+              g.in_contact = false;
+              continue;
+            }
+            contact::PosedShape body;
+            body.shape = shapes(shape(i));
+            body.x = x;
+            body.R = rotation(i);
+            body.bounding_radius = reach;
+            g = wall_contact(body, sphere(shape(i)), walls(w), time);
+          }
         });
   }
   if (!spheres) timers_.narrow += seconds_since(t0);
