@@ -112,6 +112,13 @@ struct FusedGeometry {
   }
 };
 
+// Resets the spring of a pair or slot out of contact. Most of them hold
+// zero already: testing first leaves their cache lines clean, so a step
+// does not write back every candidate's spring (~25 bytes per candidate).
+KOKKOS_FORCEINLINE_FUNCTION void forget(Vec3& spring) {
+  if (spring.x != 0.0 || spring.y != 0.0 || spring.z != 0.0) spring = Vec3{};
+}
+
 // Shared by the fused kernels: the law's constants and the tally's reduction.
 template <class NormalModel>
 struct FusedKernelBase {
@@ -143,13 +150,13 @@ struct FusedPairKernel : FusedKernelBase<NormalModel> {
       if (sphere_pair_frame(b.bodies, b.box, i, j, f))
         touching(s, i, j, f, t);
       else
-        b.pair_spring(s) = Vec3{};  // the contact is broken: its tangential spring is forgotten
+        forget(b.pair_spring(s));  // the contact is broken: its tangential spring is forgotten
     } else {
       const contact::ContactGeometry& g = b.pair_geometry(s);
       if (g.in_contact)
         touching(s, i, j, g, t);
       else
-        b.pair_spring(s) = Vec3{};
+        forget(b.pair_spring(s));
     }
   }
 
@@ -189,13 +196,13 @@ struct FusedWallKernel : FusedKernelBase<NormalModel> {
       if (sphere_wall_frame(b.bodies, b.walls(w), b.time, i, f))
         touching(slot, i, w, f, t);
       else
-        b.wall_spring(slot) = Vec3{};
+        forget(b.wall_spring(slot));
     } else {
       const contact::ContactGeometry& g = b.wall_geometry(slot);
       if (g.in_contact)
         touching(slot, i, w, g, t);
       else
-        b.wall_spring(slot) = Vec3{};
+        forget(b.wall_spring(slot));
     }
   }
 
