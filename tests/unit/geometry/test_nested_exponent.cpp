@@ -140,5 +140,49 @@ TEST(NestedExponentKernels, GaugeMatchesGeneralInsideOutside) {
   EXPECT_EQ(nested_gauge_parts(SuperQuadric{1.0, 2.0, 3.0, 3.5, 5.5}, Vec3{}).G, 0.0);
 }
 
+// The pair kernels (nested_support_pair, nested_gauge_pair: the two chains
+// interleaved) against two single calls: bit-identical by construction (the
+// same stages per body), so compared with ==, for pairs of the same policy
+// (interleaved: same fixed exponents, or both runtime) and of different
+// policies (one after the other); and the pair's support against the long
+// double reference with the single kernel's bound (1e-13).
+bool same_bits(const Vec3& a, const Vec3& b) { return a.x == b.x && a.y == b.y && a.z == b.z; }
+
+TEST(NestedExponentKernels, PairKernelsEqualSingleCalls) {
+  std::mt19937_64 rng(53);
+  std::uniform_real_distribution<double> U(-3.0, 3.0);
+  int interleaved = 0;
+  for (int k = 0; k < 20000; ++k) {
+    const SuperQuadric qa = random_shape(rng, k);
+    SuperQuadric qb = random_shape(rng, k + 1);
+    if (k % 4 == 0) qb.n1 = qa.n1, qb.n2 = qa.n2;  // one particle type: the same policy
+    interleaved += detail::nested_policy_index(qa) == detail::nested_policy_index(qb);
+    const Vec3 na = random_direction(rng, k), nb = random_direction(rng, k + 2);
+    const bool curv = k % 2 == 0;
+    NestedSupport sa, sb;
+    nested_support_pair(qa, na, qb, nb, curv, sa, sb);
+    const NestedSupport ra = nested_support(qa, na, curv), rb = nested_support(qb, nb, curv);
+    ASSERT_TRUE(sa.h == ra.h && same_bits(sa.x, ra.x) && same_bits(sa.D, ra.D) && same_bits(sa.q, ra.q) &&
+                sa.alpha == ra.alpha)
+        << "n1 " << qa.n1 << " n2 " << qa.n2;
+    ASSERT_TRUE(sb.h == rb.h && same_bits(sb.x, rb.x) && same_bits(sb.D, rb.D) && same_bits(sb.q, rb.q) &&
+                sb.alpha == rb.alpha)
+        << "n1 " << qb.n1 << " n2 " << qb.n2;
+    const LongSupport la = long_double_support(qa, na);
+    EXPECT_NEAR(sa.h, static_cast<double>(la.h), 1e-13 * static_cast<double>(la.h));
+    Vec3 pa{U(rng), U(rng), U(rng)}, pb{U(rng), U(rng), U(rng)};
+    if (k % 5 == 0) pa.y = 0.0;
+    if (k % 97 == 0) pb = Vec3{};  // a centroid: the cone point, taken one at a time
+    NestedGauge ga, gb;
+    nested_gauge_pair(qa, pa, qb, pb, ga, gb);
+    const NestedGauge fa = nested_gauge_parts(qa, pa), fb = nested_gauge_parts(qb, pb);
+    ASSERT_TRUE(ga.G == fa.G && same_bits(ga.gradient, fa.gradient) && same_bits(ga.D, fa.D) &&
+                same_bits(ga.q, fa.q) && ga.alpha == fa.alpha && ga.rank_one == fa.rank_one);
+    ASSERT_TRUE(gb.G == fb.G && same_bits(gb.gradient, fb.gradient) && same_bits(gb.D, fb.D) &&
+                same_bits(gb.q, fb.q) && gb.alpha == fb.alpha && gb.rank_one == fb.rank_one);
+  }
+  EXPECT_GT(interleaved, 5000);  // the interleaved path is exercised, not only the sequential one
+}
+
 }  // namespace
 }  // namespace sqdem::geometry

@@ -82,6 +82,23 @@ struct GaugeEval {
   Mat3 H;  // world Hessian
 };
 
+// Mixed exponents: world Hessian R diag(D) R^T + alpha (Rq)(Rq)^T - c g g^T.
+KOKKOS_INLINE_FUNCTION GaugeEval gauge_eval_nested(const PosedShape& b, const geometry::NestedGauge& f) {
+  GaugeEval e;
+  e.G = f.G;
+  e.g = b.R * f.gradient;
+  const Vec3 rq = b.R * f.q;
+  const Mat3& R = b.R;
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) {
+      const double v = R.m[i][0] * f.D.x * R.m[j][0] + R.m[i][1] * f.D.y * R.m[j][1] +
+                       R.m[i][2] * f.D.z * R.m[j][2] + f.alpha * rq[i] * rq[j] - f.rank_one * e.g[i] * e.g[j];
+      e.H.m[i][j] = v;
+      e.H.m[j][i] = v;
+    }
+  return e;
+}
+
 KOKKOS_INLINE_FUNCTION GaugeEval eval_gauge(const geometry::SuperQuadric& q, const PosedShape& b,
                                             const Vec3& X) {
   GaugeEval e;
@@ -99,27 +116,30 @@ KOKKOS_INLINE_FUNCTION GaugeEval eval_gauge(const geometry::SuperQuadric& q, con
       }
     return e;
   }
-  if (q.n1 != q.n2) {  // mixed exponents: R diag(D) R^T + alpha (Rq)(Rq)^T - c g g^T
-    const geometry::NestedGauge f = geometry::nested_gauge_parts(q, b.to_body(X));
-    e.G = f.G;
-    e.g = b.R * f.gradient;
-    const Vec3 rq = b.R * f.q;
-    const Mat3& R = b.R;
-    for (int i = 0; i < 3; ++i)
-      for (int j = i; j < 3; ++j) {
-        const double v = R.m[i][0] * f.D.x * R.m[j][0] + R.m[i][1] * f.D.y * R.m[j][1] +
-                         R.m[i][2] * f.D.z * R.m[j][2] + f.alpha * rq[i] * rq[j] -
-                         f.rank_one * e.g[i] * e.g[j];
-        e.H.m[i][j] = v;
-        e.H.m[j][i] = v;
-      }
-    return e;
-  }
+  if (q.n1 != q.n2) return gauge_eval_nested(b, geometry::nested_gauge_parts(q, b.to_body(X)));
   const geometry::ShapeFunction f = geometry::scaled_inside_outside_full(q, b.to_body(X));
   e.G = f.value + 1.0;
   e.g = b.R * f.gradient;
   e.H = b.R * f.hessian * transpose(b.R);
   return e;
+}
+
+// Both gauges at the same world point X (the midway system needs them
+// together): for two mixed-exponent shapes one kernel call with the two
+// chains interleaved (geometry::nested_gauge_pair), the same bits as two
+// eval_gauge calls.
+KOKKOS_INLINE_FUNCTION void eval_gauge_pair(const geometry::SuperQuadric& qa, const PosedShape& A,
+                                            const geometry::SuperQuadric& qb, const PosedShape& B,
+                                            const Vec3& X, GaugeEval& ea, GaugeEval& eb) {
+  if (qa.n1 != qa.n2 && qb.n1 != qb.n2) {
+    geometry::NestedGauge fa, fb;
+    geometry::nested_gauge_pair(qa, A.to_body(X), qb, B.to_body(X), fa, fb);
+    ea = gauge_eval_nested(A, fa);
+    eb = gauge_eval_nested(B, fb);
+    return;
+  }
+  ea = eval_gauge(qa, A, X);
+  eb = eval_gauge(qb, B, X);
 }
 
 // G alone (no derivatives) at world point X.
@@ -207,7 +227,8 @@ KOKKOS_INLINE_FUNCTION bool midway_newton(const geometry::SuperQuadric& qa, cons
                                           MidwayIterate& it, double L, double tol, int max_iter,
                                           double max_step, int& iters) {
   const bool loose = qa.n1 == 2.0 && qa.n2 == 2.0 && qb.n1 == 2.0 && qb.n2 == 2.0;
-  GaugeEval ea = eval_gauge(qa, A, it.X), eb = eval_gauge(qb, B, it.X);
+  GaugeEval ea, eb;
+  eval_gauge_pair(qa, A, qb, B, it.X, ea, eb);
   double merit = midway_merit(ea, eb, it.lambda, L);
   for (int k = 0; k <= max_iter; ++k) {
     if (midway_converged(ea, eb, it.lambda, tol, loose)) return true;
@@ -236,7 +257,8 @@ KOKKOS_INLINE_FUNCTION bool midway_newton(const geometry::SuperQuadric& qa, cons
     bool accepted = false;
     for (int ls = 0; ls < 30; ++ls) {
       MidwayIterate trial{it.X + alpha * dX, it.lambda + alpha * dl};
-      const GaugeEval ta = eval_gauge(qa, A, trial.X), tb = eval_gauge(qb, B, trial.X);
+      GaugeEval ta, tb;
+      eval_gauge_pair(qa, A, qb, B, trial.X, ta, tb);
       const double m = midway_merit(ta, tb, trial.lambda, L);
       if (m <= (1.0 - 1e-4 * alpha) * merit) {
         it = trial;
@@ -313,6 +335,16 @@ struct SupportEval {
   double alpha = 0.0;
 };
 
+KOKKOS_INLINE_FUNCTION SupportEval support_eval_nested(const geometry::NestedSupport& s) {
+  SupportEval e;
+  e.h = s.h;
+  e.body = s.x;
+  e.D = s.D;
+  e.q = s.q;
+  e.alpha = s.alpha;
+  return e;
+}
+
 KOKKOS_INLINE_FUNCTION SupportEval eval_support(const PosedShape& b, const Vec3& n) {
   SupportEval e;
   const Vec3 nb = transpose_times(b.R, n);
@@ -322,12 +354,7 @@ KOKKOS_INLINE_FUNCTION SupportEval eval_support(const PosedShape& b, const Vec3&
     e.body = s.x;
     e.D = s.D;
   } else if (b.shape.n1 != b.shape.n2) {  // curvature from the support point's own powers
-    const geometry::NestedSupport s = geometry::nested_support(b.shape, nb, true);
-    e.h = s.h;
-    e.body = s.x;
-    e.D = s.D;
-    e.q = s.q;
-    e.alpha = s.alpha;
+    e = support_eval_nested(geometry::nested_support(b.shape, nb, true));
   } else {
     e.body = geometry::support_point(b.shape, nb);
     e.h = dot(nb, e.body);
@@ -343,8 +370,18 @@ struct WidthEval {
 
 KOKKOS_INLINE_FUNCTION WidthEval eval_width(const PosedShape& A, const PosedShape& B, const Vec3& n) {
   WidthEval e;
-  e.a = eval_support(A, n);
-  e.b = eval_support(B, -n);
+  if (A.shape.n1 != A.shape.n2 && B.shape.n1 != B.shape.n2) {
+    // Two mixed-exponent shapes: one kernel call, the two support points'
+    // chains interleaved (same bits as two eval_support calls).
+    geometry::NestedSupport sa, sb;
+    geometry::nested_support_pair(A.shape, transpose_times(A.R, n), B.shape, transpose_times(B.R, -n), true,
+                                  sa, sb);
+    e.a = support_eval_nested(sa);
+    e.b = support_eval_nested(sb);
+  } else {
+    e.a = eval_support(A, n);
+    e.b = eval_support(B, -n);
+  }
   e.w = e.a.h + e.b.h - dot(n, B.x - A.x);
   return e;
 }
@@ -609,7 +646,8 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
   // a step or two) gets a second chance: the tracked point, re-checked.
   Vec3 X = 0.5 * (A.to_world(state.midway_in_a) + B.to_world(state.midway_in_b));
   double lambda = state.lambda;
-  const GaugeEval ea = eval_gauge(A.shape, A, X), eb = eval_gauge(B.shape, B, X);
+  GaugeEval ea, eb;
+  eval_gauge_pair(A.shape, A, B.shape, B, X, ea, eb);
   const bool carried_inside = ea.G < 1.0 && eb.G < 1.0;
   bool tracked = false;
   {

@@ -77,6 +77,11 @@ namespace detail {
 struct SupportPowers {
   double tA = 0.0, tB = 0.0, S2 = 0.0, sigma2 = 0.0, P = 0.0, tP = 0.0, tC = 0.0, S = 0.0;
   double inv_sigma = 0.0, outer = 0.0;  // 1 / sigma and tP / (sigma2 sigma) (0 when S2 = 0)
+  // Carried from one stage of the chain to the next (see RuntimePowers /
+  // FixedPowers::support): exponents formed beside the first powers, the
+  // shared logarithm of S2, 1 / sigma2.
+  double e1 = 0.0, i1 = 0.0, i2 = 0.0, cP = 0.0, cO = 0.0, inv_sigma2 = 0.0;
+  Log2Split lS2;
 };
 // The power ratios of the tangent curvature at the support point (see
 // nested_support_with): (P_x)^(n1-2), (X/P_x)^(n2-2), (Y/P_x)^(n2-2), Z^(n1-2)
@@ -89,6 +94,15 @@ struct GaugePowers {
   double inv_u = 0.0, inv_G_scaled = 0.0;  // 1 / u (0 at u = 0) and 1 / (k phi) = s / G
 };
 
+// The policies split each kernel's powers into the levels of its dependency
+// chain (support: components -> S2 -> S; gauge: components -> u -> phi),
+// each a static function of the state so far, and support() / gauge() run
+// them in order. A pair kernel (nested_support_pair, nested_gauge_pair) runs
+// the same stages for two bodies alternately: the two chains are then close
+// in program order and the out-of-order core overlaps them (one support
+// point alone is longer than its window). Same operations per body, so the
+// pair results are bit-identical to two single calls.
+
 struct RuntimePowers {
   // A support point is a chain of three logarithm -> exponential levels
   // (components, S2, S); everything else is taken off that chain: the
@@ -97,28 +111,43 @@ struct RuntimePowers {
   // of the shared logarithms, evaluated side by side instead of by divisions
   // after each other (5 logarithms, 8 exponentials: a warm contact waits on
   // the latency of these chains more than on their count).
-  KOKKOS_FORCEINLINE_FUNCTION static SupportPowers support(double n1, double n2, double A, double B,
-                                                           double C) {
-    SupportPowers p;
+  KOKKOS_FORCEINLINE_FUNCTION static void support_components(SupportPowers& p, double n1, double n2, double A,
+                                                             double B, double C) {
     const double e2 = 1.0 / (n2 - 1.0), e1 = 1.0 / (n1 - 1.0), i2 = 1.0 / n2, i1 = 1.0 / n1;
     p.tA = pow_log(A, e2);
     p.tB = pow_log(B, e2);
     p.tC = pow_log(C, e1);
     p.S2 = A * p.tA + B * p.tB;
-    const double cP = 1.0 - i2, cO = e1 * cP - i2;  // log2 P = cP log2 S2; outer = S2^cO / sigma
-    Log2Split lS2;
+    p.e1 = e1;
+    p.i1 = i1;
+    p.i2 = i2;
+    p.cP = 1.0 - i2;        // log2 P = cP log2 S2
+    p.cO = e1 * p.cP - i2;  // outer = S2^cO / sigma
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static void support_inner(SupportPowers& p, double C) {
     if (p.S2 > 0.0) {  // one logarithm for sigma2, P and tP
-      lS2 = fast_log2_split(p.S2);
-      p.sigma2 = fast_exp2_split(i2 * lS2.hi, i2 * lS2.lo);
-      p.P = fast_exp2_split(cP * lS2.hi, cP * lS2.lo);
-      p.tP = fast_exp2_split(e1 * cP * lS2.hi, e1 * cP * lS2.lo);
+      p.lS2 = fast_log2_split(p.S2);
+      const Log2Split& lS2 = p.lS2;
+      p.sigma2 = fast_exp2_split(p.i2 * lS2.hi, p.i2 * lS2.lo);
+      p.P = fast_exp2_split(p.cP * lS2.hi, p.cP * lS2.lo);
+      p.tP = fast_exp2_split(p.e1 * p.cP * lS2.hi, p.e1 * p.cP * lS2.lo);
     }
     p.S = p.P * p.tP + C * p.tC;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static void support_outer(SupportPowers& p) {
     if (p.S > 0.0) {
       const Log2Split lS = fast_log2_split(p.S);
+      const double i1 = p.i1;
       p.inv_sigma = fast_exp2_split(-i1 * lS.hi, -i1 * lS.lo);
-      if (p.S2 > 0.0) p.outer = fast_exp2_split(cO * lS2.hi - i1 * lS.hi, cO * lS2.lo - i1 * lS.lo);
+      if (p.S2 > 0.0) p.outer = fast_exp2_split(p.cO * p.lS2.hi - i1 * lS.hi, p.cO * p.lS2.lo - i1 * lS.lo);
     }
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static SupportPowers support(double n1, double n2, double A, double B,
+                                                           double C) {
+    SupportPowers p;
+    support_components(p, n1, n2, A, B, C);
+    support_inner(p, C);
+    support_outer(p);
     return p;
   }
   // Ratios of the powers above (four divisions and 1 / P; no further power).
@@ -137,23 +166,33 @@ struct RuntimePowers {
     c.zC = power_ratio(C, h_over_sigma * w.tC, w.tC, n1);
     return c;
   }
-  KOKKOS_FORCEINLINE_FUNCTION static GaugePowers gauge(double n1, double n2, double Xp, double Yp,
-                                                       double Zp) {
-    GaugePowers p;
+  KOKKOS_FORCEINLINE_FUNCTION static void gauge_components(GaugePowers& p, double n1, double n2, double Xp,
+                                                           double Yp, double Zp) {
     p.pX = pow_log(Xp, n2 - 2.0);
     p.pY = pow_log(Yp, n2 - 2.0);
     p.QX = p.pX * Xp;  // Xp^(n2-1)
     p.QY = p.pY * Yp;
     p.u = p.QX * Xp + p.QY * Yp;
+    p.pZ = pow_log(Zp, n1 - 2.0);
+    p.QZ = p.pZ * Zp;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static void gauge_inner(GaugePowers& p, double n1, double n2, double Zp) {
     if (p.u > 0.0) {
       p.inv_u = 1.0 / p.u;  // beside the power, not after it
       p.w = pow_log(p.u, n1 / n2 - 1.0);
     }
-    p.pZ = pow_log(Zp, n1 - 2.0);
-    p.QZ = p.pZ * Zp;
     p.phi = p.w * p.u + p.QZ * Zp;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static void gauge_outer(GaugePowers& p, double n1, double) {
     p.k = pow_log(p.phi, 1.0 / n1 - 1.0);
     p.inv_G_scaled = 1.0 / (p.k * p.phi);
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static GaugePowers gauge(double n1, double n2, double Xp, double Yp,
+                                                       double Zp) {
+    GaugePowers p;
+    gauge_components(p, n1, n2, Xp, Yp, Zp);
+    gauge_inner(p, n1, n2, Zp);
+    gauge_outer(p, n1, n2);
     return p;
   }
 };
@@ -175,26 +214,36 @@ template <int N1, int N2>
 struct FixedPowers {
   using E1 = FixedExponent<N1>;
   using E2 = FixedExponent<N2>;
-  KOKKOS_FORCEINLINE_FUNCTION static SupportPowers support(double, double, double A, double B, double C) {
-    SupportPowers p;
+  KOKKOS_FORCEINLINE_FUNCTION static void support_components(SupportPowers& p, double, double, double A,
+                                                             double B, double C) {
     p.tA = E2::root_nm1(A);
     p.tB = E2::root_nm1(B);
     p.tC = E1::root_nm1(C);
     p.S2 = A * p.tA + B * p.tB;
-    double inv_sigma2 = 0.0;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static void support_inner(SupportPowers& p, double C) {
     if (p.S2 > 0.0) {
       // P = S2^(1-1/N2) = sigma2^(N2-1) and tP = P^(1/(N1-1)) = (sigma2^(1/(N1-1)))^(N2-1):
       // the root of tP starts from sigma2 instead of waiting for S2 / sigma2.
       p.sigma2 = E2::root_n(p.S2);
-      inv_sigma2 = 1.0 / p.sigma2;
+      p.inv_sigma2 = 1.0 / p.sigma2;
       p.P = int_power<N2 - 1>(p.sigma2);
       p.tP = int_power<N2 - 1>(E1::root_nm1(p.sigma2));
     }
     p.S = p.P * p.tP + C * p.tC;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static void support_outer(SupportPowers& p) {
     if (p.S > 0.0) {
       p.inv_sigma = 1.0 / E1::root_n(p.S);
-      p.outer = p.tP * p.inv_sigma * inv_sigma2;
+      p.outer = p.tP * p.inv_sigma * p.inv_sigma2;
     }
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static SupportPowers support(double n1, double n2, double A, double B,
+                                                           double C) {
+    SupportPowers p;
+    support_components(p, n1, n2, A, B, C);
+    support_inner(p, C);
+    support_outer(p);
     return p;
   }
   // Integer exponents: the ratios are integer powers of the support point's
@@ -206,8 +255,7 @@ struct FixedPowers {
     CurvaturePowers c;
     c.rP = E1::pow_nm2(w.tP * w.inv_sigma);
     if (w.S2 > 0.0) {
-      const double inv_sigma2 = 1.0 / w.sigma2;  // the same value support() formed: CSE'd when inlined
-      const double uA = w.tA * inv_sigma2, uB = w.tB * inv_sigma2;
+      const double uA = w.tA * w.inv_sigma2, uB = w.tB * w.inv_sigma2;
       c.xiA = E2::pow_nm2(uA);
       c.xiB = E2::pow_nm2(uB);
       c.qA = c.xiA * uA;
@@ -216,25 +264,36 @@ struct FixedPowers {
     c.zC = E1::pow_nm2(w.tC * w.inv_sigma);
     return c;
   }
-  KOKKOS_FORCEINLINE_FUNCTION static GaugePowers gauge(double, double, double Xp, double Yp, double Zp) {
-    GaugePowers p;
+  KOKKOS_FORCEINLINE_FUNCTION static void gauge_components(GaugePowers& p, double, double, double Xp,
+                                                           double Yp, double Zp) {
     p.pX = E2::pow_nm2(Xp);
     p.pY = E2::pow_nm2(Yp);
     p.QX = p.pX * Xp;
     p.QY = p.pY * Yp;
     p.u = p.QX * Xp + p.QY * Yp;
+    p.pZ = E1::pow_nm2(Zp);
+    p.QZ = p.pZ * Zp;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static void gauge_inner(GaugePowers& p, double, double, double Zp) {
     if (p.u > 0.0) {  // 1 / u while the root runs (the same for 1 / phi below)
       p.inv_u = 1.0 / p.u;
       const double P = E2::root_n(p.u);
       p.w = E1::pow_nm2(P) * P * P * p.inv_u;
     }
-    p.pZ = E1::pow_nm2(Zp);
-    p.QZ = p.pZ * Zp;
     p.phi = p.w * p.u + p.QZ * Zp;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static void gauge_outer(GaugePowers& p, double, double) {
     const double inv_phi = 1.0 / p.phi;
     const double root = E1::root_n(p.phi);  // phi^(1/N1), k phi = root
     p.k = root * inv_phi;
     p.inv_G_scaled = int_power<N1 - 1>(root) * inv_phi;  // 1 / root = root^(N1-1) / phi: no division
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static GaugePowers gauge(double n1, double n2, double Xp, double Yp,
+                                                       double Zp) {
+    GaugePowers p;
+    gauge_components(p, n1, n2, Xp, Yp, Zp);
+    gauge_inner(p, n1, n2, Zp);
+    gauge_outer(p, n1, n2);
     return p;
   }
 };
@@ -242,6 +301,12 @@ struct FixedPowers {
 // Index of an exponent with fixed powers (2, 3, 4, 8), or -1.
 KOKKOS_INLINE_FUNCTION int fixed_exponent_index(double n) {
   return n == 2.0 ? 0 : n == 3.0 ? 1 : n == 4.0 ? 2 : n == 8.0 ? 3 : -1;
+}
+// The case of the kernels' policy switch: 4 i1 + i2 with both exponents
+// fixed, else -1 (RuntimePowers; so are the unlisted equal-exponent cases).
+KOKKOS_INLINE_FUNCTION int nested_policy_index(const SuperQuadric& q) {
+  const int i1 = fixed_exponent_index(q.n1), i2 = fixed_exponent_index(q.n2);
+  return i1 >= 0 && i2 >= 0 ? 4 * i1 + i2 : -1;
 }
 }  // namespace detail
 
@@ -257,13 +322,14 @@ KOKKOS_INLINE_FUNCTION int fixed_exponent_index(double n) {
 //   X/P_x = tA / sigma2 with (X/P_x)^(n2-1) = A / P, (X/P_x)^(n2-2) = A sigma2 / (P tA);
 //   Z = tC / sigma with Z^(n1-2) = C sigma / (h tC).
 namespace detail {
+// The support point from its powers: value, point and, with want_curvature,
+// the tangent curvature parts.
 template <class Powers>
-KOKKOS_INLINE_FUNCTION NestedSupport nested_support_with(const SuperQuadric& q, const Vec3& n,
-                                                         bool want_curvature) {
+KOKKOS_FORCEINLINE_FUNCTION NestedSupport nested_support_from(const SuperQuadric& q, const Vec3& n, double A,
+                                                              double B, double C, const SupportPowers& w,
+                                                              bool want_curvature) {
   NestedSupport r;
   const double n1 = q.n1, n2 = q.n2;
-  const double A = q.a * std::fabs(n.x), B = q.b * std::fabs(n.y), C = q.c * std::fabs(n.z);
-  const SupportPowers w = Powers::support(n1, n2, A, B, C);
   if (!(w.S > 0.0)) return r;
   r.h = w.S * w.inv_sigma;
   const double sx = n.x < 0.0 ? -1.0 : 1.0, sy = n.y < 0.0 ? -1.0 : 1.0, sz = n.z < 0.0 ? -1.0 : 1.0;
@@ -283,6 +349,34 @@ KOKKOS_INLINE_FUNCTION NestedSupport nested_support_with(const SuperQuadric& q, 
   }
   r.D.z = (n1 - 1.0) * c.zC * ic * ic;
   return r;
+}
+
+template <class Powers>
+KOKKOS_INLINE_FUNCTION NestedSupport nested_support_with(const SuperQuadric& q, const Vec3& n,
+                                                         bool want_curvature) {
+  const double A = q.a * std::fabs(n.x), B = q.b * std::fabs(n.y), C = q.c * std::fabs(n.z);
+  const SupportPowers w = Powers::support(q.n1, q.n2, A, B, C);
+  return nested_support_from<Powers>(q, n, A, B, C, w, want_curvature);
+}
+
+// Two support points (two bodies, or one body along two directions) with
+// the same exponent policy, their chains interleaved stage by stage.
+template <class Powers>
+KOKKOS_INLINE_FUNCTION void nested_support_pair_with(const SuperQuadric& qa, const Vec3& na,
+                                                     const SuperQuadric& qb, const Vec3& nb,
+                                                     bool want_curvature, NestedSupport& ra,
+                                                     NestedSupport& rb) {
+  const double Aa = qa.a * std::fabs(na.x), Ba = qa.b * std::fabs(na.y), Ca = qa.c * std::fabs(na.z);
+  const double Ab = qb.a * std::fabs(nb.x), Bb = qb.b * std::fabs(nb.y), Cb = qb.c * std::fabs(nb.z);
+  SupportPowers wa, wb;
+  Powers::support_components(wa, qa.n1, qa.n2, Aa, Ba, Ca);
+  Powers::support_components(wb, qb.n1, qb.n2, Ab, Bb, Cb);
+  Powers::support_inner(wa, Ca);
+  Powers::support_inner(wb, Cb);
+  Powers::support_outer(wa);
+  Powers::support_outer(wb);
+  ra = nested_support_from<Powers>(qa, na, Aa, Ba, Ca, wa, want_curvature);
+  rb = nested_support_from<Powers>(qb, nb, Ab, Bb, Cb, wb, want_curvature);
 }
 }  // namespace detail
 
@@ -320,6 +414,42 @@ KOKKOS_INLINE_FUNCTION NestedSupport nested_support(const SuperQuadric& q, const
   }
 }
 
+// nested_support for two shapes (n1 != n2 each) at once: ra = support of qa
+// along na, rb = of qb along nb, bit-identical to two nested_support calls.
+// Interleaved when both take the same exponent policy (the shapes of one
+// particle type, or two runtime-exponent shapes), else one after the other.
+KOKKOS_INLINE_FUNCTION void nested_support_pair(const SuperQuadric& qa, const Vec3& na,
+                                                const SuperQuadric& qb, const Vec3& nb, bool want_curvature,
+                                                NestedSupport& ra, NestedSupport& rb) {
+  const int ka = detail::nested_policy_index(qa), kb = detail::nested_policy_index(qb);
+  if (ka != kb) {
+    ra = nested_support(qa, na, want_curvature);
+    rb = nested_support(qb, nb, want_curvature);
+    return;
+  }
+  switch (ka) {
+#define SQDEM_NESTED_SUPPORT_PAIR(K, N1, N2)                                                                 \
+  case K:                                                                                                    \
+    return detail::nested_support_pair_with<detail::FixedPowers<N1, N2>>(qa, na, qb, nb, want_curvature, ra, \
+                                                                         rb);
+    SQDEM_NESTED_SUPPORT_PAIR(1, 2, 3)
+    SQDEM_NESTED_SUPPORT_PAIR(2, 2, 4)
+    SQDEM_NESTED_SUPPORT_PAIR(3, 2, 8)
+    SQDEM_NESTED_SUPPORT_PAIR(4, 3, 2)
+    SQDEM_NESTED_SUPPORT_PAIR(6, 3, 4)
+    SQDEM_NESTED_SUPPORT_PAIR(7, 3, 8)
+    SQDEM_NESTED_SUPPORT_PAIR(8, 4, 2)
+    SQDEM_NESTED_SUPPORT_PAIR(9, 4, 3)
+    SQDEM_NESTED_SUPPORT_PAIR(11, 4, 8)
+    SQDEM_NESTED_SUPPORT_PAIR(12, 8, 2)
+    SQDEM_NESTED_SUPPORT_PAIR(13, 8, 3)
+    SQDEM_NESTED_SUPPORT_PAIR(14, 8, 4)
+#undef SQDEM_NESTED_SUPPORT_PAIR
+    default:
+      return detail::nested_support_pair_with<detail::RuntimePowers>(qa, na, qb, nb, want_curvature, ra, rb);
+  }
+}
+
 // Gauge G, grad G and the parts of Hess G = diag(D) + alpha q q^T - rank_one grad G grad G^T
 // at a body-frame point x (all body coordinates). Normalised by
 // s = max(X, Y, Z) like inside_outside.hpp (5 powers, as there, via pow_log):
@@ -338,21 +468,38 @@ struct NestedGauge {
 };
 
 namespace detail {
-template <class Powers>
-KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts_with(const SuperQuadric& q, const Vec3& x) {
+// The point in scaled coordinates: 1 / semi-axes, s = max(X, Y, Z) and the
+// normalised (Xp, Yp, Zp) = (X, Y, Z) / s (scalars: no array in memory).
+struct GaugeScaled {
+  double ia = 0.0, ib = 0.0, ic = 0.0, s = 0.0, inv_s = 0.0, Xp = 0.0, Yp = 0.0, Zp = 0.0;
+};
+
+KOKKOS_FORCEINLINE_FUNCTION GaugeScaled gauge_scaled(const SuperQuadric& q, const Vec3& x) {
+  GaugeScaled c;
+  c.ia = 1.0 / q.a;
+  c.ib = 1.0 / q.b;
+  c.ic = 1.0 / q.c;
+  const double vx = std::fabs(x.x) * c.ia, vy = std::fabs(x.y) * c.ib, vz = std::fabs(x.z) * c.ic;
+  double s = 0.0;
+  s = vx > s ? vx : s;
+  s = vy > s ? vy : s;
+  s = vz > s ? vz : s;
+  c.s = s;
+  if (!(s > 0.0)) return c;
+  c.inv_s = 1.0 / s;
+  c.Xp = vx * c.inv_s;
+  c.Yp = vy * c.inv_s;
+  c.Zp = vz * c.inv_s;
+  return c;
+}
+
+// G, grad G and the Hessian parts from the powers (c.s > 0).
+KOKKOS_FORCEINLINE_FUNCTION NestedGauge nested_gauge_from(const SuperQuadric& q, const Vec3& x,
+                                                          const GaugeScaled& c, const GaugePowers& gp) {
   NestedGauge out;
   const double n1 = q.n1, n2 = q.n2;
-  const double ia[3] = {1.0 / q.a, 1.0 / q.b, 1.0 / q.c};
-  double v[3];
-  double s = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    v[i] = std::fabs(x[i]) * ia[i];
-    s = v[i] > s ? v[i] : s;
-  }
-  if (!(s > 0.0)) return out;
-  const double inv_s = 1.0 / s;
-  const double Xp = v[0] * inv_s, Yp = v[1] * inv_s, Zp = v[2] * inv_s;
-  const GaugePowers gp = Powers::gauge(n1, n2, Xp, Yp, Zp);
+  const double ia[3] = {c.ia, c.ib, c.ic};
+  const double s = c.s, inv_s = c.inv_s;
   const double pX = gp.pX, pY = gp.pY, QX = gp.QX, QY = gp.QY, u = gp.u, w = gp.w, pZ = gp.pZ, QZ = gp.QZ;
   const double phi = gp.phi, k = gp.k;
   out.G = s * k * phi;
@@ -371,6 +518,36 @@ KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts_with(const SuperQuadric& q
   }
   out.rank_one = (n1 - 1.0) * inv_s * gp.inv_G_scaled;  // (n1 - 1) / G
   return out;
+}
+
+template <class Powers>
+KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts_with(const SuperQuadric& q, const Vec3& x) {
+  const GaugeScaled c = gauge_scaled(q, x);
+  if (!(c.s > 0.0)) return NestedGauge{};
+  return nested_gauge_from(q, x, c, Powers::gauge(q.n1, q.n2, c.Xp, c.Yp, c.Zp));
+}
+
+// Two gauges with the same exponent policy, their chains interleaved stage
+// by stage (see nested_support_pair_with).
+template <class Powers>
+KOKKOS_INLINE_FUNCTION void nested_gauge_pair_with(const SuperQuadric& qa, const Vec3& xa,
+                                                   const SuperQuadric& qb, const Vec3& xb, NestedGauge& ga,
+                                                   NestedGauge& gb) {
+  const GaugeScaled ca = gauge_scaled(qa, xa), cb = gauge_scaled(qb, xb);
+  if (!(ca.s > 0.0) || !(cb.s > 0.0)) {  // a point at a centroid (a cone point of G): one at a time
+    ga = nested_gauge_parts_with<Powers>(qa, xa);
+    gb = nested_gauge_parts_with<Powers>(qb, xb);
+    return;
+  }
+  GaugePowers pa, pb;
+  Powers::gauge_components(pa, qa.n1, qa.n2, ca.Xp, ca.Yp, ca.Zp);
+  Powers::gauge_components(pb, qb.n1, qb.n2, cb.Xp, cb.Yp, cb.Zp);
+  Powers::gauge_inner(pa, qa.n1, qa.n2, ca.Zp);
+  Powers::gauge_inner(pb, qb.n1, qb.n2, cb.Zp);
+  Powers::gauge_outer(pa, qa.n1, qa.n2);
+  Powers::gauge_outer(pb, qb.n1, qb.n2);
+  ga = nested_gauge_from(qa, xa, ca, pa);
+  gb = nested_gauge_from(qb, xb, cb, pb);
 }
 }  // namespace detail
 
@@ -403,6 +580,39 @@ KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, con
       return detail::nested_gauge_parts_with<detail::FixedPowers<8, 4>>(q, x);
     default:
       return detail::nested_gauge_parts_with<detail::RuntimePowers>(q, x);
+  }
+}
+
+// nested_gauge_parts of two shapes (n1 != n2 each) at body-frame points xa,
+// xb, bit-identical to two single calls; interleaved when both take the same
+// exponent policy (as nested_support_pair).
+KOKKOS_INLINE_FUNCTION void nested_gauge_pair(const SuperQuadric& qa, const Vec3& xa, const SuperQuadric& qb,
+                                              const Vec3& xb, NestedGauge& ga, NestedGauge& gb) {
+  const int ka = detail::nested_policy_index(qa), kb = detail::nested_policy_index(qb);
+  if (ka != kb) {
+    ga = nested_gauge_parts(qa, xa);
+    gb = nested_gauge_parts(qb, xb);
+    return;
+  }
+  switch (ka) {
+#define SQDEM_NESTED_GAUGE_PAIR(K, N1, N2) \
+  case K:                                  \
+    return detail::nested_gauge_pair_with<detail::FixedPowers<N1, N2>>(qa, xa, qb, xb, ga, gb);
+    SQDEM_NESTED_GAUGE_PAIR(1, 2, 3)
+    SQDEM_NESTED_GAUGE_PAIR(2, 2, 4)
+    SQDEM_NESTED_GAUGE_PAIR(3, 2, 8)
+    SQDEM_NESTED_GAUGE_PAIR(4, 3, 2)
+    SQDEM_NESTED_GAUGE_PAIR(6, 3, 4)
+    SQDEM_NESTED_GAUGE_PAIR(7, 3, 8)
+    SQDEM_NESTED_GAUGE_PAIR(8, 4, 2)
+    SQDEM_NESTED_GAUGE_PAIR(9, 4, 3)
+    SQDEM_NESTED_GAUGE_PAIR(11, 4, 8)
+    SQDEM_NESTED_GAUGE_PAIR(12, 8, 2)
+    SQDEM_NESTED_GAUGE_PAIR(13, 8, 3)
+    SQDEM_NESTED_GAUGE_PAIR(14, 8, 4)
+#undef SQDEM_NESTED_GAUGE_PAIR
+    default:
+      return detail::nested_gauge_pair_with<detail::RuntimePowers>(qa, xa, qb, xb, ga, gb);
   }
 }
 
