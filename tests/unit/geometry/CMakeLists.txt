@@ -11,3 +11,4 @@ sqdem_add_test(geometry_shape_command
 target_include_directories(test_geometry_shape_command PRIVATE ${PROJECT_SOURCE_DIR}/apps/sqdem)
 sqdem_add_test(geometry_nested_exponent SOURCES test_nested_exponent.cpp LABELS geometry)
 sqdem_add_test(geometry_exp2_log2 SOURCES test_exp2_log2.cpp LABELS geometry)
+sqdem_add_test(geometry_equal_exponent_pair SOURCES test_equal_exponent_pair.cpp LABELS geometry)

@@ -378,6 +378,16 @@ KOKKOS_INLINE_FUNCTION WidthEval eval_width(const PosedShape& A, const PosedShap
                                   sa, sb);
     e.a = support_eval_nested(sa);
     e.b = support_eval_nested(sb);
+  } else if (A.fast_kernels() && B.fast_kernels()) {  // n1 = n2 shapes: the same, equal_exponent.hpp
+    geometry::EqualExponentSupport sa, sb;
+    geometry::equal_exponent_support_pair(A.shape, transpose_times(A.R, n), B.shape, transpose_times(B.R, -n),
+                                          true, sa, sb);
+    e.a.h = sa.h;
+    e.a.body = sa.x;
+    e.a.D = sa.D;
+    e.b.h = sb.h;
+    e.b.body = sb.x;
+    e.b.D = sb.D;
   } else {
     e.a = eval_support(A, n);
     e.b = eval_support(B, -n);

@@ -178,6 +178,45 @@ KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support_with(const Ex
   return r;
 }
 
+// Two support points of n1 = n2 shapes with the same exponent, their chains
+// (three roots, then the n-th root of S) interleaved: the stages of
+// equal_exponent_support_with with the same operations in the same order
+// (S summed from 0 as there), so the results are bit-identical to two
+// single calls.
+template <class Ex>
+KOKKOS_INLINE_FUNCTION void equal_exponent_support_pair_with(const Ex& ex, const SuperQuadric& qa,
+                                                             const Vec3& na, const SuperQuadric& qb,
+                                                             const Vec3& nb, bool want_curvature,
+                                                             EqualExponentSupport& ra,
+                                                             EqualExponentSupport& rb) {
+  const double Aa0 = qa.a * std::fabs(na.x), Aa1 = qa.b * std::fabs(na.y), Aa2 = qa.c * std::fabs(na.z);
+  const double Ab0 = qb.a * std::fabs(nb.x), Ab1 = qb.b * std::fabs(nb.y), Ab2 = qb.c * std::fabs(nb.z);
+  const double ta0 = ex.root_nm1(Aa0), ta1 = ex.root_nm1(Aa1), ta2 = ex.root_nm1(Aa2);
+  const double tb0 = ex.root_nm1(Ab0), tb1 = ex.root_nm1(Ab1), tb2 = ex.root_nm1(Ab2);
+  const double Sa = ((0.0 + Aa0 * ta0) + Aa1 * ta1) + Aa2 * ta2;
+  const double Sb = ((0.0 + Ab0 * tb0) + Ab1 * tb1) + Ab2 * tb2;
+  if (!(Sa > 0.0) || !(Sb > 0.0)) {  // a zero direction: one at a time
+    ra = equal_exponent_support_with(ex, qa, na, want_curvature);
+    rb = equal_exponent_support_with(ex, qb, nb, want_curvature);
+    return;
+  }
+  const double inv_sigma_a = 1.0 / ex.root_n(Sa), inv_sigma_b = 1.0 / ex.root_n(Sb);
+  const auto finish = [&](const SuperQuadric& q, const Vec3& n, double t0, double t1, double t2, double S,
+                          double inv_sigma, EqualExponentSupport& r) {
+    r = EqualExponentSupport{};
+    r.h = S * inv_sigma;
+    const double ax[3] = {q.a, q.b, q.c}, t[3] = {t0, t1, t2};
+    const double s[3] = {n.x < 0.0 ? -1.0 : 1.0, n.y < 0.0 ? -1.0 : 1.0, n.z < 0.0 ? -1.0 : 1.0};
+    for (int i = 0; i < 3; ++i) {
+      const double u = t[i] * inv_sigma;  // |x_i / a_i|
+      r.x[i] = s[i] * ax[i] * u;
+      if (want_curvature) r.D[i] = ex.pow_nm2(u) / (ax[i] * ax[i]);
+    }
+  };
+  finish(qa, na, ta0, ta1, ta2, Sa, inv_sigma_a, ra);
+  finish(qb, nb, tb0, tb1, tb2, Sb, inv_sigma_b, rb);
+}
+
 }  // namespace detail
 
 KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support(const SuperQuadric& q, const Vec3& n,
@@ -187,6 +226,23 @@ KOKKOS_INLINE_FUNCTION EqualExponentSupport equal_exponent_support(const SuperQu
   if (q.n1 == 4.0)
     return detail::equal_exponent_support_with(detail::FixedExponent<4>{}, q, n, want_curvature);
   return detail::equal_exponent_support_with(detail::RuntimeExponent{q.n1}, q, n, want_curvature);
+}
+
+// equal_exponent_support of two shapes at once (ra: qa along na, rb: qb
+// along nb), bit-identical to two single calls; interleaved when both have
+// n = 4 or both n = 8 (the compile-time kernels), else one after the other.
+KOKKOS_INLINE_FUNCTION void equal_exponent_support_pair(const SuperQuadric& qa, const Vec3& na,
+                                                        const SuperQuadric& qb, const Vec3& nb,
+                                                        bool want_curvature, EqualExponentSupport& ra,
+                                                        EqualExponentSupport& rb) {
+  if (qa.n1 == 8.0 && qb.n1 == 8.0)
+    return detail::equal_exponent_support_pair_with(detail::FixedExponent<8>{}, qa, na, qb, nb,
+                                                    want_curvature, ra, rb);
+  if (qa.n1 == 4.0 && qb.n1 == 4.0)
+    return detail::equal_exponent_support_pair_with(detail::FixedExponent<4>{}, qa, na, qb, nb,
+                                                    want_curvature, ra, rb);
+  ra = equal_exponent_support(qa, na, want_curvature);
+  rb = equal_exponent_support(qb, nb, want_curvature);
 }
 
 // Gauge G(x) = ||(x/a, y/b, z/c)||_n, its gradient and Hessian (body frame):
