@@ -128,9 +128,9 @@ KOKKOS_INLINE_FUNCTION GaugeEval eval_gauge(const geometry::SuperQuadric& q, con
 // together): for two mixed-exponent shapes one kernel call with the two
 // chains interleaved (geometry::nested_gauge_pair), the same bits as two
 // eval_gauge calls.
-KOKKOS_INLINE_FUNCTION void eval_gauge_pair(const geometry::SuperQuadric& qa, const PosedShape& A,
-                                            const geometry::SuperQuadric& qb, const PosedShape& B,
-                                            const Vec3& X, GaugeEval& ea, GaugeEval& eb) {
+KOKKOS_FORCEINLINE_FUNCTION void eval_gauge_pair(const geometry::SuperQuadric& qa, const PosedShape& A,
+                                                 const geometry::SuperQuadric& qb, const PosedShape& B,
+                                                 const Vec3& X, GaugeEval& ea, GaugeEval& eb) {
   if (qa.n1 != qa.n2 && qb.n1 != qb.n2) {
     geometry::NestedGauge fa, fb;
     geometry::nested_gauge_pair(qa, A.to_body(X), qb, B.to_body(X), fa, fb);
