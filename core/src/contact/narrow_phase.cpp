@@ -52,7 +52,11 @@ struct NarrowPhaseKernel {
     // loaded: most skin-list candidates end here.
     const double reach = ra + rb;
     if (norm2(xb - xa) >= reach * reach) {
-      states(k).valid = false;
+      // Written only when it changes (a pair that just left its bounding
+      // spheres): most of these candidates stay apart for many steps, and
+      // a store would dirty the state's cache line every step.
+      PairState& state = states(k);
+      if (state.valid) state.valid = false;
       decided(k, kConverged, c);
       return;
     }
@@ -107,11 +111,15 @@ struct NarrowPhaseKernel {
 
   // A pair found apart without a solve: only the leading fields of its
   // result are written (narrow_phase.hpp); counted as superquadric_contact()'s would be.
+  // Stored only when they change: a pair decided the same way as last step
+  // (most of them) leaves its result's cache line clean.
   KOKKOS_INLINE_FUNCTION void decided(const int k, const unsigned status, ContactCounters& c) const {
     ContactGeometry& g = results(k);
-    g.in_contact = false;
-    g.status = status;
-    g.iterations = 0;
+    if (g.in_contact || g.status != status || g.iterations != 0) {
+      g.in_contact = false;
+      g.status = status;
+      g.iterations = 0;
+    }
     ContactGeometry none{};
     none.status = status;
     c.add(none);
