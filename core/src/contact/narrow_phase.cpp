@@ -137,6 +137,7 @@ struct NarrowPhaseKernel {
     dst.warm_polish += src.warm_polish;
     dst.warm_misses += src.warm_misses;
     dst.separation_certificates += src.separation_certificates;
+    dst.carried_chords += src.carried_chords;
   }
 };
 

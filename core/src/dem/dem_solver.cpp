@@ -546,13 +546,17 @@ const io::ExtraArray& need(const io::CheckpointData& c, const std::string& name)
 // A build whose layout differs refuses it instead of reading shifted fields.
 std::vector<std::int64_t> history_layout() {
   using contact::PairState;
+  // The carried words' meaning changed with has_turn_hessian (it is in the
+  // record), so a checkpoint of the 168-byte layout is refused by size too.
   return {static_cast<std::int64_t>(sizeof(PairState)),
           static_cast<std::int64_t>(offsetof(PairState, normal_in_a)),
           static_cast<std::int64_t>(offsetof(PairState, lambda)),
           static_cast<std::int64_t>(offsetof(PairState, separating_axis)),
           static_cast<std::int64_t>(offsetof(PairState, valid)),
-          static_cast<std::int64_t>(offsetof(PairState, separation_in_a)),
+          static_cast<std::int64_t>(offsetof(PairState, carried)),
           static_cast<std::int64_t>(offsetof(PairState, has_separation)),
+          static_cast<std::int64_t>(offsetof(PairState, has_turn_hessian)),
+          static_cast<std::int64_t>(offsetof(PairState, midway_in_a)),
           static_cast<std::int64_t>(sizeof(contact::CandidatePair))};
 }
 

@@ -88,11 +88,14 @@ TEST(NarrowPhaseBatch, MatchesPerPairKernelBitForBit) {
       const PairState& s = states(k);
       ASSERT_EQ(s.valid, rs.valid);
       ASSERT_EQ(s.has_separation, rs.has_separation);
+      ASSERT_EQ(s.has_turn_hessian, rs.has_turn_hessian);
+      for (int w = 0; w < 6; ++w) ASSERT_EQ(s.carried[w], rs.carried[w]);
       ASSERT_EQ(s.separating_axis, rs.separating_axis);
       EXPECT_EQ(s.lambda, rs.lambda);
       EXPECT_TRUE(same(s.midway_in_a, rs.midway_in_a) && same(s.midway_in_b, rs.midway_in_b) &&
                   same(s.normal_in_a, rs.normal_in_a) && same(s.normal_in_b, rs.normal_in_b) &&
-                  same(s.separation_in_a, rs.separation_in_a) && same(s.separation_in_b, rs.separation_in_b));
+                  same(s.separation_in_a(), rs.separation_in_a()) &&
+                  same(s.separation_in_b(), rs.separation_in_b()));
     }
     // Small moves and turns (a few per cent of a diameter / a few degrees per step).
     for (int i = 0; i < n; ++i) {
@@ -108,6 +111,7 @@ TEST(NarrowPhaseBatch, MatchesPerPairKernelBitForBit) {
   EXPECT_EQ(total.contacts, ref_total.contacts);
   EXPECT_EQ(total.warm_polish, ref_total.warm_polish);
   EXPECT_EQ(total.separation_certificates, ref_total.separation_certificates);
+  EXPECT_EQ(total.carried_chords, ref_total.carried_chords);
   EXPECT_EQ(total.failures, 0);
   // Every path the driver takes itself was exercised.
   EXPECT_GT(total.obb_rejects, 0);

@@ -7,6 +7,8 @@
 //    turn, turn <= tol) must leave the normal and the width as close to the
 //    truth as the turn <= tol rule alone (polish_accept = 0, the method
 //    before the early acceptance);
+//  - the same truth after small motions, for the chord turn with a carried
+//    inverse Hessian (rule 4, accepted only by rule 1's provable bound);
 //  - the inside-outside function of eq. 4 evaluated in long double: the
 //    rolling-ball certificate may only call the midpoint inside when it is
 //    strictly inside both bodies, for any normal (not just the optimum).
@@ -97,7 +99,7 @@ TEST(EllipsoidAcceptance, AcceptedNormalAndWidthMatchConstructedTruth) {
       ASSERT_TRUE(e.converged) << fam.name << " pair " << p;
       ASSERT_TRUE(old.converged) << fam.name << " pair " << p;
       ASSERT_GE(e.rule, 1);
-      ASSERT_LE(e.rule, 3);
+      ASSERT_LE(e.rule, 3);  // 4 needs a carried Hessian
       const double dw = std::fabs(e.width - width), dn = angle_between(e.n, u);
       EXPECT_LT(dw, 4e-15) << fam.name << " pair " << p << " rule " << e.rule;
       EXPECT_LT(dn, 1e-8) << fam.name << " pair " << p << " rule " << e.rule;
@@ -121,6 +123,94 @@ TEST(EllipsoidAcceptance, AcceptedNormalAndWidthMatchConstructedTruth) {
         fam.name, by_rule[1], worst_w[1], worst_n[1], by_rule[2], worst_w[2], worst_n[2], by_rule[3],
         worst_w[3], worst_n[3], worst_w_old, worst_n_old, static_cast<double>(turns) / n,
         static_cast<double>(turns_old) / n);
+  }
+}
+
+// The carried chord turn (rule 4): a warm pair's first turn uses the
+// inverse Hessian P kept from the last call's full turn, and its end is
+// accepted only by rule 1's provable bound. Pairs are solved once (a full
+// turn from a start off by 1e-5..3e-3 rad, giving P), then both bodies
+// turn by 1e-9..1e-2 rad and B is re-placed so that a new constructed
+// normal u' (off the old one by up to the same angle) and width are exact;
+// the warm solve starts from the old normal carried by both rotations, as
+// warm_polish_contact does. A quarter of the pairs get another pair's P
+// (stale or wrong: it may only cost speed). Against the constructed truth,
+// with the bounds of the test above (width 4e-15, normal 1e-8 rad = ten
+// times the acceptance level, rule 1 being rigorous to first order), for
+// every rule, and beside the same start solved without P. Rule 4 must be
+// taken for most pairs that moved <= 1e-5 rad (the settled bed's motions),
+// or this test would not test it.
+TEST(EllipsoidAcceptance, CarriedChordTurnMatchesConstructedTruth) {
+  std::mt19937_64 rng(4404);
+  const NewtonOptions o;
+  for (const EllipsoidFamily& fam : kFamilies) {
+    long by_rule[5] = {0, 0, 0, 0, 0}, small = 0, small_rule4 = 0, small_no_full = 0, wrong_p = 0;
+    double worst_w = 0.0, worst_n = 0.0, worst_w_plain = 0.0, worst_n_plain = 0.0;
+    long turns = 0, turns_plain = 0;
+    const int n = 4000;
+    TurnHessian other;  // the previous pair's P
+    for (int p = 0; p < n; ++p) {
+      const Vec3 u = testing::random_unit(rng);
+      PosedShape A, B;
+      const double width0 = testing::log_uniform(rng, 1e-6, 5e-2);
+      draw_pair(fam, u, width0, rng, A, B);
+      const Mat3 MA0 = detail::ellipsoid_moment(A), MB0 = detail::ellipsoid_moment(B);
+      const double kA = detail::ellipsoid_min_axis2(A.shape), kB = detail::ellipsoid_min_axis2(B.shape);
+      const detail::EllipsoidNormal first = detail::ellipsoid_common_normal(
+          MA0, MB0, kA, kB, A.x, B.x, tilted(u, testing::log_uniform(rng, 1e-5, 3e-3), rng),
+          o.polish_tolerance, o.polish_accept, 12, nullptr, true);
+      ASSERT_TRUE(first.converged && first.has_turn_hessian) << fam.name << " pair " << p;
+      // The motion: both bodies turn, B moves so that u' is the new common normal.
+      const double angle = testing::log_uniform(rng, 1e-9, 1e-2);
+      const Mat3 dA = rotation_matrix(Quat::from_axis_angle(testing::random_unit(rng), angle));
+      const Mat3 dB = rotation_matrix(Quat::from_axis_angle(testing::random_unit(rng), angle));
+      A.R = dA * A.R;
+      B.R = dB * B.R;
+      const Vec3 u1 = tilted(first.n, angle * testing::log_uniform(rng, 0.1, 1.0), rng);
+      // The overlap changes by up to the angle times d_v (a DEM step's relative motion).
+      const double width =
+          std::max(1e-7, width0 + angle * std::uniform_real_distribution<double>(-1.0, 1.0)(rng));
+      testing::place_pair(A, B, u1, width);
+      const Vec3 n0 = detail::unit_near_sphere(0.5 * (dA * first.n + dB * first.n));
+      const bool stale = p % 4 == 3 && p > 0;
+      const TurnHessian P = stale ? other : first.turn_hessian;
+      other = first.turn_hessian;
+      const Mat3 MA = detail::ellipsoid_moment(A), MB = detail::ellipsoid_moment(B);
+      const detail::EllipsoidNormal e = detail::ellipsoid_common_normal(
+          MA, MB, kA, kB, A.x, B.x, n0, o.polish_tolerance, o.polish_accept, 12, &P, true);
+      const detail::EllipsoidNormal plain = detail::ellipsoid_common_normal(
+          MA, MB, kA, kB, A.x, B.x, n0, o.polish_tolerance, o.polish_accept, 12);
+      ASSERT_TRUE(e.converged) << fam.name << " pair " << p;
+      ASSERT_TRUE(plain.converged) << fam.name << " pair " << p;
+      const double dw = std::fabs(e.width - width), dn = angle_between(e.n, u1);
+      EXPECT_LT(dw, 4e-15) << fam.name << " pair " << p << " rule " << e.rule << " angle " << angle;
+      EXPECT_LT(dn, 1e-8) << fam.name << " pair " << p << " rule " << e.rule << " angle " << angle;
+      EXPECT_LT(norm(e.support_a - e.support_b - e.width * e.n - e.residual), 1e-14);
+      ++by_rule[e.rule];
+      worst_w = std::max(worst_w, dw);
+      worst_n = std::max(worst_n, dn);
+      worst_w_plain = std::max(worst_w_plain, std::fabs(plain.width - width));
+      worst_n_plain = std::max(worst_n_plain, angle_between(plain.n, u1));
+      turns += e.iterations;
+      turns_plain += plain.iterations;
+      if (stale) {
+        wrong_p += e.rule == 4 ? 1 : 0;
+      } else if (angle <= 1e-5) {
+        ++small;
+        small_rule4 += e.rule == 4 ? 1 : 0;
+        small_no_full += e.rule == 4 || e.rule == 1 ? 1 : 0;
+      }
+    }
+    // Without a full turn (rules 1 and 4; rule 1 alone at the tiniest motions).
+    EXPECT_GT(small_no_full, 0.9 * static_cast<double>(small)) << fam.name;
+    EXPECT_GT(small_rule4, small / 4) << fam.name;
+    std::printf(
+        "%-18s rules 1/2/3/4: %ld/%ld/%ld/%ld; moved <= 1e-5 rad: no full turn for %ld of %ld (rule 4: %ld); "
+        "another pair's P "
+        "accepted %ld; worst |dw| %.1e, angle %.1e (without P %.1e, %.1e); turns %.2f vs %.2f\n",
+        fam.name, by_rule[1], by_rule[2], by_rule[3], by_rule[4], small_no_full, small, small_rule4, wrong_p,
+        worst_w, worst_n, worst_w_plain, worst_n_plain, static_cast<double>(turns) / n,
+        static_cast<double>(turns_plain) / n);
   }
 }
 

@@ -132,7 +132,7 @@ TEST(WarmPolish, SeparatedPairIsNotReportedFromStaleState) {
       if (!(g.status & kWarmPolish)) continue;
       ++decided_by_polish;
       ASSERT_TRUE(state.has_separation) << fam.name;
-      const Vec3 n = A.R * state.separation_in_a;
+      const Vec3 n = A.R * state.separation_in_a();
       const double gap = dot(n, B.x - A.x) - geometry::support_function(A.shape, transpose_times(A.R, n)) -
                          geometry::support_function(B.shape, transpose_times(B.R, -n));
       EXPECT_GT(gap, 0.0) << fam.name << " pair " << p;

@@ -26,6 +26,7 @@ enum ContactStatus : unsigned {
   kWarmPolish = 1u << 6,             // resolved from the stored normal alone (no midway solve)
   kWarmMiss = 1u << 7,               // the warm polish could not decide; the full method ran
   kSeparationCertificate = 1u << 8,  // separated along the stored direction: no solve run
+  kCarriedChord = 1u << 9,           // ellipsoid: accepted after one chord turn with the carried Hessian
 };
 
 struct ContactGeometry {
@@ -40,24 +41,83 @@ struct ContactGeometry {
   Vec3 lever_a, lever_b;  // point - x_A, point - x_B
 };
 
+// Inverse sphere Hessian of an ellipsoid pair's last full Newton turn, as
+// the world matrix P = T S^-1 T^T (T the tangent basis, S the sphere Hessian
+// of ellipsoid_width.hpp), symmetric: the next call's first turn is the chord
+// turn y = -P r, without tangent frame or curvature. Floats: it only
+// proposes a turn, accepted by a rigorous rule alone (ellipsoid_common_normal).
+struct TurnHessian {
+  float xx = 0.0f, yy = 0.0f, zz = 0.0f, xy = 0.0f, xz = 0.0f, yz = 0.0f;
+  KOKKOS_INLINE_FUNCTION Vec3 times(const Vec3& r) const {
+    const double a = static_cast<double>(xx), b = static_cast<double>(yy), c = static_cast<double>(zz);
+    const double d = static_cast<double>(xy), e = static_cast<double>(xz), f = static_cast<double>(yz);
+    return {a * r.x + d * r.y + e * r.z, d * r.x + b * r.y + f * r.z, e * r.x + f * r.y + c * r.z};
+  }
+};
+
 // Per-pair state the caller keeps between steps (contact history keyed by
-// the pair): the last midway point (in both body frames, so it moves with the bodies) and multiplier for the
-// warm start, the OBB axis that separated the pair last time, and a
-// separating direction found by the last solve that proved separation.
+// the pair): the last midway point (in both body frames, so it moves with
+// the bodies) and multiplier for the warm start, the last contact normal,
+// the OBB axis that separated the pair last time, and either a separating
+// direction found by the last solve that proved separation or, for an
+// ellipsoid pair in contact, the last turn's inverse Hessian. 136 bytes
+// (was 168: the pairs are streamed twice per step); the flags first, as the
+// pairs decided without a solve read only them and the carried words.
 struct PairState {
-  Vec3 midway_in_a;          // last midway point in A's body frame ...
-  Vec3 midway_in_b;          // ... and in B's: both follow their body's rigid motion
-  Vec3 normal_in_a;          // last contact normal in A's and B's body frames:
-  Vec3 normal_in_b;          // the start of the next normal polish
-  double lambda = 1.0;       // multiplier of the last solve (> 0)
-  int separating_axis = -1;  // 0..14, -1 = none cached
-  bool valid = false;        // midway/lambda hold a converged solve
-  // Separation certificate: a direction (in both body frames, carried by the
-  // rotations like the normal) along which the last solve found a gap.
-  // Re-checked exactly on the next call (superquadric_contact.hpp).
-  Vec3 separation_in_a;
-  Vec3 separation_in_b;
-  bool has_separation = false;
+  signed char separating_axis = -1;  // 0..14, -1 = none cached
+  bool valid = false;                // midway/lambda/normal hold a converged solve
+  bool has_separation = false;       // carried[] holds a separating direction
+  bool has_turn_hessian = false;     // carried[] holds a TurnHessian (never with has_separation)
+  // The separation certificate's direction in A's (0-2) and B's (3-5) body
+  // frames, carried by the rotations like the normal and re-checked exactly
+  // on the next call (superquadric_contact.hpp), or a TurnHessian. Floats:
+  // either only proposes what the double-precision check then proves. The
+  // two are never live together (a pair is either in contact or separated).
+  float carried[6] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+  double lambda = 1.0;  // multiplier of the last solve (> 0)
+  Vec3 normal_in_a;     // last contact normal in A's and B's body frames:
+  Vec3 normal_in_b;     // the start of the next normal polish
+  Vec3 midway_in_a;     // last midway point in A's body frame ...
+  Vec3 midway_in_b;     // ... and in B's: both follow their body's rigid motion
+
+  KOKKOS_INLINE_FUNCTION Vec3 separation_in_a() const {
+    return {static_cast<double>(carried[0]), static_cast<double>(carried[1]),
+            static_cast<double>(carried[2])};
+  }
+  KOKKOS_INLINE_FUNCTION Vec3 separation_in_b() const {
+    return {static_cast<double>(carried[3]), static_cast<double>(carried[4]),
+            static_cast<double>(carried[5])};
+  }
+  KOKKOS_INLINE_FUNCTION void set_separation(const Vec3& in_a, const Vec3& in_b) {
+    carried[0] = static_cast<float>(in_a.x);
+    carried[1] = static_cast<float>(in_a.y);
+    carried[2] = static_cast<float>(in_a.z);
+    carried[3] = static_cast<float>(in_b.x);
+    carried[4] = static_cast<float>(in_b.y);
+    carried[5] = static_cast<float>(in_b.z);
+    has_separation = true;
+    has_turn_hessian = false;
+  }
+  KOKKOS_INLINE_FUNCTION TurnHessian turn_hessian() const {
+    TurnHessian P;
+    P.xx = carried[0];
+    P.yy = carried[1];
+    P.zz = carried[2];
+    P.xy = carried[3];
+    P.xz = carried[4];
+    P.yz = carried[5];
+    return P;
+  }
+  KOKKOS_INLINE_FUNCTION void set_turn_hessian(const TurnHessian& P) {
+    carried[0] = P.xx;
+    carried[1] = P.yy;
+    carried[2] = P.zz;
+    carried[3] = P.xy;
+    carried[4] = P.xz;
+    carried[5] = P.yz;
+    has_turn_hessian = true;
+    has_separation = false;
+  }
 };
 
 // Counters a run reports at its end (summary.json "contact" block).
@@ -73,6 +133,7 @@ struct ContactCounters {
   long warm_polish = 0;  // pairs resolved by the warm polish alone
   long warm_misses = 0;  // warm polish tried, full method needed (not a fallback: no accuracy lost)
   long separation_certificates = 0;  // pairs proved separated by the stored direction (no OBB, no Newton)
+  long carried_chords = 0;           // ellipsoid contacts accepted after the carried-Hessian chord turn alone
 
   KOKKOS_INLINE_FUNCTION void add(const ContactGeometry& g) {
     ++pairs;
@@ -90,6 +151,7 @@ struct ContactCounters {
     if (g.in_contact) ++contacts;
     if (g.status & kWarmPolish) ++warm_polish;
     if (g.status & kWarmMiss) ++warm_misses;
+    if (g.status & kCarriedChord) ++carried_chords;
   }
   KOKKOS_INLINE_FUNCTION ContactCounters& operator+=(const ContactCounters& o) {
     pairs += o.pairs;
@@ -103,6 +165,7 @@ struct ContactCounters {
     warm_polish += o.warm_polish;
     warm_misses += o.warm_misses;
     separation_certificates += o.separation_certificates;
+    carried_chords += o.carried_chords;
     return *this;
   }
 };

@@ -11,6 +11,7 @@
 // iteration. Same minimiser as the general polish (superquadric_contact.hpp),
 // which forms the same Hessian from the curvature at the support points.
 #include <sqdem/contact/body.hpp>
+#include <sqdem/contact/contact_geometry.hpp>
 #include <sqdem/contact/tangent_frame.hpp>
 
 namespace sqdem::contact::detail {
@@ -68,7 +69,10 @@ struct EllipsoidNormal {
   Vec3 residual;
   int iterations = 0;      // Newton turns taken (full and chord)
   bool converged = false;  // accepted by one of the three rules below
-  int rule = 0;            // which one (1, 2, 3; 0: not converged)
+  int rule = 0;            // which one (1, 2, 3; 4: rule 1 after the carried chord turn; 0: not converged)
+  // P = T S^-1 T^T of the last full turn taken (when one was and it was asked for).
+  bool has_turn_hessian = false;
+  TurnHessian turn_hessian;
 };
 
 // Newton on the sphere from the unit start n. A normal is accepted, after
@@ -93,10 +97,15 @@ struct EllipsoidNormal {
 // Fails (converged = false) on a non-positive-definite sphere Hessian or a
 // turn >= 0.2 rad (the quadratic model is not trusted: not near a minimum).
 // `kA`, `kB`: ellipsoid_min_axis2 of each body; `accept` is capped at `tol`.
-KOKKOS_INLINE_FUNCTION EllipsoidNormal ellipsoid_common_normal(const Mat3& MA, const Mat3& MB, double kA,
-                                                               double kB, const Vec3& xa, const Vec3& xb,
-                                                               Vec3 n, double tol, double accept,
-                                                               int max_iter) {
+// `carried` (a warm pair's TurnHessian from an earlier call, or null): when
+// the start is not accepted, the first turn is the chord turn y = -P r and
+// its end is accepted by rule 1 only (the provable bound, evaluated there),
+// else the full turns go on from it (rule 4 when it is accepted). A stale P
+// only costs that evaluation, never accuracy. `want_hessian`: return the P
+// of the last full turn taken (has_turn_hessian) for the next call.
+KOKKOS_INLINE_FUNCTION EllipsoidNormal ellipsoid_common_normal(
+    const Mat3& MA, const Mat3& MB, double kA, double kB, const Vec3& xa, const Vec3& xb, Vec3 n, double tol,
+    double accept, int max_iter, const TurnHessian* carried = nullptr, bool want_hessian = false) {
   // Written for latency (one pair's solve is a chain of dependent square
   // roots and divisions): lengths compared squared, a reciprocal computed
   // beside its square root, normalisations near 1 by series.
@@ -107,8 +116,10 @@ KOKKOS_INLINE_FUNCTION EllipsoidNormal ellipsoid_common_normal(const Mat3& MA, c
   // The last full Newton step's frame and sphere Hessian (for the chord turn).
   Vec3 t1, t2;
   double S11 = 0.0, S12 = 0.0, S22 = 0.0, inv_det = 0.0, last_turn2 = 0.0, frame_q = 1.0;
-  bool chord_tried = true;  // no previous Hessian yet
-  int final_eval = 0;       // n is the end of an accepted turn (its rule, 2 or 3): evaluate and stop
+  bool chord_tried = true;     // no previous Hessian yet
+  bool full_turn = false;      // t1, t2, S, inv_det hold a full turn's (for want_hessian)
+  bool after_carried = false;  // n is the end of the carried chord turn (rule 1 accepts it as rule 4)
+  int final_eval = 0;          // n is the end of an accepted turn (its rule, 2 or 3): evaluate and stop
   for (int k = 0;; ++k) {
     const Vec3 pa = MA * n, pb = MB * n;
     const double qa = dot(n, pa), qb = dot(n, pb);  // h^2
@@ -129,8 +140,33 @@ KOKKOS_INLINE_FUNCTION EllipsoidNormal ellipsoid_common_normal(const Mat3& MA, c
       out.support_b = xb - ihb * pb;
       out.residual = r;
       out.converged = true;
-      out.rule = final_eval ? final_eval : 1;
+      out.rule = final_eval ? final_eval : (after_carried ? 4 : 1);
+      if (want_hessian && full_turn) {
+        // P = T S^-1 T^T = (S22 t1 t1^T - S12 (t1 t2^T + t2 t1^T) + S11 t2 t2^T) / det.
+        const double a = S22 * inv_det, b = -S12 * inv_det, c = S11 * inv_det;
+        auto entry = [&](double u1, double u2, double v1, double v2) {
+          return static_cast<float>(a * u1 * v1 + b * (u1 * v2 + u2 * v1) + c * u2 * v2);
+        };
+        out.turn_hessian.xx = entry(t1.x, t2.x, t1.x, t2.x);
+        out.turn_hessian.yy = entry(t1.y, t2.y, t1.y, t2.y);
+        out.turn_hessian.zz = entry(t1.z, t2.z, t1.z, t2.z);
+        out.turn_hessian.xy = entry(t1.x, t2.x, t1.y, t2.y);
+        out.turn_hessian.xz = entry(t1.x, t2.x, t1.z, t2.z);
+        out.turn_hessian.yz = entry(t1.y, t2.y, t1.z, t2.z);
+        out.has_turn_hessian = true;
+      }
       return out;
+    }
+    after_carried = false;
+    if (carried) {  // the carried chord turn, once, from the start
+      const Vec3 y = -carried->times(r);
+      carried = nullptr;
+      if (norm2(y) <= 1e-4) {  // <= 0.01 rad: a larger one is not the small correction P is kept for
+        ++out.iterations;
+        n = unit_near_sphere(n + y);
+        after_carried = true;
+        continue;
+      }
     }
     if (!chord_tried) {  // rule 2: the next turn with the last Hessian
       chord_tried = true;
@@ -176,6 +212,7 @@ KOKKOS_INLINE_FUNCTION EllipsoidNormal ellipsoid_common_normal(const Mat3& MA, c
     last_turn2 = len2;
     frame_q = q;
     chord_tried = false;
+    full_turn = true;
     final_eval = len2 <= tol2 ? 3 : 0;
   }
 }

@@ -536,15 +536,14 @@ KOKKOS_INLINE_FUNCTION void store_state(const PosedShape& A, const PosedShape& B
   state.normal_in_b = g.in_contact ? transpose_times(B.R, g.normal) : Vec3{};
   state.lambda = lambda;
   state.valid = g.in_contact;
-  state.has_separation = false;  // the caller stores a separating direction for a separated pair
+  state.has_separation = false;    // the caller stores a separating direction for a separated pair
+  state.has_turn_hessian = false;  // the ellipsoid warm polish stores its own after this
 }
 
 // Remember n (world, any length > 0) as the pair's separating direction.
 KOKKOS_INLINE_FUNCTION void store_separation(const PosedShape& A, const PosedShape& B, const Vec3& n,
                                              PairState& state) {
-  state.separation_in_a = transpose_times(A.R, n);
-  state.separation_in_b = transpose_times(B.R, n);
-  state.has_separation = true;
+  state.set_separation(transpose_times(A.R, n), transpose_times(B.R, n));
 }
 
 // True when the stored direction, carried by both rotations, still shows a
@@ -553,7 +552,7 @@ KOKKOS_INLINE_FUNCTION void store_separation(const PosedShape& A, const PosedSha
 // homogeneous in n, so the direction needs no exact normalisation.
 KOKKOS_INLINE_FUNCTION bool separation_certified(const PosedShape& A, const PosedShape& B,
                                                  const PairState& state) {
-  const Vec3 n = A.R * state.separation_in_a + B.R * state.separation_in_b;
+  const Vec3 n = A.R * state.separation_in_a() + B.R * state.separation_in_b();
   const double ha = A.support(n), hb = B.support(-n);
   return dot(n, B.x - A.x) - ha - hb > 1e-12 * (ha + hb);
 }
@@ -577,9 +576,13 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
     // The mean of the two carried unit normals is unit up to the square of
     // their angle: normalised by series (same direction as normalized()).
     const Vec3 n0 = unit_near_sphere(0.5 * (A.R * state.normal_in_a + B.R * state.normal_in_b));
+    // The last full turn's inverse Hessian, if kept: the first turn is its chord turn.
+    const bool had_hessian = state.has_turn_hessian;
+    const TurnHessian carried = state.turn_hessian();
     const EllipsoidNormal e = ellipsoid_common_normal(
         ellipsoid_moment(A), ellipsoid_moment(B), ellipsoid_min_axis2(A.shape), ellipsoid_min_axis2(B.shape),
-        A.x, B.x, n0, opt.polish_tolerance, opt.polish_accept, opt.warm_polish_iterations);
+        A.x, B.x, n0, opt.polish_tolerance, opt.polish_accept, opt.warm_polish_iterations,
+        had_hessian ? &carried : nullptr, true);
     g.iterations += e.iterations;
     if (!e.converged) return false;
     if (!(e.width > 0.0)) {  // n separates the bodies: exact no-contact certificate
@@ -597,8 +600,14 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
     g.in_contact = true;
     g.overlap = e.width;
     g.normal = e.n;
+    if (e.rule == 4) g.status |= kCarriedChord;
     set_contact_point(g, m, A.x, B.x);
     store_state(A, B, m, state.lambda, g, state);
+    if (e.has_turn_hessian) {
+      state.set_turn_hessian(e.turn_hessian);  // refreshed by a full turn
+    } else {
+      state.has_turn_hessian = had_hessian;  // no full turn: its words still hold the last one's
+    }
     return true;
   }
   const Vec3 n0 = normalized(A.R * state.normal_in_a + B.R * state.normal_in_b);
