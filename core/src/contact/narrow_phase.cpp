@@ -41,6 +41,9 @@ struct NarrowPhaseKernel {
       const CandidatePair next = pairs(k + kAhead);
       prefetch_particle(next.i);
       prefetch_particle(next.j);
+      // The state's leading fields (flags, carried words, gap budget): every
+      // pair reads them, most pairs nothing else of it.
+      prefetch(&states(k + kAhead));
     }
     const int i = pairs(k).i, j = pairs(k).j;
     const int si = p.shape_id(i), sj = p.shape_id(j);
