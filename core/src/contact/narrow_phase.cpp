@@ -30,6 +30,8 @@ struct NarrowPhaseKernel {
   // this kernel has already run when it calls superquadric_contact().
   NewtonOptions solve_options;
   Kokkos::View<const Mat3*> rotation, moment;  // per particle (NarrowPhaseWorkspace)
+  Kokkos::View<const double*> travel;          // per particle, when carrying gaps
+  bool carry_gaps = false;
   int num_pairs = 0;
   static constexpr int kAhead = 4;  // pairs take ~50-200 ns each: enough to cover a miss
 
@@ -51,6 +53,7 @@ struct NarrowPhaseKernel {
     // Nearest periodic image of B relative to A.
     const Vec3 xb = xa + CellListBroadPhase::minimum_image(p.position(j) - xa, box.length, box.periodic);
     const double ra = p.bounding_radius(si), rb = p.bounding_radius(sj);
+    if (carry_gaps) prefetch(&travel(j));
     // superquadric_contact()'s first test, before any shape or rotation is
     // loaded: most skin-list candidates end here.
     const double reach = ra + rb;
@@ -63,19 +66,31 @@ struct NarrowPhaseKernel {
       decided(k, kConverged, c);
       return;
     }
+    // The state is updated in place: most pairs read a few of its fields and write fewer.
+    PairState& state = states(k);
+    const geometry::SuperQuadric& qa = p.shapes(si);
+    const geometry::SuperQuadric& qb = p.shapes(sj);
+    const bool closed_form =
+        qa.kind() != geometry::ShapeKind::SuperQuadric && qb.kind() != geometry::ShapeKind::SuperQuadric;
+    // Carried gap (narrow_phase.hpp): still apart by the last certificate's
+    // or OBB axis's gap minus both bodies' travel since; nothing else is
+    // loaded. Counted as the test that set the budget would be (a pair's
+    // separation direction is only dropped once its certificate fails).
+    if (carry_gaps && closed_form && !state.valid && travel(i) + travel(j) < state.gap_budget) {
+      decided(k, (state.has_separation ? kSeparationCertificate : kRejectedByObb) | kCarriedGap, c);
+      return;
+    }
     PosedShape A, B;
-    A.shape = p.shapes(si);
+    A.shape = qa;
     A.x = xa;
     A.R = rotation(i);
     A.bounding_radius = ra;
     if (A.shape.kind() != geometry::ShapeKind::SuperQuadric) A.moment = &moment(i);
-    B.shape = p.shapes(sj);
+    B.shape = qb;
     B.x = xb;
     B.R = rotation(j);
     B.bounding_radius = rb;
     if (B.shape.kind() != geometry::ShapeKind::SuperQuadric) B.moment = &moment(j);
-    // The state is updated in place: most pairs read a few of its fields and write fewer.
-    PairState& state = states(k);
     // superquadric_contact()'s quick decisions, in its order (spheres take
     // their short path first), here so that a decided pair writes only its
     // result instead of returning a whole ContactGeometry through the call.
@@ -83,7 +98,9 @@ struct NarrowPhaseKernel {
                              B.shape.kind() == geometry::ShapeKind::Sphere;
     if (!sphere_pair && !state.valid) {
       if (options.use_separation_certificate && state.has_separation) {
-        if (detail::separation_certified(A, B, state)) {
+        double gap = 0.0;
+        if (detail::separation_certified(A, B, state, &gap)) {
+          if (carry_gaps && closed_form) carry_gap(state, travel(i) + travel(j), gap, reach);
           decided(k, kSeparationCertificate, c);
           return;
         }
@@ -92,9 +109,11 @@ struct NarrowPhaseKernel {
       if (options.use_obb) {
         const Obb oa{A.x, A.R, geometry::obb_half_extents(A.shape)};
         const Obb ob{B.x, B.R, geometry::obb_half_extents(B.shape)};
-        const int axis = obb_separating_axis(oa, ob, state.separating_axis);
+        double gap = 0.0;
+        const int axis = obb_separating_axis(oa, ob, state.separating_axis, carry_gaps ? &gap : nullptr);
         if (axis >= 0) {
-          state.separating_axis = axis;
+          state.separating_axis = static_cast<signed char>(axis);
+          if (carry_gaps && closed_form) carry_gap(state, travel(i) + travel(j), gap, reach);
           decided(k, kRejectedByObb, c);
           return;
         }
@@ -103,6 +122,20 @@ struct NarrowPhaseKernel {
     ContactGeometry& g = results(k);  // written in place, not returned and copied
     superquadric_contact_into(A, B, state, solve_options, g);
     c.add(g);
+  }
+
+  // Budget from a certified gap (a lower bound along a unit direction, world
+  // frame at this call): apart while the travel sum stays below it. 0.999
+  // and the 1e-12 margin cover the round-off of the gap's division and of
+  // the travel sums. Not across a periodic box shorter than 4 reaches: a
+  // change of the minimum image needs a travel of L - 2 reach (> any gap of
+  // a pair within reach, gap < |d| < reach) only there.
+  KOKKOS_INLINE_FUNCTION void carry_gap(PairState& state, const double travel_sum, const double gap,
+                                        const double reach) const {
+    for (int a = 0; a < 3; ++a)
+      if (box.periodic[a] && !(box.length[a] >= 4.0 * reach)) return;
+    const double budget = travel_sum + 0.999 * gap - 1e-12 * (travel_sum + reach);
+    if (budget > travel_sum) state.gap_budget = budget;
   }
 
   KOKKOS_INLINE_FUNCTION void prefetch_particle(const int q) const {
@@ -141,29 +174,67 @@ struct NarrowPhaseKernel {
     dst.warm_misses += src.warm_misses;
     dst.separation_certificates += src.separation_certificates;
     dst.carried_chords += src.carried_chords;
+    dst.carried_gaps += src.carried_gaps;
   }
 };
 
 // The workspace's per-particle matrices, formed exactly as the pair kernels
-// would form them (rotation_matrix(), ellipsoid_moment()): same bits.
-void fill_workspace(const NarrowPhaseParticles& p, NarrowPhaseWorkspace& ws) {
+// would form them (rotation_matrix(), ellipsoid_moment()): same bits. With
+// carry_gaps, the travel bounds too (narrow_phase.hpp); returns true when
+// tracking (re)starts here, i.e. every stored gap budget must be cleared.
+bool fill_workspace(const NarrowPhaseParticles& p, NarrowPhaseWorkspace& ws) {
   const std::size_t n = p.position.extent(0);
+  bool restart = ws.tracked != n;  // first call, another particle count, or forget_motion()
   if (ws.rotation.extent(0) < n) {
     ws.rotation = Kokkos::View<Mat3*>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "rotation"), n);
     ws.moment = Kokkos::View<Mat3*>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "moment"), n);
+    restart = true;  // the last rotations are gone
   }
+  const bool carry = ws.carry_gaps;
+  if (carry && ws.travel.extent(0) < n) {
+    ws.last_position =
+        Kokkos::View<Vec3*>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "last_position"), n);
+    ws.travel = Kokkos::View<double*>(Kokkos::view_alloc(Kokkos::WithoutInitializing, "travel"), n);
+    restart = true;
+  }
+  if (!carry) restart = false;
   const auto rotation = ws.rotation;
   const auto moment = ws.moment;
+  const auto last_position = ws.last_position;
+  const auto travel = ws.travel;
+  const auto position = p.position;
   const auto orientation = p.orientation;
   const auto shape_id = p.shape_id;
   const auto shapes = p.shapes;
+  const auto bounding_radius = p.bounding_radius;
   Kokkos::parallel_for(
       "sqdem::contact::narrow_phase_rotations", n, KOKKOS_LAMBDA(const int i) {
         const Mat3 R = rotation_matrix(orientation(i));
+        if (carry) {
+          if (restart) {
+            travel(i) = 0.0;
+          } else {
+            // Any point p of the body (|p| <= r_bound about the centroid)
+            // moved by |dx + dR p| <= |dx| + |dR|_F r_bound. The factors
+            // round the sum up (relative round-off of each step <= 1e-15).
+            double dR2 = 0.0;
+            for (int a = 0; a < 3; ++a)
+              for (int b = 0; b < 3; ++b) {
+                const double e = R.m[a][b] - rotation(i).m[a][b];
+                dR2 += e * e;
+              }
+            const double step =
+                norm(position(i) - last_position(i)) + std::sqrt(dR2) * bounding_radius(shape_id(i));
+            travel(i) = (travel(i) + step * (1.0 + 1e-10)) * (1.0 + 1e-15);
+          }
+          last_position(i) = position(i);
+        }
         rotation(i) = R;
         const geometry::SuperQuadric q = shapes(shape_id(i));
         if (q.kind() != geometry::ShapeKind::SuperQuadric) moment(i) = detail::ellipsoid_moment(q, R);
       });
+  ws.tracked = carry ? n : 0;
+  return restart;
 }
 
 }  // namespace
@@ -176,15 +247,24 @@ ContactCounters run_narrow_phase(const Kokkos::View<const CandidatePair*>& pairs
   if (num_pairs < 0 || static_cast<int>(pairs.extent(0)) < num_pairs ||
       static_cast<int>(states.extent(0)) < num_pairs || static_cast<int>(results.extent(0)) < num_pairs)
     throw std::invalid_argument("run_narrow_phase: pair, state and result views must hold num_pairs entries");
-  fill_workspace(particles, workspace);
+  // Gap budgets belong to this workspace's travel and to these pairs: cleared
+  // when either starts anew (narrow_phase.hpp).
+  const bool restart = fill_workspace(particles, workspace);
+  if (workspace.carry_gaps && (restart || workspace.last_states != states.data())) {
+    Kokkos::parallel_for(
+        "sqdem::contact::narrow_phase_forget_gaps", states.extent(0),
+        KOKKOS_LAMBDA(const int k) { states(k).gap_budget = -1.0; });
+    workspace.last_states = states.data();
+  }
   NewtonOptions solve_options = options;
   solve_options.use_separation_certificate = false;
   solve_options.use_obb = false;
   ContactCounters counters;
-  Kokkos::parallel_reduce("sqdem::contact::narrow_phase", num_pairs,
-                          NarrowPhaseKernel{pairs, particles, box, states, results, options, solve_options,
-                                            workspace.rotation, workspace.moment, num_pairs},
-                          counters);
+  Kokkos::parallel_reduce(
+      "sqdem::contact::narrow_phase", num_pairs,
+      NarrowPhaseKernel{pairs, particles, box, states, results, options, solve_options, workspace.rotation,
+                        workspace.moment, workspace.travel, workspace.carry_gaps, num_pairs},
+      counters);
   return counters;
 }
 

@@ -556,6 +556,7 @@ std::vector<std::int64_t> history_layout() {
           static_cast<std::int64_t>(offsetof(PairState, carried)),
           static_cast<std::int64_t>(offsetof(PairState, has_separation)),
           static_cast<std::int64_t>(offsetof(PairState, has_turn_hessian)),
+          static_cast<std::int64_t>(offsetof(PairState, gap_budget)),
           static_cast<std::int64_t>(offsetof(PairState, midway_in_a)),
           static_cast<std::int64_t>(sizeof(contact::CandidatePair))};
 }

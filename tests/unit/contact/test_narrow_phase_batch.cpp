@@ -63,6 +63,10 @@ TEST(NarrowPhaseBatch, MatchesPerPairKernelBitForBit) {
   Kokkos::View<ContactGeometry*> results("results", np);
   std::vector<PairState> ref_states(static_cast<std::size_t>(np));
   NarrowPhaseWorkspace workspace;
+  // The carried gap (off by default) decides some separated pairs without
+  // the certificate that the per-pair kernel evaluates (and whose failure
+  // changes the state): tested against cold solves in test_carried_gap.cpp.
+  workspace.carry_gaps = false;
   const NewtonOptions opt;
   ContactCounters total, ref_total;
   for (int step = 0; step < 12; ++step) {

@@ -2,3 +2,4 @@ sqdem_add_test(contact_superquadric SOURCES test_superquadric_contact.cpp LABELS
 sqdem_add_test(contact_warm_polish SOURCES test_warm_polish.cpp LABELS contact verification)
 sqdem_add_test(contact_separation_certificate SOURCES test_separation_certificate.cpp LABELS contact verification)
 sqdem_add_test(contact_ellipsoid_acceptance SOURCES test_ellipsoid_acceptance.cpp LABELS contact verification)
+sqdem_add_test(contact_carried_gap SOURCES test_carried_gap.cpp LABELS contact verification)

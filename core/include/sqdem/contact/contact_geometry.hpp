@@ -27,6 +27,7 @@ enum ContactStatus : unsigned {
   kWarmMiss = 1u << 7,               // the warm polish could not decide; the full method ran
   kSeparationCertificate = 1u << 8,  // separated along the stored direction: no solve run
   kCarriedChord = 1u << 9,           // ellipsoid: accepted after one chord turn with the carried Hessian
+  kCarriedGap = 1u << 10,            // with kSeparationCertificate or kRejectedByObb: by their carried gap
 };
 
 struct ContactGeometry {
@@ -60,9 +61,10 @@ struct TurnHessian {
 // the bodies) and multiplier for the warm start, the last contact normal,
 // the OBB axis that separated the pair last time, and either a separating
 // direction found by the last solve that proved separation or, for an
-// ellipsoid pair in contact, the last turn's inverse Hessian. 136 bytes
-// (was 168: the pairs are streamed twice per step); the flags first, as the
-// pairs decided without a solve read only them and the carried words.
+// ellipsoid pair in contact, the last turn's inverse Hessian, and the
+// batch narrow phase's carried gap. 144 bytes (was 168: the pairs are
+// streamed twice per step); the flags first, as the pairs decided without a
+// solve read only them, the carried words and the gap budget.
 struct PairState {
   signed char separating_axis = -1;  // 0..14, -1 = none cached
   bool valid = false;                // midway/lambda/normal hold a converged solve
@@ -74,6 +76,10 @@ struct PairState {
   // either only proposes what the double-precision check then proves. The
   // two are never live together (a pair is either in contact or separated).
   float carried[6] = {0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+  // Carried gap of an ellipsoid pair (run_narrow_phase, narrow_phase.cpp):
+  // apart while travel_i + travel_j < gap_budget (the workspace's per-
+  // particle motion bounds). < 0: none.
+  double gap_budget = -1.0;
   double lambda = 1.0;  // multiplier of the last solve (> 0)
   Vec3 normal_in_a;     // last contact normal in A's and B's body frames:
   Vec3 normal_in_b;     // the start of the next normal polish
@@ -134,6 +140,7 @@ struct ContactCounters {
   long warm_misses = 0;  // warm polish tried, full method needed (not a fallback: no accuracy lost)
   long separation_certificates = 0;  // pairs proved separated by the stored direction (no OBB, no Newton)
   long carried_chords = 0;           // ellipsoid contacts accepted after the carried-Hessian chord turn alone
+  long carried_gaps = 0;             // of separation_certificates and obb_rejects: by the carried gap alone
 
   KOKKOS_INLINE_FUNCTION void add(const ContactGeometry& g) {
     ++pairs;
@@ -152,6 +159,7 @@ struct ContactCounters {
     if (g.status & kWarmPolish) ++warm_polish;
     if (g.status & kWarmMiss) ++warm_misses;
     if (g.status & kCarriedChord) ++carried_chords;
+    if (g.status & kCarriedGap) ++carried_gaps;
   }
   KOKKOS_INLINE_FUNCTION ContactCounters& operator+=(const ContactCounters& o) {
     pairs += o.pairs;
@@ -166,6 +174,7 @@ struct ContactCounters {
     warm_misses += o.warm_misses;
     separation_certificates += o.separation_certificates;
     carried_chords += o.carried_chords;
+    carried_gaps += o.carried_gaps;
     return *this;
   }
 };

@@ -36,9 +36,40 @@ struct PeriodicBox {
 // spheres, M = R diag(a^2, b^2, c^2) R^T of the closed-form ellipsoid
 // kernels. Filled once per call in one pass over the particles; keep one
 // per caller so its views are reused (grown when the particle count grows).
+//
+// Carried gaps (carry_gaps): the pass also bounds how far any point of
+// each particle has moved since the workspace began tracking, travel_i =
+// sum over calls of |x - x_prev| + |R - R_prev|_F r_bound (raw positions, so
+// a periodic wrap counts as a jump of a box length). A separated pair of
+// closed-form shapes (ellipsoids, spheres) whose certificate showed a gap g
+// along a fixed world direction then stays apart while the two bodies'
+// travel since adds up to less than g: the pair stores the budget
+// travel_i + travel_j + g (PairState::gap_budget) and is decided by two
+// loads until the budget is spent, with no rotation or support function.
+// Travel is keyed by particle index and budgets by the workspace's frame:
+// every budget of the states view is cleared when the workspace starts
+// tracking, when the particle count changes, and when the states view
+// changes (a rebuild's new pair list); a caller that renumbers particles
+// without either must call forget_motion(). The contact results are
+// unchanged bit for bit (such a pair's later contacts are cold solves,
+// whatever it was decided by while apart); only which counter it lands in.
+//
+// Off by default: the travel is not in a checkpoint, so a restarted run
+// forgets every budget and evaluates certificates where the uninterrupted
+// run skipped them; its contacts stay the same, but its pair history (the
+// budgets, and a state a failed certificate would have changed) need not,
+// and restarts are promised bit for bit (tests/regression/restart). Turning
+// it on needs the caller to checkpoint last_position and travel (rotation
+// is recomputed from the orientations) and restore tracked/last_states.
 struct NarrowPhaseWorkspace {
   Kokkos::View<Mat3*> rotation;
   Kokkos::View<Mat3*> moment;  // entries of super-quadric particles are not written
+  bool carry_gaps = false;
+  Kokkos::View<Vec3*> last_position;  // raw positions of the last call
+  Kokkos::View<double*> travel;       // per particle, see above
+  std::size_t tracked = 0;            // particles tracked (0: not tracking yet)
+  const void* last_states = nullptr;  // states view of the last call
+  void forget_motion() { tracked = 0; }
 };
 
 // Runs the narrow phase for pairs [0, num_pairs) of `pairs`; results and

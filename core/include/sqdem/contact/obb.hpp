@@ -40,12 +40,45 @@ KOKKOS_INLINE_FUNCTION bool obb_axis_separates(int k, const Vec3& ea, const Vec3
   return std::fabs(tl) > ra + rb;
 }
 
+// A lower bound of the gap between the boxes along separating axis k, per
+// unit length of the axis: (|t . L| - r_A - r_B) / |L| with |L| = 1 for the
+// face axes and |A_i x B_j| = sqrt(1 - C_ij^2) for the edge axes, rounded
+// down (absC's eps already widens r_A, r_B; 1e-12 of the terms covers the
+// round-off of t and C; |L| rounded up). 0 for edge axes within 1e-3 rad of
+// parallel, whose length is mostly round-off.
+KOKKOS_INLINE_FUNCTION double obb_axis_gap(int k, const Vec3& ea, const Vec3& eb, const Mat3& C,
+                                           const Mat3& absC, const Vec3& t) {
+  double proj = 0.0, reach = 0.0, length = 1.0;
+  if (k < 3) {
+    proj = std::fabs(t[k]);
+    reach = ea[k] + eb.x * absC(k, 0) + eb.y * absC(k, 1) + eb.z * absC(k, 2);
+  } else if (k < 6) {
+    const int j = k - 3;
+    proj = std::fabs(t.x * C(0, j) + t.y * C(1, j) + t.z * C(2, j));
+    reach = ea.x * absC(0, j) + ea.y * absC(1, j) + ea.z * absC(2, j) + eb[j];
+  } else {
+    const int i = (k - 6) / 3, j = (k - 6) % 3;
+    const int i1 = (i + 1) % 3, i2 = (i + 2) % 3;
+    const int j1 = (j + 1) % 3, j2 = (j + 2) % 3;
+    proj = std::fabs(t[i2] * C(i1, j) - t[i1] * C(i2, j));
+    reach = ea[i1] * absC(i2, j) + ea[i2] * absC(i1, j) + eb[j1] * absC(i, j2) + eb[j2] * absC(i, j1);
+    const double length2 = 1.0 - C(i, j) * C(i, j);
+    if (!(length2 > 1e-6)) return 0.0;
+    length = std::sqrt(length2) * (1.0 + 1e-12) + 1e-15;
+  }
+  const double gap = proj - reach - 1e-12 * (proj + reach + std::fabs(t.x) + std::fabs(t.y) + std::fabs(t.z));
+  return gap > 0.0 ? gap / length * (1.0 - 1e-12) : 0.0;
+}
+
 }  // namespace detail
 
 // Returns the index (0..14) of an axis that separates the boxes, or -1 if they
 // overlap. The search starts at `first_axis` (the axis that separated the pair
 // last time, -1 if none): pairs that stay apart are rejected after one axis.
-KOKKOS_INLINE_FUNCTION int obb_separating_axis(const Obb& A, const Obb& B, int first_axis = -1) {
+// `gap`, if given and an axis is found: detail::obb_axis_gap() of that axis
+// (a lower bound of the gap between the boxes, hence the bodies, along it).
+KOKKOS_INLINE_FUNCTION int obb_separating_axis(const Obb& A, const Obb& B, int first_axis = -1,
+                                               double* gap = nullptr) {
   constexpr double kParallelEps = 1e-9;
   Mat3 C, absC;
   for (int i = 0; i < 3; ++i)
@@ -54,14 +87,21 @@ KOKKOS_INLINE_FUNCTION int obb_separating_axis(const Obb& A, const Obb& B, int f
       absC(i, j) = std::fabs(C(i, j)) + kParallelEps;
     }
   const Vec3 t = transpose_times(A.R, B.centre - A.centre);
+  int found = -1;
   if (first_axis >= 0 && first_axis < 15 &&
-      detail::obb_axis_separates(first_axis, A.half, B.half, C, absC, t))
-    return first_axis;
-  for (int k = 0; k < 15; ++k) {
-    if (k == first_axis) continue;
-    if (detail::obb_axis_separates(k, A.half, B.half, C, absC, t)) return k;
+      detail::obb_axis_separates(first_axis, A.half, B.half, C, absC, t)) {
+    found = first_axis;
+  } else {
+    for (int k = 0; k < 15; ++k) {
+      if (k == first_axis) continue;
+      if (detail::obb_axis_separates(k, A.half, B.half, C, absC, t)) {
+        found = k;
+        break;
+      }
+    }
   }
-  return -1;
+  if (gap && found >= 0) *gap = detail::obb_axis_gap(found, A.half, B.half, C, absC, t);
+  return found;
 }
 
 }  // namespace sqdem::contact

@@ -550,10 +550,14 @@ KOKKOS_INLINE_FUNCTION void store_separation(const PosedShape& A, const PosedSha
 // gap. Exact up to round-off of the support functions (closed form, ~1e-16
 // relative), hence the 1e-12 relative margin; the gap is positively
 // homogeneous in n, so the direction needs no exact normalisation.
+// `gap`, if given: a lower bound of the gap along the unit direction n / |n|
+// (the gap past the margin, > 0 when certified).
 KOKKOS_INLINE_FUNCTION bool separation_certified(const PosedShape& A, const PosedShape& B,
-                                                 const PairState& state) {
+                                                 const PairState& state, double* gap = nullptr) {
   const Vec3 n = A.R * state.separation_in_a() + B.R * state.separation_in_b();
   const double ha = A.support(n), hb = B.support(-n);
+  const double past_margin = dot(n, B.x - A.x) - ha - hb - 1e-12 * (ha + hb);
+  if (gap) *gap = past_margin / norm(n);
   return dot(n, B.x - A.x) - ha - hb > 1e-12 * (ha + hb);
 }
 
