@@ -47,6 +47,15 @@ struct NarrowPhaseKernel {
       // pair reads them, most pairs nothing else of it.
       prefetch(&states(k + kAhead));
     }
+    // A pair in contact last call reads and writes its whole state (normals
+    // and midway point on the next cache lines) and its result: its flags,
+    // prefetched two pairs ago, say whether to load the rest now.
+    if (k + kAhead / 2 < num_pairs && states(k + kAhead / 2).valid) {
+      const char* s = reinterpret_cast<const char*>(&states(k + kAhead / 2));
+      prefetch(s + 64);
+      prefetch(s + sizeof(PairState) - 1);
+      prefetch(&results(k + kAhead / 2));
+    }
     const int i = pairs(k).i, j = pairs(k).j;
     const int si = p.shape_id(i), sj = p.shape_id(j);
     const Vec3 xa = p.position(i);
@@ -99,7 +108,7 @@ struct NarrowPhaseKernel {
     if (!sphere_pair && !state.valid) {
       if (options.use_separation_certificate && state.has_separation) {
         double gap = 0.0;
-        if (detail::separation_certified(A, B, state, &gap)) {
+        if (detail::separation_certified(A, B, state, carry_gaps ? &gap : nullptr)) {
           if (carry_gaps && closed_form) carry_gap(state, travel(i) + travel(j), gap, reach);
           decided(k, kSeparationCertificate, c);
           return;
