@@ -101,6 +101,10 @@ DemSolver::DemSolver(ParticleState state, ShapeTable shapes, std::vector<Contact
   for (const auto& shape : shapes_.shapes)
     all_spheres_ = all_spheres_ && shape.kind() == geometry::ShapeKind::Sphere;
   law_->set_materials(materials_);
+  // Separated ellipsoid pairs skip their certificate while both bodies'
+  // travel stays below the gap it showed (narrow_phase.hpp); the travel is
+  // checkpointed (history()), so restarts keep the same bits.
+  impl_->narrow.carry_gaps = true;
   external_force_ = Kokkos::View<Vec3*>("external_force", state_.size());
   impl_->wall_spring = Kokkos::View<Vec3*>("wall_spring", state_.size() * walls_.size());
   // Forces at t = 0 so that the first half kick uses them.
@@ -660,6 +664,44 @@ std::vector<std::int64_t> history_layout() {
 
 }  // namespace
 
+// The narrow phase's carried-gap travel (narrow_phase.hpp), empty when it
+// is not tracking (sphere scenes, or before the first step).
+std::vector<std::int64_t> DemSolver::gap_travel_words() const {
+  const contact::NarrowPhaseWorkspace& ws = impl_->narrow;
+  if (!ws.carry_gaps || ws.tracked != state_.size() || ws.travel.extent(0) < state_.size()) return {};
+  return to_words(Kokkos::subview(ws.travel, std::make_pair(std::size_t{0}, state_.size())));
+}
+
+// Resumes the narrow phase's tracking where the checkpointed run was: its
+// last call saw the checkpoint's positions and orientations (the state
+// after a step), so they are the workspace's "last" ones, and the travel
+// and the pair states' budgets come from the checkpoint. Without a saved
+// travel the workspace starts tracking anew (every budget cleared).
+void DemSolver::restore_gap_travel(const io::CheckpointData& c) {
+  contact::NarrowPhaseWorkspace& ws = impl_->narrow;
+  ws.forget_motion();
+  const io::ExtraArray* a = c.find_extra("dem_gap_travel");
+  if (!ws.carry_gaps || !a) return;
+  Kokkos::View<double*> travel;
+  from_words(a->as_integers(), travel, "dem_gap_travel");
+  const std::size_t n = state_.size();
+  if (travel.extent(0) != n) return;
+  ws.travel = travel;
+  ws.last_position = Kokkos::View<Vec3*>("last_position", n);
+  Kokkos::deep_copy(ws.last_position, state_.position);
+  if (ws.rotation.extent(0) < n) {
+    ws.rotation = Kokkos::View<Mat3*>("rotation", n);
+    ws.moment = Kokkos::View<Mat3*>("moment", n);
+  }
+  const auto rotation = ws.rotation;
+  const auto orientation = state_.orientation;
+  Kokkos::parallel_for(
+      "sqdem::dem::restore_rotations", n,
+      KOKKOS_LAMBDA(const int i) { rotation(i) = rotation_matrix(orientation(i)); });
+  ws.tracked = n;
+  ws.last_states = impl_->pair_state.data();
+}
+
 std::vector<io::ExtraArray> DemSolver::history() const {
   const Impl& m = *impl_;
   const int n = m.broad.num_pairs();
@@ -674,6 +716,7 @@ std::vector<io::ExtraArray> DemSolver::history() const {
           words_array("dem_reference_positions", to_words(ref)),
           words_array("dem_reference_orientations", to_words(ref_q)),
           words_array("dem_turn_extent", to_words(m.turn_extent)),
+          words_array("dem_gap_travel", gap_travel_words()),
           io::ExtraArray::doubles("dem_trim_schedule", {3},
                                   {static_cast<double>(m.last_build_step),
                                    static_cast<double>(m.list_lifetime), m.drop_fraction}),
@@ -738,6 +781,7 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
   trimmed_pairs_ = counts.size() > 3 ? counts[3] : 0;
   if (pairs.extent(0) != m.pair_state.extent(0) || m.wall_spring.extent(0) != state_.size() * walls_.size())
     throw std::runtime_error("checkpoint DEM history does not match its particles");
+  restore_gap_travel(c);
 }
 
 double DemSolver::translational_energy() const {

@@ -929,6 +929,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   contact["mean_newton_iterations"] =
       c.newton_solves > 0 ? static_cast<double>(c.iterations) / static_cast<double>(c.newton_solves) : 0.0;
   contact["separation_certificates"] = c.separation_certificates;
+  contact["carried_chords"] = c.carried_chords;
+  contact["carried_gaps"] = c.carried_gaps;
   contact["fallbacks"] = c.fallbacks;
   contact["failures"] = c.failures;
   contact["neighbour_rebuilds"] = solver.rebuilds();

@@ -113,10 +113,13 @@ struct FusedGeometry {
 };
 
 // Resets the spring of a pair or slot out of contact. Most of them hold
-// zero already: testing first leaves their cache lines clean, so a step
-// does not write back every candidate's spring (~25 bytes per candidate).
+// +0 already: testing first leaves their cache lines clean, so a step does
+// not write back every candidate's spring (~25 bytes per candidate). A -0
+// is reset too, so the history has the same bits as after a plain store.
 KOKKOS_FORCEINLINE_FUNCTION void forget(Vec3& spring) {
-  if (spring.x != 0.0 || spring.y != 0.0 || spring.z != 0.0) spring = Vec3{};
+  if (spring.x != 0.0 || spring.y != 0.0 || spring.z != 0.0 || std::signbit(spring.x) ||
+      std::signbit(spring.y) || std::signbit(spring.z))
+    spring = Vec3{};
 }
 
 // Shared by the fused kernels: the law's constants and the tally's reduction.

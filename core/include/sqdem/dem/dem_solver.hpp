@@ -105,6 +105,8 @@ class DemSolver {
   struct Impl;
   void compute_forces();
   void rebuild_neighbours();
+  std::vector<std::int64_t> gap_travel_words() const;
+  void restore_gap_travel(const io::CheckpointData& checkpoint);
   void trim_candidates();  // after a build, scenes with non-spheres (candidate_filter.hpp)
   void delete_fallen(std::vector<std::size_t>& kept);  // kept: new -> old index, empty if none deleted
   ParticleState state_;
