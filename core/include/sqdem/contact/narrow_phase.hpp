@@ -60,7 +60,8 @@ struct PeriodicBox {
 // budgets, and a state a failed certificate would have changed) need not,
 // and restarts are promised bit for bit (tests/regression/restart). Turning
 // it on needs the caller to checkpoint last_position and travel (rotation
-// is recomputed from the orientations) and restore tracked/last_states.
+// is recomputed from the orientations) and restore tracked/last_states:
+// DemSolver does (history(), restore_gap_travel()) and turns it on.
 struct NarrowPhaseWorkspace {
   Kokkos::View<Mat3*> rotation;
   Kokkos::View<Mat3*> moment;  // entries of super-quadric particles are not written
