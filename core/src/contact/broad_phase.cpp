@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace sqdem::contact {
 
@@ -29,6 +30,7 @@ void CellListBroadPhase::restore(const Kokkos::View<const Vec3*>& reference_posi
   if (num_pairs > 0) Kokkos::deep_copy(pairs_, Kokkos::subview(pairs, std::make_pair(0, num_pairs)));
   num_pairs_ = num_pairs;
   builds_ = std::max(builds_, 1);
+  adjacency_valid_ = false;
 }
 
 bool CellListBroadPhase::needs_rebuild(const PositionView& positions) const {
@@ -99,6 +101,97 @@ void CellListBroadPhase::retain(const Kokkos::View<const int*>& keep) {
       kept);
   std::swap(pairs_, spare_pairs_);
   num_pairs_ = kept;
+  adjacency_valid_ = false;
+}
+
+void CellListBroadPhase::build_adjacency(std::size_t n) {
+  const auto pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pairs_);
+  adjacency_start_.assign(n + 1, 0);
+  for (int p = 0; p < num_pairs_; ++p) {
+    ++adjacency_start_[static_cast<std::size_t>(pairs(p).i) + 1];
+    ++adjacency_start_[static_cast<std::size_t>(pairs(p).j) + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) adjacency_start_[i + 1] += adjacency_start_[i];
+  adjacency_.resize(static_cast<std::size_t>(adjacency_start_[n]));
+  std::vector<int> fill(adjacency_start_.begin(), adjacency_start_.end() - 1);
+  for (int p = 0; p < num_pairs_; ++p) {
+    adjacency_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pairs(p).i)]++)] = pairs(p).j;
+    adjacency_[static_cast<std::size_t>(fill[static_cast<std::size_t>(pairs(p).j)]++)] = pairs(p).i;
+  }
+  adjacency_valid_ = true;
+}
+
+CellListBroadPhase::MoverReset CellListBroadPhase::reset_clear_movers(
+    const PositionView& positions, const RadiusView& radii, const OrientationView& orientations,
+    const ExtentView& turn_extent, double floor_z, int max_reset, int max_added) {
+  const MoverReset rebuild;
+  const std::size_t n = positions.extent(0);
+  if (builds_ == 0 || n != reference_positions_.extent(0) || n != radii.extent(0)) return rebuild;
+  const bool turns =
+      orientations.extent(0) == n && turn_extent.extent(0) == n && reference_orientations_.extent(0) == n;
+  if (!adjacency_valid_ || adjacency_start_.size() != n + 1) build_adjacency(n);
+  // Runs only when the list has expired (every few steps at most): host
+  // loops over host copies (no copies on host backends).
+  const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), positions);
+  const auto r = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), radii);
+  const auto ref = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), reference_positions_);
+  Kokkos::View<const Quat*, Kokkos::HostSpace> q, ref_q;
+  Kokkos::View<const Vec3*, Kokkos::HostSpace> extent;
+  if (turns) {
+    q = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), orientations);
+    ref_q = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), reference_orientations_);
+    extent = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), turn_extent);
+  }
+  const Kokkos::Array<bool, 3> periodic{options_.periodic[0], options_.periodic[1], options_.periodic[2]};
+  const double half_skin = 0.5 * options_.skin;
+  std::vector<std::size_t> moved;
+  for (std::size_t i = 0; i < n; ++i) {
+    // The same measure, in the same arithmetic, as needs_rebuild().
+    bool over;
+    if (turns) {
+      const Quat rel = conjugate(ref_q(i)) * q(i);
+      const double move = std::sqrt(norm2(minimum_image(x(i) - ref(i), length_, periodic))) +
+                          2.0 * max_surface_turn(extent(i), Vec3{rel.x, rel.y, rel.z});
+      over = move > half_skin;
+    } else {
+      over = norm2(minimum_image(x(i) - ref(i), length_, periodic)) > half_skin * half_skin;
+    }
+    if (!over) continue;
+    if (!(x(i).z >= floor_z) || static_cast<int>(moved.size()) >= max_reset) return rebuild;
+    moved.push_back(i);
+  }
+  std::vector<char> listed(n, 0);  // partners of the mover being searched
+  std::vector<char> mover(n, 0);
+  for (const std::size_t i : moved) mover[i] = 1;
+  std::vector<CandidatePair> added;
+  for (const std::size_t i : moved) {
+    const int b = adjacency_start_[i], e = adjacency_start_[i + 1];
+    for (int k = b; k < e; ++k) listed[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(k)])] = 1;
+    for (std::size_t j = 0; j < n; ++j) {
+      // A pair of two movers is found from both: taken from the lower one.
+      if (j == i || listed[j] || (mover[j] && j < i)) continue;
+      const double reach = r(i) + r(j) + 3.0 * half_skin;
+      if (norm2(minimum_image(x(j) - x(i), length_, periodic)) < reach * reach)
+        added.push_back({static_cast<int>(std::min(i, j)), static_cast<int>(std::max(i, j))});
+    }
+    for (int k = b; k < e; ++k) listed[static_cast<std::size_t>(adjacency_[static_cast<std::size_t>(k)])] = 0;
+    if (static_cast<int>(added.size()) > max_added) return rebuild;
+  }
+  if (!added.empty()) {
+    const int count = num_pairs_ + static_cast<int>(added.size());
+    if (static_cast<int>(pairs_.extent(0)) < count) Kokkos::resize(pairs_, count + count / 4 + 16);
+    auto h = Kokkos::create_mirror_view(pairs_);
+    Kokkos::deep_copy(h, pairs_);
+    for (std::size_t k = 0; k < added.size(); ++k) h(static_cast<std::size_t>(num_pairs_) + k) = added[k];
+    Kokkos::deep_copy(pairs_, h);
+    num_pairs_ = count;
+    adjacency_valid_ = false;
+  }
+  for (const std::size_t i : moved) {
+    Kokkos::deep_copy(Kokkos::subview(reference_positions_, i), x(i));
+    if (turns) Kokkos::deep_copy(Kokkos::subview(reference_orientations_, i), q(i));
+  }
+  return {static_cast<int>(moved.size()), static_cast<int>(added.size())};
 }
 
 void CellListBroadPhase::build(const PositionView& positions, const RadiusView& radii) {
@@ -319,6 +412,7 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
     reference_positions_ = Kokkos::View<Vec3*>("sqdem::contact::reference_positions", n);
   Kokkos::deep_copy(reference_positions_, positions);
   ++builds_;
+  adjacency_valid_ = false;
 }
 
 }  // namespace sqdem::contact

@@ -207,6 +207,34 @@ void DemSolver::rebuild_neighbours() {
   timers_.broad += seconds_since(t0);
 }
 
+// After pairs were appended to the list (CellListBroadPhase::
+// reset_clear_movers): fresh history for them, the arrays grown if needed
+// (their contents kept).
+void DemSolver::extend_pair_arrays(const int added) {
+  Impl& m = *impl_;
+  const int count = m.broad.num_pairs();
+  const auto grow = [&](auto& view) {
+    if (static_cast<int>(view.extent(0)) < count) Kokkos::resize(view, count + count / 4 + 16);
+  };
+  const int first = count - added;
+  grow(m.pair_state);
+  grow(m.pair_spring);
+  if (m.pair_geometry.extent(0) > 0 || !all_spheres_ || !options_.newton.sphere_short_path)
+    grow(m.pair_geometry);
+  const auto state = m.pair_state;
+  const auto spring = m.pair_spring;
+  Kokkos::parallel_for(
+      "sqdem::dem::fresh_pairs", Kokkos::RangePolicy<>(first, count), KOKKOS_LAMBDA(const int p) {
+        state(p) = contact::PairState{};
+        spring(p) = Vec3{};
+      });
+  // The narrow phase forgets its gap budgets whenever the states view is
+  // replaced, which a resize may or may not do depending on the capacity a
+  // run happens to have (a restarted one has none to spare): forget them
+  // on every append, so restarts keep the same bits.
+  m.narrow.last_states = nullptr;
+}
+
 // Drops the candidates that cannot touch before the next rebuild
 // (candidate_filter.hpp). A particle whose surface turns faster than a
 // quarter of the fastest centre moves keeps all its pairs and its rotation
@@ -593,9 +621,28 @@ void DemSolver::step() {
 
   t0 = Clock::now();
   // A trimmed list (non-spheres) also expires when a rotation has moved a surface too far.
-  const bool rebuild =
-      all_spheres_ ? impl_->broad.needs_rebuild(state_.position)
-                   : impl_->broad.needs_rebuild(state_.position, state_.orientation, impl_->turn_extent);
+  Impl& m = *impl_;
+  bool rebuild = all_spheres_ ? m.broad.needs_rebuild(state_.position)
+                              : m.broad.needs_rebuild(state_.position, state_.orientation, m.turn_extent);
+  // Expired by a few particles (a stream poured into or falling out of a
+  // hopper): they get new reference positions and their near unlisted pairs
+  // instead of a rebuild (up to 32, each a pass over all particles, ~30 us
+  // for 5000, against ~4 ms for a rebuild; below the deletion height the
+  // rebuild runs, as it deletes them).
+  if (rebuild) {
+    constexpr int kMaxMoverResets = 32, kMaxAddedPairs = 512;
+    const contact::CellListBroadPhase::MoverReset reset =
+        all_spheres_
+            ? m.broad.reset_clear_movers(state_.position, m.radius, {}, {}, options_.delete_below_z,
+                                         kMaxMoverResets, kMaxAddedPairs)
+            : m.broad.reset_clear_movers(state_.position, m.radius, state_.orientation, m.turn_extent,
+                                         options_.delete_below_z, kMaxMoverResets, kMaxAddedPairs);
+    if (reset.movers > 0) {
+      rebuild = false;
+      mover_resets_ += reset.movers;
+      if (reset.added > 0) extend_pair_arrays(reset.added);
+    }
+  }
   timers_.broad += seconds_since(t0);
   if (rebuild) rebuild_neighbours();
   compute_forces();
@@ -712,20 +759,21 @@ std::vector<io::ExtraArray> DemSolver::history() const {
   // Both empty in sphere scenes (their list is not trimmed by shape).
   Kokkos::View<Quat*> ref_q("ref_q", m.broad.reference_orientations().extent(0));
   Kokkos::deep_copy(ref_q, m.broad.reference_orientations());
-  return {words_array("dem_pairs", to_words(pairs)),
-          words_array("dem_reference_positions", to_words(ref)),
-          words_array("dem_reference_orientations", to_words(ref_q)),
-          words_array("dem_turn_extent", to_words(m.turn_extent)),
-          words_array("dem_gap_travel", gap_travel_words()),
-          io::ExtraArray::doubles("dem_trim_schedule", {3},
-                                  {static_cast<double>(m.last_build_step),
-                                   static_cast<double>(m.list_lifetime), m.drop_fraction}),
-          words_array("dem_pair_state", to_words(Kokkos::subview(m.pair_state, std::make_pair(0, n)))),
-          words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
-          words_array("dem_wall_spring", to_words(m.wall_spring)),
-          words_array("dem_external_force", to_words(external_force_)),
-          words_array("dem_rebuilds", {rebuilds_, deleted_, trimmed_rebuilds_, trimmed_pairs_}),
-          words_array("dem_history_layout", history_layout())};
+  return {
+      words_array("dem_pairs", to_words(pairs)),
+      words_array("dem_reference_positions", to_words(ref)),
+      words_array("dem_reference_orientations", to_words(ref_q)),
+      words_array("dem_turn_extent", to_words(m.turn_extent)),
+      words_array("dem_gap_travel", gap_travel_words()),
+      io::ExtraArray::doubles(
+          "dem_trim_schedule", {3},
+          {static_cast<double>(m.last_build_step), static_cast<double>(m.list_lifetime), m.drop_fraction}),
+      words_array("dem_pair_state", to_words(Kokkos::subview(m.pair_state, std::make_pair(0, n)))),
+      words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
+      words_array("dem_wall_spring", to_words(m.wall_spring)),
+      words_array("dem_external_force", to_words(external_force_)),
+      words_array("dem_rebuilds", {rebuilds_, deleted_, trimmed_rebuilds_, trimmed_pairs_, mover_resets_}),
+      words_array("dem_history_layout", history_layout())};
 }
 
 void DemSolver::restore_history(const io::CheckpointData& c) {
@@ -779,6 +827,7 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
   deleted_ = counts.at(1);
   trimmed_rebuilds_ = counts.size() > 3 ? counts[2] : 0;  // earlier checkpoints: no trims
   trimmed_pairs_ = counts.size() > 3 ? counts[3] : 0;
+  mover_resets_ = counts.size() > 4 ? counts[4] : 0;
   if (pairs.extent(0) != m.pair_state.extent(0) || m.wall_spring.extent(0) != state_.size() * walls_.size())
     throw std::runtime_error("checkpoint DEM history does not match its particles");
   restore_gap_travel(c);

@@ -936,6 +936,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   contact["neighbour_rebuilds"] = solver.rebuilds();
   contact["trimmed_rebuilds"] = solver.trimmed_rebuilds();
   contact["trimmed_pairs"] = solver.trimmed_pairs();
+  contact["mover_resets"] = solver.mover_resets();
   summary["contact"] = contact;
   const auto& tm = solver.timers();
   YAML::Node timers;

@@ -198,3 +198,83 @@ TEST(NarrowPhaseBatch, PeriodicSpheresMatchClosedForm) {
 
 }  // namespace
 }  // namespace sqdem::contact
+
+namespace sqdem::contact {
+namespace {
+
+// Movers that expire the list get new references and their near unlisted
+// pairs appended (CellListBroadPhase::reset_clear_movers); the list must
+// then hold every pair that can touch while needs_rebuild() says it is
+// valid. Checked by brute force after random further moves of every
+// particle up to the allowance (skin/2 from its reference).
+TEST(BroadPhase, MoverResetKeepsEveryPairThatCanTouch) {
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> N(0.0, 1.0);
+  auto unit = [&]() {
+    const Vec3 v{N(rng), N(rng), N(rng)};
+    return (1.0 / norm(v)) * v;
+  };
+  const double box = 0.6, skin = 0.02;
+  const bool per[3] = {true, false, true};
+  int appended = 0, checked = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Cloud c = random_cloud(800, box, rng);
+    BroadPhaseOptions o;
+    o.skin = skin;
+    o.periodic = {true, false, true};
+    o.hi = {box, box, box};
+    CellListBroadPhase bp(o);
+    bp.build(c.x, c.r);
+    // Three movers go 0.9 skin (past the allowance), everyone else up to 0.49 skin.
+    std::uniform_int_distribution<int> pick(0, 799);
+    std::set<int> movers;
+    while (movers.size() < 3) movers.insert(pick(rng));
+    for (int i = 0; i < 800; ++i) c.x(i) += (movers.count(i) ? 0.9 : 0.49) * skin * unit();
+    ASSERT_TRUE(bp.needs_rebuild(c.x));
+    const int before = bp.num_pairs();
+    const auto reset = bp.reset_clear_movers(c.x, c.r, {}, {}, -1e30, 8, 1000);
+    ASSERT_EQ(reset.movers, 3);
+    EXPECT_EQ(bp.num_pairs(), before + reset.added);
+    appended += reset.added;
+    for (int k = before; k < bp.num_pairs(); ++k) {
+      EXPECT_LT(bp.pairs()(k).i, bp.pairs()(k).j);
+      EXPECT_TRUE(movers.count(bp.pairs()(k).i) || movers.count(bp.pairs()(k).j))
+          << "appended pair of no mover";
+    }
+    ASSERT_FALSE(bp.needs_rebuild(c.x)) << "the movers' references were not reset";
+    const PairSet list = listed(bp);
+    const auto ref = bp.reference_positions();
+    for (int again = 0; again < 5; ++again) {
+      Kokkos::View<Vec3*> moved("moved", 800);
+      for (int i = 0; i < 800; ++i) moved(i) = ref(i) + 0.4999 * skin * unit();
+      ASSERT_FALSE(bp.needs_rebuild(moved));
+      const Cloud m{moved, c.r};
+      for (const auto& p : brute_force(m, 0.0, per, box)) {
+        ++checked;
+        EXPECT_TRUE(list.count(p)) << "touching pair " << p.first << "-" << p.second << " is not listed";
+      }
+    }
+  }
+  EXPECT_GT(appended, 0);  // near unlisted particles were found and appended
+  EXPECT_GT(checked, 1000);
+}
+
+TEST(BroadPhase, MoverResetDeclinesBelowTheFloorAndForManyMovers) {
+  std::mt19937_64 rng(22);
+  Cloud c = random_cloud(300, 1.0, rng);
+  BroadPhaseOptions o;
+  o.skin = 0.02;
+  o.hi = {1, 1, 1};
+  CellListBroadPhase bp(o);
+  bp.build(c.x, c.r);
+  Kokkos::View<Vec3*> moved("moved", 300);
+  Kokkos::deep_copy(moved, c.x);
+  moved(5).z -= 0.011;  // one mover: reset unless it is below the floor
+  EXPECT_EQ(bp.reset_clear_movers(moved, c.r, {}, {}, moved(5).z + 1e-9, 8, 1000).movers, -1);
+  for (int i = 0; i < 9; ++i) moved(10 + i).x += 0.011;  // nine more movers than the limit allows
+  EXPECT_EQ(bp.reset_clear_movers(moved, c.r, {}, {}, -1e30, 8, 1000).movers, -1);
+  EXPECT_TRUE(bp.needs_rebuild(moved));  // nothing was reset
+}
+
+}  // namespace
+}  // namespace sqdem::contact

@@ -86,6 +86,32 @@ class CellListBroadPhase {
   // Keeps the candidates p with keep(p) != 0, in their order (p < num_pairs()).
   void retain(const Kokkos::View<const int*>& keep);
 
+  // When needs_rebuild() is true because a few particles moved far (a
+  // stream falling out of a hopper, say), the list need not be rebuilt:
+  // the pairs in the list are evaluated every step whatever their distance,
+  // so only unlisted pairs depend on the criterion. Each mover i is searched
+  // against all particles it is not listed with; those whose bounding
+  // sphere comes within r_i + r_j + 3 skin/2 are appended to the list (at
+  // the end, as (min, max)), and i's reference position (and orientation)
+  // is reset to where it is now. That is safe: every other particle is
+  // within skin/2 of its reference, so within skin of where it is now, and
+  // the mover stays within skin/2 of its new reference, which leaves every
+  // unlisted pair apart. Returns the movers reset and the pairs appended
+  // (the caller extends its per-pair arrays with fresh entries), or
+  // movers = -1 when the list must be rebuilt: a mover whose centre is
+  // below `floor_z` (the caller deletes those at rebuilds), more than
+  // `max_reset` movers or `max_added` new pairs (each mover costs a pass
+  // over all particles). The movement measure is needs_rebuild()'s
+  // (orientations and turn_extent empty: translation only). `radii` are
+  // the build's.
+  struct MoverReset {
+    int movers = -1;  // < 0: rebuild
+    int added = 0;    // pairs appended at [num_pairs() - added, num_pairs())
+  };
+  MoverReset reset_clear_movers(const PositionView& positions, const RadiusView& radii,
+                                const OrientationView& orientations, const ExtentView& turn_extent,
+                                double floor_z, int max_reset, int max_added);
+
   // Candidate pairs of the last build, entries [0, num_pairs()).
   PairView pairs() const { return pairs_; }
   int num_pairs() const { return num_pairs_; }
@@ -123,6 +149,11 @@ class CellListBroadPhase {
   Kokkos::View<Vec3*> reference_positions_;     // positions at the last build
   Kokkos::View<Quat*> reference_orientations_;  // orientations at the last build (if recorded)
   PairView spare_pairs_;                        // retain()'s output buffer, swapped with pairs_
+  // Host adjacency of the list (CSR, both directions), built on the first
+  // reset_clear_movers() after a build, retain() or restore().
+  std::vector<int> adjacency_start_, adjacency_;
+  bool adjacency_valid_ = false;
+  void build_adjacency(std::size_t n);
   PairView pairs_;
   Kokkos::View<int*> scratch_;         // per particle, its first candidates found by the counting pass
   int scratch_capacity_ = 24;          // candidates per particle the scratch rows hold

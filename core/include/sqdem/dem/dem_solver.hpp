@@ -73,6 +73,10 @@ class DemSolver {
   // in all (candidate_filter.hpp; DemSolver::trim_candidates decides when).
   long trimmed_rebuilds() const { return trimmed_rebuilds_; }
   long trimmed_pairs() const { return trimmed_pairs_; }
+  // Particles whose movement would have expired the list but that had
+  // nobody near but their listed partners: given new reference positions
+  // instead of a rebuild (CellListBroadPhase::reset_clear_movers).
+  long mover_resets() const { return mover_resets_; }
   // Time integral over all steps so far of the force the particles exert on
   // the walls, summed over walls [N s]: its change over a window is the mean
   // wall load, which closes momentum balances (accumulated in the contact
@@ -107,7 +111,9 @@ class DemSolver {
   void rebuild_neighbours();
   std::vector<std::int64_t> gap_travel_words() const;
   void restore_gap_travel(const io::CheckpointData& checkpoint);
-  void trim_candidates();  // after a build, scenes with non-spheres (candidate_filter.hpp)
+  void trim_candidates();
+  void extend_pair_arrays(int added);  // after the broad phase appended `added` pairs  // after a build,
+                                       // scenes with non-spheres (candidate_filter.hpp)
   void delete_fallen(std::vector<std::size_t>& kept);  // kept: new -> old index, empty if none deleted
   ParticleState state_;
   ShapeTable shapes_;
@@ -121,7 +127,7 @@ class DemSolver {
   long steps_ = 0;
   bool all_spheres_ = false;  // every shape a sphere: the gather computes the contacts itself
   long last_contacts_ = 0, last_wall_contacts_ = 0, rebuilds_ = 0, deleted_ = 0;
-  long trimmed_rebuilds_ = 0, trimmed_pairs_ = 0;
+  long trimmed_rebuilds_ = 0, trimmed_pairs_ = 0, mover_resets_ = 0;
   contact::ContactCounters counters_;
   DemTimers timers_;
 };
