@@ -64,11 +64,8 @@ bool CellListBroadPhase::needs_rebuild(const PositionView& positions, const Orie
   Kokkos::parallel_reduce(
       "sqdem::contact::max_surface_displacement", n,
       KOKKOS_LAMBDA(const int i, double& m) {
-        // v = sin(theta/2) u from the relative rotation, exact for small
-        // angles (no 1 - cos cancellation); the sign of q does not matter.
-        const Quat rel = conjugate(ref_q(i)) * orientations(i);
-        const double move = std::sqrt(norm2(minimum_image(positions(i) - ref(i), length, periodic))) +
-                            2.0 * max_surface_turn(turn_extent(i), Vec3{rel.x, rel.y, rel.z});
+        const double move = surface_move(minimum_image(positions(i) - ref(i), length, periodic), ref_q(i),
+                                         orientations(i), turn_extent(i));
         if (move > m) m = move;
       },
       Kokkos::Max<double>(max_move));
@@ -149,10 +146,8 @@ CellListBroadPhase::MoverReset CellListBroadPhase::reset_clear_movers(
     // The same measure, in the same arithmetic, as needs_rebuild().
     bool over;
     if (turns) {
-      const Quat rel = conjugate(ref_q(i)) * q(i);
-      const double move = std::sqrt(norm2(minimum_image(x(i) - ref(i), length_, periodic))) +
-                          2.0 * max_surface_turn(extent(i), Vec3{rel.x, rel.y, rel.z});
-      over = move > half_skin;
+      over = surface_move(minimum_image(x(i) - ref(i), length_, periodic), ref_q(i), q(i), extent(i)) >
+             half_skin;
     } else {
       over = norm2(minimum_image(x(i) - ref(i), length_, periodic)) > half_skin * half_skin;
     }

@@ -61,6 +61,16 @@ class CellListBroadPhase {
   bool needs_rebuild(const PositionView& positions, const OrientationView& orientations,
                      const ExtentView& turn_extent) const;
 
+  // The bound |dx| + 2 max|b x v| of how far a surface point moved, from
+  // the centre's displacement dx and the orientations then (q0) and now.
+  // v = sin(theta/2) u is the vector part of q0^* q, exact for small angles
+  // (no 1 - cos cancellation); the sign of q does not matter.
+  KOKKOS_INLINE_FUNCTION static double surface_move(const Vec3& dx, const Quat& q0, const Quat& q,
+                                                    const Vec3& turn_extent) {
+    const Quat rel = conjugate(q0) * q;
+    return std::sqrt(norm2(dx)) + 2.0 * max_surface_turn(turn_extent, Vec3{rel.x, rel.y, rel.z});
+  }
+
   // Upper bound of max |b x v| over the ellipsoid of semi-axes e: the
   // square root of the largest eigenvalue of |v|^2 E^2 - (E v)(E v)^T,
   // E = diag(e), bounded by Gershgorin's row sums and by max(e) |v|. Exact
