@@ -126,7 +126,6 @@ CellListBroadPhase::MoverReset CellListBroadPhase::reset_clear_movers(
   if (builds_ == 0 || n != reference_positions_.extent(0) || n != radii.extent(0)) return rebuild;
   const bool turns =
       orientations.extent(0) == n && turn_extent.extent(0) == n && reference_orientations_.extent(0) == n;
-  if (!adjacency_valid_ || adjacency_start_.size() != n + 1) build_adjacency(n);
   // Runs only when the list has expired (every few steps at most): host
   // loops over host copies (no copies on host backends).
   const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), positions);
@@ -155,6 +154,19 @@ CellListBroadPhase::MoverReset CellListBroadPhase::reset_clear_movers(
     if (!(x(i).z >= floor_z) || static_cast<int>(moved.size()) >= max_reset) return rebuild;
     moved.push_back(i);
   }
+  // Resets pay while they cost less than a rebuild: a pass over the
+  // particles, one per mover and the adjacency when stale, summed since the
+  // last build, against what a rebuild costs in the same units (measured:
+  // ~4 ns per distance in these passes, 500-730 ns per particle for a
+  // rebuild of the settled bed and of the hopper: ~128 per particle, plus
+  // the carry of every pair). A stream that triggers every step thus ends
+  // in a rebuild after about one rebuild's worth of resets.
+  const bool stale = !adjacency_valid_ || adjacency_start_.size() != n + 1;
+  const long work =
+      static_cast<long>(n) * static_cast<long>(1 + moved.size()) + (stale ? 2L * num_pairs_ : 0L);
+  if (reset_work_ + work > 128L * static_cast<long>(n) + 4L * num_pairs_) return rebuild;
+  reset_work_ += work;
+  if (stale) build_adjacency(n);
   std::vector<char> listed(n, 0);  // partners of the mover being searched
   std::vector<char> mover(n, 0);
   for (const std::size_t i : moved) mover[i] = 1;
@@ -408,6 +420,7 @@ void CellListBroadPhase::build(const PositionView& positions, const RadiusView& 
   Kokkos::deep_copy(reference_positions_, positions);
   ++builds_;
   adjacency_valid_ = false;
+  reset_work_ = 0;
 }
 
 }  // namespace sqdem::contact

@@ -768,6 +768,7 @@ std::vector<io::ExtraArray> DemSolver::history() const {
       io::ExtraArray::doubles(
           "dem_trim_schedule", {3},
           {static_cast<double>(m.last_build_step), static_cast<double>(m.list_lifetime), m.drop_fraction}),
+      words_array("dem_list_reset_work", {m.broad.reset_work()}),
       words_array("dem_pair_state", to_words(Kokkos::subview(m.pair_state, std::make_pair(0, n)))),
       words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
       words_array("dem_wall_spring", to_words(m.wall_spring)),
@@ -831,6 +832,8 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
   if (pairs.extent(0) != m.pair_state.extent(0) || m.wall_spring.extent(0) != state_.size() * walls_.size())
     throw std::runtime_error("checkpoint DEM history does not match its particles");
   restore_gap_travel(c);
+  if (const io::ExtraArray* w = c.find_extra("dem_list_reset_work"))
+    m.broad.restore_reset_work(w->as_integers().at(0));
 }
 
 double DemSolver::translational_energy() const {

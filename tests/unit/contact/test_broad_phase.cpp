@@ -276,5 +276,28 @@ TEST(BroadPhase, MoverResetDeclinesBelowTheFloorAndForManyMovers) {
   EXPECT_TRUE(bp.needs_rebuild(moved));  // nothing was reset
 }
 
+// A particle that keeps expiring the list gets resets only while they cost
+// less than a rebuild (about 128 passes over the particles since the build).
+TEST(BroadPhase, MoverResetsStopWhenARebuildIsCheaper) {
+  std::mt19937_64 rng(23);
+  Cloud c = random_cloud(300, 1.0, rng);
+  BroadPhaseOptions o;
+  o.skin = 0.02;
+  o.hi = {1, 1, 1};
+  CellListBroadPhase bp(o);
+  bp.build(c.x, c.r);
+  int resets = 0;
+  for (int k = 0; k < 200; ++k) {
+    c.x(7).z += 0.011;  // past skin/2 from its last reference every time
+    const auto r = bp.reset_clear_movers(c.x, c.r, {}, {}, -1e30, 8, 1000);
+    if (r.movers < 0) break;
+    ++resets;
+  }
+  EXPECT_GT(resets, 10);   // a mover alone is cheap to reset ...
+  EXPECT_LT(resets, 200);  // ... but not forever
+  bp.build(c.x, c.r);      // a rebuild restores the allowance
+  EXPECT_EQ(bp.reset_work(), 0);
+}
+
 }  // namespace
 }  // namespace sqdem::contact

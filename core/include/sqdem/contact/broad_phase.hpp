@@ -110,8 +110,9 @@ class CellListBroadPhase {
   // (the caller extends its per-pair arrays with fresh entries), or
   // movers = -1 when the list must be rebuilt: a mover whose centre is
   // below `floor_z` (the caller deletes those at rebuilds), more than
-  // `max_reset` movers or `max_added` new pairs (each mover costs a pass
-  // over all particles). The movement measure is needs_rebuild()'s
+  // `max_reset` movers or `max_added` new pairs, or resets that since the
+  // last build would have cost more than a rebuild (each mover costs a
+  // pass over all particles). The movement measure is needs_rebuild()'s
   // (orientations and turn_extent empty: translation only). `radii` are
   // the build's.
   struct MoverReset {
@@ -121,6 +122,10 @@ class CellListBroadPhase {
   MoverReset reset_clear_movers(const PositionView& positions, const RadiusView& radii,
                                 const OrientationView& orientations, const ExtentView& turn_extent,
                                 double floor_z, int max_reset, int max_added);
+  // Work spent by reset_clear_movers() since the last build (it declines
+  // once a rebuild would be cheaper); a restart restores it for the same bits.
+  long reset_work() const { return reset_work_; }
+  void restore_reset_work(long work) { reset_work_ = work; }
 
   // Candidate pairs of the last build, entries [0, num_pairs()).
   PairView pairs() const { return pairs_; }
@@ -163,6 +168,7 @@ class CellListBroadPhase {
   // reset_clear_movers() after a build, retain() or restore().
   std::vector<int> adjacency_start_, adjacency_;
   bool adjacency_valid_ = false;
+  long reset_work_ = 0;
   void build_adjacency(std::size_t n);
   PairView pairs_;
   Kokkos::View<int*> scratch_;         // per particle, its first candidates found by the counting pass
