@@ -259,14 +259,20 @@ TEST(BroadPhase, MoverResetKeepsEveryPairThatCanTouch) {
   EXPECT_GT(checked, 1000);
 }
 
-TEST(BroadPhase, MoverResetDeclinesBelowTheFloorAndForManyMovers) {
-  std::mt19937_64 rng(22);
-  Cloud c = random_cloud(300, 1.0, rng);
+// The broad phase of a cloud in the unit box (not periodic), skin 0.02, built.
+CellListBroadPhase built_unit_box(const Cloud& c) {
   BroadPhaseOptions o;
   o.skin = 0.02;
   o.hi = {1, 1, 1};
   CellListBroadPhase bp(o);
   bp.build(c.x, c.r);
+  return bp;
+}
+
+TEST(BroadPhase, MoverResetDeclinesBelowTheFloorAndForManyMovers) {
+  std::mt19937_64 rng(22);
+  Cloud c = random_cloud(300, 1.0, rng);
+  CellListBroadPhase bp = built_unit_box(c);
   Kokkos::View<Vec3*> moved("moved", 300);
   Kokkos::deep_copy(moved, c.x);
   moved(5).z -= 0.011;  // one mover: reset unless it is below the floor
@@ -281,11 +287,7 @@ TEST(BroadPhase, MoverResetDeclinesBelowTheFloorAndForManyMovers) {
 TEST(BroadPhase, MoverResetsStopWhenARebuildIsCheaper) {
   std::mt19937_64 rng(23);
   Cloud c = random_cloud(300, 1.0, rng);
-  BroadPhaseOptions o;
-  o.skin = 0.02;
-  o.hi = {1, 1, 1};
-  CellListBroadPhase bp(o);
-  bp.build(c.x, c.r);
+  CellListBroadPhase bp = built_unit_box(c);
   int resets = 0;
   for (int k = 0; k < 200; ++k) {
     c.x(7).z += 0.011;  // past skin/2 from its last reference every time
