@@ -155,15 +155,16 @@ CellListBroadPhase::MoverReset CellListBroadPhase::reset_clear_movers(
     moved.push_back(i);
   }
   // Resets pay while they cost less than a rebuild: a pass over the
-  // particles, one per mover and the adjacency when stale, summed since the
+  // particles, one per mover and the adjacency, summed since the
   // last build, against what a rebuild costs in the same units (measured:
   // ~4 ns per distance in these passes, 500-730 ns per particle for a
   // rebuild of the settled bed and of the hopper: ~128 per particle, plus
   // the carry of every pair). A stream that triggers every step thus ends
   // in a rebuild after about one rebuild's worth of resets.
   const bool stale = !adjacency_valid_ || adjacency_start_.size() != n + 1;
-  const long work =
-      static_cast<long>(n) * static_cast<long>(1 + moved.size()) + (stale ? 2L * num_pairs_ : 0L);
+  // The adjacency is charged whether or not it is cached: the cache is not
+  // in a checkpoint, and a restarted run must make the same decisions.
+  const long work = static_cast<long>(n) * static_cast<long>(1 + moved.size()) + 2L * num_pairs_;
   if (reset_work_ + work > 128L * static_cast<long>(n) + 4L * num_pairs_) return rebuild;
   reset_work_ += work;
   if (stale) build_adjacency(n);

@@ -53,6 +53,21 @@ done
 # The monitor kept its first rows and continued after them.
 [[ $(grep -c ',main,' "$work/resumed/monitors/dem.csv") -ge $(grep -c ',main,' "$work/ref/monitors/dem.csv") ]]
 
+# 1b. Restart from every checkpoint of a run that writes them every 0.05 s:
+# hidden state (a cache a decision depends on, say) shows at some steps
+# only, and a single restart point may miss it.
+if [[ "$mode" != interval-only ]]; then
+  run "$deck" --out "$work/dense" --set output.checkpoint_interval=0.05 >/dev/null
+  for cp in "$work/dense/checkpoints"/checkpoint_*.h5; do
+    [[ "$(basename "$cp")" == "$(basename "$final")" ]] && continue
+    rm -rf "$work/dense-resumed"
+    cp -r "$work/dense" "$work/dense-resumed"
+    rm -f "$work/dense-resumed/checkpoints/$(basename "$final")"
+    run "$deck" --out "$work/dense-resumed" --restart-from "$work/dense-resumed/checkpoints/$(basename "$cp")" >/dev/null
+    compare "$final" "$work/dense-resumed/checkpoints/$(basename "$final")"
+  done
+fi
+
 # A checkpoint whose contact-history layout differs from this build's is
 # refused with a message, not read as shifted fields.
 cp -r "$work/ref" "$work/foreign"
