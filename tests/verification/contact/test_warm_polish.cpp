@@ -37,6 +37,20 @@ void move(PosedShape& b, double angle, double shift, std::mt19937_64& rng) {
 // (~1e-16 d_v per term) and by the width error left by a 1e-6 rad stop
 // (~R 1e-12): asserted 1e-9 relative + 1e-12 d_v, the bound of the
 // reference test (test_superquadric_contact.cpp); normals 1e-6 rad.
+// A random pair of the family placed in contact (overlap 1e-4..1e-2 of the
+// size along a random direction u, returned) and solved, so that `state`
+// holds a contact; then pulled apart along u to a gap of 1e-6..max_gap.
+// False if the first solve found no contact.
+bool touch_then_separate(const Family& fam, double max_gap, std::mt19937_64& rng, PosedShape& A,
+                         PosedShape& B, PairState& state, Vec3& u) {
+  u = testing::random_unit(rng);
+  testing::draw_pair(fam, 0.0, rng, A, B);
+  testing::place_pair(A, B, u, testing::log_uniform(rng, 1e-4, 1e-2));
+  if (!superquadric_contact(A, B, state).in_contact) return false;
+  testing::place_pair(A, B, u, -testing::log_uniform(rng, 1e-6, max_gap));
+  return true;
+}
+
 TEST(WarmPolish, AgreesWithColdSolveAfterManySmallMotions) {
   std::mt19937_64 rng(314159);
   for (const Family& fam : families()) {
@@ -119,12 +133,9 @@ TEST(WarmPolish, SeparatedPairIsNotReportedFromStaleState) {
     int decided_by_polish = 0;
     for (int p = 0; p < 400; ++p) {
       PosedShape A, B;
-      const Vec3 u = testing::random_unit(rng);
-      testing::draw_pair(fam, 0.0, rng, A, B);
-      testing::place_pair(A, B, u, testing::log_uniform(rng, 1e-4, 1e-2));
       PairState state;
-      ASSERT_TRUE(superquadric_contact(A, B, state).in_contact);
-      testing::place_pair(A, B, u, -testing::log_uniform(rng, 1e-6, 1e-2));
+      Vec3 u;
+      ASSERT_TRUE(touch_then_separate(fam, 1e-2, rng, A, B, state, u));
       const ContactGeometry g = superquadric_contact(A, B, state);
       EXPECT_FALSE(g.in_contact) << fam.name;
       EXPECT_FALSE(g.status & kUnresolved);
@@ -160,12 +171,9 @@ TEST(WarmPolish, RestartAfterSeparationEqualsColdSolve) {
     double worst_rel = 0.0, worst_angle = 0.0;
     for (int p = 0; p < 300; ++p) {
       PosedShape A, B;
-      const Vec3 u = testing::random_unit(rng);
-      testing::draw_pair(fam, 0.0, rng, A, B);
-      testing::place_pair(A, B, u, testing::log_uniform(rng, 1e-4, 1e-2));
       PairState state;
-      ASSERT_TRUE(superquadric_contact(A, B, state).in_contact);
-      testing::place_pair(A, B, u, -testing::log_uniform(rng, 1e-6, 1e-3));
+      Vec3 u;
+      ASSERT_TRUE(touch_then_separate(fam, 1e-3, rng, A, B, state, u));
       const ContactGeometry apart = superquadric_contact(A, B, state);
       ASSERT_FALSE(apart.in_contact);
       if (!(apart.status & kWarmPolish)) continue;  // separated by the full method: no normal kept
