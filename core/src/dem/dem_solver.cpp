@@ -1,9 +1,11 @@
 #include "sqdem/dem/dem_solver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 #include <type_traits>
@@ -108,13 +110,13 @@ DemSolver::DemSolver(ParticleState state, ShapeTable shapes, std::vector<Contact
   external_force_ = Kokkos::View<Vec3*>("external_force", state_.size());
   impl_->wall_spring = Kokkos::View<Vec3*>("wall_spring", state_.size() * walls_.size());
   // Forces at t = 0 so that the first half kick uses them.
-  rebuild_neighbours();
+  rebuild_neighbours(false);  // a restart restores the list on this order
   compute_forces();
 }
 
 DemSolver::~DemSolver() = default;
 
-void DemSolver::rebuild_neighbours() {
+void DemSolver::rebuild_neighbours(const bool may_sort) {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
   // Old history with something to carry, as rows per old particle index:
@@ -149,8 +151,20 @@ void DemSolver::rebuild_neighbours() {
       }
   }
 
-  std::vector<std::size_t> kept;  // new index -> old index, when particles were deleted
+  std::vector<std::size_t> kept;  // new index -> old index, when particles were deleted or sorted
   delete_fallen(kept);
+  if (may_sort && spatial_sort_due()) {
+    const std::vector<std::size_t> order = cell_order();
+    reorder_particles(order);
+    if (kept.empty()) {
+      kept = order;
+    } else {
+      std::vector<std::size_t> composed(order.size());
+      for (std::size_t k = 0; k < order.size(); ++k) composed[k] = kept[order[k]];
+      kept.swap(composed);
+    }
+    ++spatial_sorts_;
+  }
 
   // Bounding radii per particle, then the cell list.
   const std::size_t n = state_.size();
@@ -188,13 +202,24 @@ void DemSolver::rebuild_neighbours() {
       contact::PairState state;
       Vec3 spring;
       if (!row_j.empty()) {
-        const std::size_t i = kept.empty() ? static_cast<std::size_t>(new_pairs(p).i) : kept[new_pairs(p).i];
-        const int j = kept.empty() ? new_pairs(p).j : static_cast<int>(kept[new_pairs(p).j]);
+        std::size_t i = kept.empty() ? static_cast<std::size_t>(new_pairs(p).i) : kept[new_pairs(p).i];
+        std::size_t j = kept.empty() ? static_cast<std::size_t>(new_pairs(p).j) : kept[new_pairs(p).j];
+        // A spatial sort can swap a pair's roles (its old i after its old j).
+        const bool swapped = i > j;
+        if (swapped) std::swap(i, j);
         if (i < old_n)
           for (int k = row_start[i]; k < row_start[i + 1]; ++k)
-            if (row_j[static_cast<std::size_t>(k)] == j) {
-              state = old_state(row_pair[static_cast<std::size_t>(k)]);
-              spring = old_spring(row_pair[static_cast<std::size_t>(k)]);
+            if (row_j[static_cast<std::size_t>(k)] == static_cast<int>(j)) {
+              const auto old = static_cast<std::size_t>(row_pair[static_cast<std::size_t>(k)]);
+              // Swapped roles: the spring is the tangential displacement of
+              // A relative to B, so it changes sign exactly; the narrow
+              // phase's state is in A's and B's frames, so it starts cold.
+              if (swapped) {
+                spring = -old_spring(old);
+              } else {
+                state = old_state(old);
+                spring = old_spring(old);
+              }
               break;
             }
       }
@@ -309,46 +334,100 @@ void DemSolver::delete_fallen(std::vector<std::size_t>& keep) {
     keep.clear();  // nothing deleted: indices are unchanged
     return;
   }
-  // Compact every view in order (order is preserved, so pair roles stay).
-  auto compact = [&](auto& view) {
+  reorder_particles(keep);  // in order, so pair roles stay
+  deleted_ += static_cast<long>(n - keep.size());
+}
+
+// Spatial sort: particles renumbered along a Morton curve of the broad
+// phase's cells, so that neighbours are near in memory and a pair's loads
+// of particle j mostly hit the L1 cache (a poured bed is in insertion order,
+// random within each pour; sorting cut the sphere bed's L1 data misses by a
+// third under cachegrind). Every sort_every_rebuilds-th rebuild, counted by
+// rebuilds_ (checkpointed), so restarts sort at the same steps. Scenes
+// smaller than sort_min_particles fit in the cache and keep their numbering.
+bool DemSolver::spatial_sort_due() const {
+  return options_.sort_every_rebuilds > 0 && state_.size() >= options_.sort_min_particles &&
+         rebuilds_ % options_.sort_every_rebuilds == 0;
+}
+
+std::vector<std::size_t> DemSolver::cell_order() const {
+  const std::size_t n = state_.size();
+  auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.position);
+  auto shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.shape);
+  auto bounding = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), shapes_.bounding_radius);
+  Vec3 lo = pos(0), hi = pos(0);
+  double largest = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], pos(i)[d]);
+      hi[d] = std::max(hi[d], pos(i)[d]);
+    }
+    largest = std::max(largest, bounding(shape(i)));
+  }
+  const double cell = 2.0 * largest + options_.skin;
+  // 21 bits per axis, interleaved: z, y, x from the top.
+  const auto spread = [](std::uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    v = (v | v << 2) & 0x1249249249249249ULL;
+    return v;
+  };
+  std::vector<std::pair<std::uint64_t, std::size_t>> keyed(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t c[3];
+    for (int d = 0; d < 3; ++d)
+      c[d] = static_cast<std::uint64_t>(std::min(std::floor((pos(i)[d] - lo[d]) / cell), 2097151.0));
+    keyed[i] = {spread(c[0]) | spread(c[1]) << 1 | spread(c[2]) << 2, i};
+  }
+  std::sort(keyed.begin(), keyed.end());  // ties by index: deterministic
+  std::vector<std::size_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = keyed[k].second;
+  return order;
+}
+
+// Renumbers the particles: new index k is old particle source[k] (a
+// permutation, or an increasing subset for deletions). Every per-particle
+// array follows; a permutation keeps each view's allocation, so views held
+// elsewhere see the new order.
+void DemSolver::reorder_particles(const std::vector<std::size_t>& source) {
+  const std::size_t m = source.size();
+  auto take = [&](auto& view, const std::size_t rows_per_particle = 1) {
     auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
-    for (std::size_t k = 0; k < keep.size(); ++k)
-      if (keep[k] != k) {
-        if constexpr (std::decay_t<decltype(view)>::rank == 2) {
-          for (std::size_t c = 0; c < h.extent(1); ++c) h(k, c) = h(keep[k], c);
+    using Host = decltype(h);
+    Host out(Kokkos::view_alloc(Kokkos::WithoutInitializing, "reordered"), m * rows_per_particle);
+    for (std::size_t k = 0; k < m; ++k)
+      for (std::size_t r = 0; r < rows_per_particle; ++r) {
+        const std::size_t to = k * rows_per_particle + r, from = source[k] * rows_per_particle + r;
+        if constexpr (Host::rank == 2) {
+          for (std::size_t c = 0; c < h.extent(1); ++c) out(to, c) = h(from, c);
         } else {
-          h(k) = h(keep[k]);
+          out(to) = h(from);
         }
       }
-    Kokkos::resize(h, keep.size());
-    Kokkos::resize(view, keep.size());
-    Kokkos::deep_copy(view, h);
+    if (view.extent(0) != m * rows_per_particle) Kokkos::resize(view, m * rows_per_particle);
+    Kokkos::deep_copy(view, out);
   };
-  compact(state_.position);
-  compact(state_.velocity);
-  compact(state_.angular_velocity);
-  compact(state_.orientation);
-  compact(state_.force);
-  compact(state_.torque);
-  compact(state_.image);
-  compact(state_.mass);
-  compact(state_.inertia);
-  compact(state_.shape);
-  compact(state_.material);
-  compact(state_.colour);
-  compact(state_.id);
-  compact(external_force_);
+  take(state_.position);
+  take(state_.velocity);
+  take(state_.angular_velocity);
+  take(state_.orientation);
+  take(state_.force);
+  take(state_.torque);
+  take(state_.image);
+  take(state_.mass);
+  take(state_.inertia);
+  take(state_.shape);
+  take(state_.material);
+  take(state_.colour);
+  take(state_.id);
+  take(external_force_);
   // Wall history rows follow their particle.
-  const std::size_t walls = walls_.size();
-  if (walls > 0) {
-    auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->wall_spring);
-    for (std::size_t k = 0; k < keep.size(); ++k)
-      for (std::size_t w = 0; w < walls; ++w) h(k * walls + w) = h(keep[k] * walls + w);
-    Kokkos::resize(h, keep.size() * walls);
-    Kokkos::resize(impl_->wall_spring, keep.size() * walls);
-    Kokkos::deep_copy(impl_->wall_spring, h);
-  }
-  deleted_ += static_cast<long>(n - keep.size());
+  if (!walls_.empty()) take(impl_->wall_spring, walls_.size());
+  // The narrow phase's travel is keyed by index.
+  impl_->narrow.forget_motion();
 }
 
 void DemSolver::add_particles(const ParticleState& more) {
@@ -377,7 +456,7 @@ void DemSolver::add_particles(const ParticleState& more) {
   append(state_.id, more.id);
   Kokkos::resize(external_force_, n + k);
   Kokkos::resize(impl_->wall_spring, (n + k) * walls_.size());  // new rows are zero: no history
-  rebuild_neighbours();
+  rebuild_neighbours(true);
   compute_forces();
 }
 
@@ -644,7 +723,7 @@ void DemSolver::step() {
     }
   }
   timers_.broad += seconds_since(t0);
-  if (rebuild) rebuild_neighbours();
+  if (rebuild) rebuild_neighbours(true);
   compute_forces();
 
   t0 = Clock::now();
@@ -759,22 +838,22 @@ std::vector<io::ExtraArray> DemSolver::history() const {
   // Both empty in sphere scenes (their list is not trimmed by shape).
   Kokkos::View<Quat*> ref_q("ref_q", m.broad.reference_orientations().extent(0));
   Kokkos::deep_copy(ref_q, m.broad.reference_orientations());
-  return {
-      words_array("dem_pairs", to_words(pairs)),
-      words_array("dem_reference_positions", to_words(ref)),
-      words_array("dem_reference_orientations", to_words(ref_q)),
-      words_array("dem_turn_extent", to_words(m.turn_extent)),
-      words_array("dem_gap_travel", gap_travel_words()),
-      io::ExtraArray::doubles(
-          "dem_trim_schedule", {3},
-          {static_cast<double>(m.last_build_step), static_cast<double>(m.list_lifetime), m.drop_fraction}),
-      words_array("dem_list_reset_work", {m.broad.reset_work()}),
-      words_array("dem_pair_state", to_words(Kokkos::subview(m.pair_state, std::make_pair(0, n)))),
-      words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
-      words_array("dem_wall_spring", to_words(m.wall_spring)),
-      words_array("dem_external_force", to_words(external_force_)),
-      words_array("dem_rebuilds", {rebuilds_, deleted_, trimmed_rebuilds_, trimmed_pairs_, mover_resets_}),
-      words_array("dem_history_layout", history_layout())};
+  return {words_array("dem_pairs", to_words(pairs)),
+          words_array("dem_reference_positions", to_words(ref)),
+          words_array("dem_reference_orientations", to_words(ref_q)),
+          words_array("dem_turn_extent", to_words(m.turn_extent)),
+          words_array("dem_gap_travel", gap_travel_words()),
+          io::ExtraArray::doubles("dem_trim_schedule", {3},
+                                  {static_cast<double>(m.last_build_step),
+                                   static_cast<double>(m.list_lifetime), m.drop_fraction}),
+          words_array("dem_list_reset_work", {m.broad.reset_work()}),
+          words_array("dem_pair_state", to_words(Kokkos::subview(m.pair_state, std::make_pair(0, n)))),
+          words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
+          words_array("dem_wall_spring", to_words(m.wall_spring)),
+          words_array("dem_external_force", to_words(external_force_)),
+          words_array("dem_rebuilds", {rebuilds_, deleted_, trimmed_rebuilds_, trimmed_pairs_, mover_resets_,
+                                       spatial_sorts_}),
+          words_array("dem_history_layout", history_layout())};
 }
 
 void DemSolver::restore_history(const io::CheckpointData& c) {
@@ -829,6 +908,7 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
   trimmed_rebuilds_ = counts.size() > 3 ? counts[2] : 0;  // earlier checkpoints: no trims
   trimmed_pairs_ = counts.size() > 3 ? counts[3] : 0;
   mover_resets_ = counts.size() > 4 ? counts[4] : 0;
+  spatial_sorts_ = counts.size() > 5 ? counts[5] : 0;
   if (pairs.extent(0) != m.pair_state.extent(0) || m.wall_spring.extent(0) != state_.size() * walls_.size())
     throw std::runtime_error("checkpoint DEM history does not match its particles");
   restore_gap_travel(c);

@@ -119,6 +119,11 @@ Schema dem_schema() {
       .range(0.01, 2.0);
   s.real("delete_below_z", -1e30, "m", "particles whose centre falls below this height are removed");
   s.integer("seed", 12345, "random seed of insertion and orientations");
+  s.integer("sort_every_rebuilds", 8,
+            "renumber the particles along a Morton curve of cells every this many neighbour rebuilds, so "
+            "neighbours are near in memory (0 = never; output rows then keep their order, otherwise use id)")
+      .at_least(0);
+  s.integer("sort_min_particles", 1024, "scenes with fewer particles are never renumbered").at_least(0);
   s.section("settle", settle_schema(), "settling before the main phase").default_value = "{}";
   return s;
 }
@@ -403,6 +408,8 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
   options.gravity = vec3(dem_p.reals("gravity"));
   options.skin = dem_p.real("skin_fraction") * largest_bound;
   options.box = box;
+  options.sort_every_rebuilds = dem_p.integer("sort_every_rebuilds");
+  options.sort_min_particles = static_cast<std::size_t>(dem_p.integer("sort_min_particles"));
   options.delete_below_z = dem_p.real("delete_below_z") > -1e29 ? dem_p.real("delete_below_z")
                                                                 : -std::numeric_limits<double>::infinity();
 
@@ -937,6 +944,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   contact["trimmed_rebuilds"] = solver.trimmed_rebuilds();
   contact["trimmed_pairs"] = solver.trimmed_pairs();
   contact["mover_resets"] = solver.mover_resets();
+  contact["spatial_sorts"] = solver.spatial_sorts();
   summary["contact"] = contact;
   const auto& tm = solver.timers();
   YAML::Node timers;

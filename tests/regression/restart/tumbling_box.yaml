@@ -9,5 +9,7 @@ walls:
 particles:
   - {count: 80, semi_axes: [0.0015, 0.0012, 0.003], material: m, region: {lower: [0, 0, 0.01], upper: [0.03, 0.03, 0.12]}}
 contact: {model: hertz-mindlin}
-dem: {end_time: 0.3, settle: {enabled: false}}
+# Sorted every third rebuild (sort_min_particles 0), so restarts also
+# cover renumbered particles and their carried history.
+dem: {end_time: 0.3, settle: {enabled: false}, sort_every_rebuilds: 3, sort_min_particles: 0}
 output: {checkpoint_interval: 0.1, monitor_interval: 0.01}

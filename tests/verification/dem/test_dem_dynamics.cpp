@@ -6,10 +6,13 @@
 //    restitution equals the linear law's e, no spin is created;
 //  - a dropped ellipsoid comes to rest on its flattest side (least potential energy);
 //  - a super-quadric sphere through Newton equals the sphere short path;
-//  - a settled packing is static.
+//  - a settled packing is static;
+//  - renumbering the particles (spatial sort) leaves every particle's
+//    trajectory as it was, contact history included.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "registered_contact_law.hpp"
 #include "sqdem/deck.hpp"
@@ -34,7 +37,8 @@ struct Body {
 std::unique_ptr<dem::DemSolver> make_solver(const std::vector<Body>& bodies, const ContactMaterial& material,
                                             const std::string& law_name, std::vector<dem::Wall> walls,
                                             double dt, const Vec3& gravity, const Box& box,
-                                            bool sphere_short_path = true) {
+                                            bool sphere_short_path = true,
+                                            const std::function<void(dem::DemOptions&)>& tune = {}) {
   dem::ShapeTable shapes;
   dem::ParticleState state(bodies.size());
   auto pos = Kokkos::create_mirror_view(state.position);
@@ -70,6 +74,8 @@ std::unique_ptr<dem::DemSolver> make_solver(const std::vector<Body>& bodies, con
   o.skin = 0.2 * shapes.properties[0].bounding_radius;
   o.box = box;
   o.newton.sphere_short_path = sphere_short_path;
+  o.sort_every_rebuilds = 0;  // indices stay the bodies' (the spatial-sort test turns it on)
+  if (tune) tune(o);
   return std::make_unique<dem::DemSolver>(state, shapes, std::vector<ContactMaterial>{material},
                                           law(law_name), walls, o);
 }
@@ -236,6 +242,135 @@ TEST(DemDynamics, SettledPackingIsStatic) {
   EXPECT_LT(norm(host_position(*s, 0) - before), 1e-4 * 0.0038);
   EXPECT_EQ(s->counters().failures, 0);
   EXPECT_GT(s->contacts(), 30);  // a packed bed: particles touch each other
+}
+
+// Per-id copies of a solver's state (the spatial sort renumbers particles).
+struct ById {
+  std::vector<Vec3> x, v, omega;
+  std::vector<std::size_t> index;  // id -> index
+};
+ById by_id(const dem::DemSolver& s, std::size_t ids) {
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.state().position);
+  auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.state().velocity);
+  auto w = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.state().angular_velocity);
+  auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.state().id);
+  ById out{std::vector<Vec3>(ids), std::vector<Vec3>(ids), std::vector<Vec3>(ids),
+           std::vector<std::size_t>(ids, ids)};
+  for (std::size_t i = 0; i < id.extent(0); ++i) {
+    const auto k = static_cast<std::size_t>(id(i));
+    out.x[k] = x(i);
+    out.v[k] = v(i);
+    out.omega[k] = w(i);
+    out.index[k] = i;
+  }
+  return out;
+}
+
+// Twelve groups of two bodies, far apart, each in an oblique frictional
+// collision while the group drifts fast enough to expire the neighbour list
+// every few steps; the first members are numbered against the Morton order
+// (last body first), so sorts swap the roles of pairs in contact. Groups 0
+// and 1 drift down through the deletion height mid-run. A sorted run
+// (every rebuild) and an unsorted one must give each id the same
+// trajectory: a pair's tangential spring is carried with its sign flipped
+// when its roles swap (kept unflipped or reset, the rebound spin of the
+// sliding groups differs by O(1): tried), and its narrow-phase state starts
+// cold and converges to the warm solution.
+struct Agreement {
+  double v, omega, x;  // bounds on |v|, |omega|, |x| differences [m/s, rad/s, m]
+};
+void expect_sort_keeps_trajectories(const geometry::SuperQuadric& first, const geometry::SuperQuadric& second,
+                                    const Agreement& tol) {
+  const ContactMaterial m{2500.0, 1.0e7, 0.25, 0.7, 0.4, 0.0};
+  const double r = std::max(geometry::bounding_radius(first), geometry::bounding_radius(second));
+  constexpr int kGroups = 12;
+  std::vector<Body> bodies(2 * kGroups);
+  for (int g = 0; g < kGroups; ++g) {
+    const Vec3 centre{0.02 * (g % 4), 0.02 * ((g / 4) % 3), 0.0};
+    const Vec3 drift = g < 2 ? Vec3{0.0, 0.0, -8.0} : Vec3{1.5 * std::cos(g), 1.5 * std::sin(g), 0.5};
+    // Touching at the start (0.5% overlap along x), sliding along z.
+    const Vec3 offset{0.995 * (first.a + second.a), 0.0, 0.0};
+    // Index kGroups - 1 - g holds the group's first body, at the larger
+    // Morton key; index kGroups + g its second: a sort swaps their order.
+    bodies[static_cast<std::size_t>(kGroups - 1 - g)] = {
+        first, centre + offset, drift - Vec3{0.0, 0, -0.002 * (g + 1)}, {0, 0, 0.5 * g}, Quat{}};
+    bodies[static_cast<std::size_t>(kGroups + g)] = {
+        second, centre, drift + Vec3{0.0, 0, -0.002 * (g + 1)}, {0, 2.0, 0}, Quat{}};
+  }
+  const double t_ray = dem::rayleigh_time(2 * r, m.density, m.young, m.poisson);
+  const Box box{{-1, -1, -1}, {1, 1, 1}, {false, false, false}};
+  const auto configure = [&](long every) {
+    return [every](dem::DemOptions& o) {
+      o.sort_every_rebuilds = every;
+      o.sort_min_particles = 0;
+      o.delete_below_z = -0.01;
+    };
+  };
+  auto sorted = make_solver(bodies, m, "hertz-mindlin", {}, 0.1 * t_ray, {0, 0, 0}, box, true, configure(1));
+  auto plain = make_solver(bodies, m, "hertz-mindlin", {}, 0.1 * t_ray, {0, 0, 0}, box, true, configure(0));
+  // Each group is pressed together by opposite external forces (about a 1%
+  // Hertz overlap), so its contact lasts the whole run, first sliding, then
+  // sticking: its spring is loaded when a sort swaps its roles.
+  for (auto* s : {sorted.get(), plain.get()}) {
+    auto f = Kokkos::create_mirror_view(s->external_force());
+    for (int g = 0; g < kGroups; ++g) {
+      f(static_cast<std::size_t>(kGroups - 1 - g)) = {-5e-3, 0.0, 0.0};
+      f(static_cast<std::size_t>(kGroups + g)) = {5e-3, 0.0, 0.0};
+    }
+    Kokkos::deep_copy(s->external_force(), f);
+  }
+  bool swapped = false;  // some group's second body ahead of its first in the sorted numbering
+  long contacts = 0;
+  for (int k = 0; k < 400; ++k) {
+    sorted->step();
+    plain->step();
+    contacts += sorted->contacts();
+    const ById now = by_id(*sorted, bodies.size());
+    for (int g = 2; g < kGroups; ++g)
+      swapped = swapped || now.index[static_cast<std::size_t>(kGroups + g)] <
+                               now.index[static_cast<std::size_t>(kGroups - 1 - g)];
+  }
+  EXPECT_GE(sorted->spatial_sorts(), 5);
+  EXPECT_EQ(plain->spatial_sorts(), 0);
+  EXPECT_TRUE(swapped);
+  EXPECT_GT(contacts, 100);  // the collisions happened while the list was rebuilt
+  EXPECT_EQ(sorted->deleted(), 4);
+  EXPECT_EQ(plain->deleted(), 4);
+  EXPECT_EQ(sorted->state().size(), plain->state().size());
+  const ById a = by_id(*sorted, bodies.size()), b = by_id(*plain, bodies.size());
+  double spin = 0.0;
+  for (std::size_t id = 0; id < bodies.size(); ++id) {
+    const bool fell = id == kGroups - 1 || id == kGroups - 2 || id == kGroups || id == kGroups + 1;
+    if (fell) {  // groups 0 and 1: deleted in both runs
+      EXPECT_EQ(a.index[id], bodies.size());
+      EXPECT_EQ(b.index[id], bodies.size());
+      continue;
+    }
+    ASSERT_LT(a.index[id], bodies.size()) << "id " << id << " lost by the sort";
+    EXPECT_LT(norm(a.v[id] - b.v[id]), tol.v) << "id " << id;
+    EXPECT_LT(norm(a.omega[id] - b.omega[id]), tol.omega) << "id " << id;
+    EXPECT_LT(norm(a.x[id] - b.x[id]), tol.x) << "id " << id;
+    spin = std::max(spin, norm(b.omega[id] - bodies[id].omega));
+  }
+  EXPECT_GT(spin, 1.0);  // the collisions changed spins through friction [rad/s]
+}
+
+TEST(DemDynamics, SpatialSortKeepsTrajectoriesOfSpheres) {
+  // Both runs add the same forces in another order: measured 1.1e-15 m/s
+  // and 1.4e-12 rad/s after 400 steps (|v| ~ 1.5 m/s, |omega| ~ 1-5 rad/s);
+  // bounds about 100x that.
+  const geometry::SuperQuadric sphere{0.001, 0.001, 0.001, 2, 2};
+  expect_sort_keeps_trajectories(sphere, sphere, {1e-13, 1e-10, 1e-14});
+}
+
+TEST(DemDynamics, SpatialSortKeepsTrajectoriesOfEllipsoids) {
+  const geometry::SuperQuadric ellipsoid{0.0008, 0.0008, 0.0016, 2, 2};
+  // Through Newton a swapped pair's solve starts cold: its normal agrees
+  // with the warm one to the polish acceptance (1e-9 rad), which the
+  // sticking contacts carry into the spins: measured 2.7e-12 m/s and
+  // 2.0e-8 rad/s after 400 steps; bounds about 40x that.
+  const geometry::SuperQuadric sphere{0.001, 0.001, 0.001, 2, 2};
+  expect_sort_keeps_trajectories(ellipsoid, sphere, {1e-10, 1e-6, 1e-12});
 }
 
 }  // namespace

@@ -28,6 +28,11 @@ struct DemOptions {
   double skin = 0.0;                  // broad-phase skin [m]
   Box box;                            // periodic directions wrap; others only bound the cell list
   double delete_below_z = -INFINITY;  // particles whose centre falls below are removed [m]
+  // Spatial sort (DemSolver::spatial_sort_due): particles are renumbered
+  // along a Morton curve every sort_every_rebuilds-th neighbour rebuild
+  // (0 = never) in scenes of at least sort_min_particles.
+  long sort_every_rebuilds = 8;
+  std::size_t sort_min_particles = 1024;
   contact::NewtonOptions newton;
 };
 
@@ -77,6 +82,10 @@ class DemSolver {
   // nobody near but their listed partners: given new reference positions
   // instead of a rebuild (CellListBroadPhase::reset_clear_movers).
   long mover_resets() const { return mover_resets_; }
+  // Rebuilds that renumbered the particles along a Morton curve first
+  // (DemOptions::sort_every_rebuilds): indices are not stable over a run;
+  // state().id is.
+  long spatial_sorts() const { return spatial_sorts_; }
   // Time integral over all steps so far of the force the particles exert on
   // the walls, summed over walls [N s]: its change over a window is the mean
   // wall load, which closes momentum balances (accumulated in the contact
@@ -108,13 +117,16 @@ class DemSolver {
  private:
   struct Impl;
   void compute_forces();
-  void rebuild_neighbours();
+  void rebuild_neighbours(bool may_sort);  // may_sort: not at construction (restarts restore on its order)
   std::vector<std::int64_t> gap_travel_words() const;
   void restore_gap_travel(const io::CheckpointData& checkpoint);
   void trim_candidates();
   void extend_pair_arrays(int added);  // after the broad phase appended `added` pairs  // after a build,
                                        // scenes with non-spheres (candidate_filter.hpp)
   void delete_fallen(std::vector<std::size_t>& kept);  // kept: new -> old index, empty if none deleted
+  bool spatial_sort_due() const;
+  std::vector<std::size_t> cell_order() const;  // new -> old index along a Morton curve of cells
+  void reorder_particles(const std::vector<std::size_t>& source);
   ParticleState state_;
   ShapeTable shapes_;
   std::vector<ContactMaterial> materials_;
@@ -127,7 +139,7 @@ class DemSolver {
   long steps_ = 0;
   bool all_spheres_ = false;  // every shape a sphere: the gather computes the contacts itself
   long last_contacts_ = 0, last_wall_contacts_ = 0, rebuilds_ = 0, deleted_ = 0;
-  long trimmed_rebuilds_ = 0, trimmed_pairs_ = 0, mover_resets_ = 0;
+  long trimmed_rebuilds_ = 0, trimmed_pairs_ = 0, mover_resets_ = 0, spatial_sorts_ = 0;
   contact::ContactCounters counters_;
   DemTimers timers_;
 };
