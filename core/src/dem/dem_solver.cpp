@@ -851,6 +851,7 @@ std::vector<io::ExtraArray> DemSolver::history() const {
           words_array("dem_pair_spring", to_words(Kokkos::subview(m.pair_spring, std::make_pair(0, n)))),
           words_array("dem_wall_spring", to_words(m.wall_spring)),
           words_array("dem_external_force", to_words(external_force_)),
+          words_array("dem_wall_impulse", to_words(m.wall_impulse)),
           words_array("dem_rebuilds", {rebuilds_, deleted_, trimmed_rebuilds_, trimmed_pairs_, mover_resets_,
                                        spatial_sorts_}),
           words_array("dem_history_layout", history_layout())};
@@ -873,6 +874,9 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
   from_words(need(c, "dem_pair_spring").as_integers(), m.pair_spring, "pair_spring");
   from_words(need(c, "dem_wall_spring").as_integers(), m.wall_spring, "wall_spring");
   from_words(need(c, "dem_external_force").as_integers(), external_force_, "external_force");
+  // The monitors' wall impulse is a running integral (checkpoints before it was saved start it at 0).
+  if (const io::ExtraArray* w = c.find_extra("dem_wall_impulse"))
+    from_words(w->as_integers(), m.wall_impulse, "wall_impulse");
   m.pair_geometry = Kokkos::View<contact::ContactGeometry*>("pair_geometry", pairs.extent(0));
   m.radius = Kokkos::View<double*>("bounding_radius", state_.size());
   const auto radius = m.radius;

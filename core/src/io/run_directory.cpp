@@ -1,11 +1,15 @@
 #include "sqdem/io/run_directory.hpp"
 
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
 
 namespace sqdem::io {
 
@@ -79,13 +83,23 @@ void RunDirectory::write_summary(const YAML::Node& summary) const {
 }
 
 CsvWriter::CsvWriter(const fs::path& file, const std::vector<std::string>& columns,
-                     const std::vector<std::string>& units, bool append)
+                     const std::vector<std::string>& units, bool append, double keep_until)
     : file_(file), temporary_(file.string() + ".tmp"), out_(temporary_) {
   if (!out_) throw std::runtime_error("cannot write " + temporary_.string());
   std::error_code ec;
   if (append && fs::exists(file, ec)) {
+    // Header, unit row and the rows up to keep_until (first column); a
+    // restart from an earlier checkpoint writes the later ones again.
     std::ifstream previous(file);
-    out_ << previous.rdbuf();
+    std::string line;
+    for (int k = 0; std::getline(previous, line); ++k) {
+      if (k >= 2 && !line.empty() && line[0] != '#') {
+        char* end = nullptr;
+        const double t = std::strtod(line.c_str(), &end);
+        if (end != line.c_str() && t > keep_until) break;
+      }
+      out_ << line << "\n";
+    }
     return;
   }
   for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
@@ -93,6 +107,10 @@ CsvWriter::CsvWriter(const fs::path& file, const std::vector<std::string>& colum
   for (std::size_t i = 0; i < units.size(); ++i) out_ << (i ? "," : "") << units[i];
   out_ << "\n";
 }
+
+CsvWriter::CsvWriter(const fs::path& file, const std::vector<std::string>& columns,
+                     const std::vector<std::string>& units, bool append)
+    : CsvWriter(file, columns, units, append, std::numeric_limits<double>::infinity()) {}
 
 CsvWriter::~CsvWriter() {
   out_.close();

@@ -651,7 +651,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   io::CsvWriter monitor(run.monitor_path("dem"),
                         {"time", "phase", "particles", "kinetic_translational", "kinetic_rotational",
                          "contacts", "wall_contacts", "rms_speed", "momentum_z", "wall_impulse_z"},
-                        {"s", "-", "-", "J", "J", "-", "-", "m/s", "kg m/s", "N s"}, restarting);
+                        {"s", "-", "-", "J", "J", "-", "-", "m/s", "kg m/s", "N s"}, restarting,
+                        restarting ? solver.time() + 0.5 * dt : std::numeric_limits<double>::infinity());
   const double monitor_interval = out_p.real("monitor_interval");
   const double progress_interval = out_p.real("progress_interval");
   double next_monitor = 0.0;

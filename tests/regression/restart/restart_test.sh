@@ -50,8 +50,10 @@ run "$deck" --out "$work/resumed" --restart-from "$work/resumed/checkpoints/$(ba
 for d in $(checkpoint_dirs "$work/ref"); do
   compare "$d/$(basename "$final")" "$work/resumed/${d#"$work/ref/"}/$(basename "$final")"
 done
-# The monitor kept its first rows and continued after them.
-[[ $(grep -c ',main,' "$work/resumed/monitors/dem.csv") -ge $(grep -c ',main,' "$work/ref/monitors/dem.csv") ]]
+# The monitor kept its first rows and continued after them with the same
+# numbers: running totals (the wall impulse) are part of the checkpoint.
+cmp "$work/ref/monitors/dem.csv" "$work/resumed/monitors/dem.csv" ||
+  { diff "$work/ref/monitors/dem.csv" "$work/resumed/monitors/dem.csv" | head -5; exit 1; }
 
 # 1b. Restart from every checkpoint of a run that writes them every 0.05 s:
 # hidden state (a cache a decision depends on, say) shows at some steps

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <string>
 
 namespace sqdem::io {
@@ -55,10 +56,13 @@ class RunDirectory {
 // CSV with a header row of column names and a comment row of units.
 class CsvWriter {
  public:
-  // With `append`, an existing file's rows are kept and new rows follow
-  // them (a restarted run); the header is written only for a new file.
+  // With `append`, an existing file's rows up to keep_until in their first
+  // column (time) are kept and new rows follow them (a restarted run); the
+  // header is written only for a new file.
   CsvWriter(const std::filesystem::path& file, const std::vector<std::string>& columns,
-            const std::vector<std::string>& units, bool append = false);
+            const std::vector<std::string>& units, bool append, double keep_until);
+  CsvWriter(const std::filesystem::path& file, const std::vector<std::string>& columns,
+            const std::vector<std::string>& units, bool append = false);  // keeps every row
   ~CsvWriter();  // renames the temporary file into place
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
