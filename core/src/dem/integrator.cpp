@@ -24,9 +24,14 @@ KOKKOS_INLINE_FUNCTION bool finite(const Quat& q) {
   return finite(q.w) && finite(q.x) && finite(q.y) && finite(q.z);
 }
 
+// Sums of finite numbers stay finite (short of overflow near 1e308), and an
+// inf or NaN anywhere makes the sum non-finite: one test for many values.
+KOKKOS_INLINE_FUNCTION double sum(const Vec3& a) { return a.x + a.y + a.z; }
+KOKKOS_INLINE_FUNCTION double sum(const Quat& q) { return q.w + q.x + q.y + q.z; }
+
 KOKKOS_INLINE_FUNCTION Reason check_inputs(double mass, const Vec3& inertia) {
   if (!(mass > 0.0) || !finite(mass)) return Reason::kBadMass;
-  if (!(inertia.x > 0.0 && inertia.y > 0.0 && inertia.z > 0.0) || !finite(inertia))
+  if (!(inertia.x > 0.0 && inertia.y > 0.0 && inertia.z > 0.0) || !finite(sum(inertia)))
     return Reason::kBadInertia;
   return Reason::kNone;
 }
@@ -54,12 +59,12 @@ struct StepKernel {
       Quat q = s.orientation(i);
       stepper.first_half_kick_and_drift(x, v, w, q, s.force(i), s.torque(i), s.mass(i), s.inertia(i));
       s.position(i) = x, s.orientation(i) = q;
-      ok = finite(x) && finite(q);
+      ok = finite(sum(x) + sum(q));
     } else {
       stepper.second_half_kick(v, w, s.orientation(i), s.force(i), s.torque(i), s.mass(i), s.inertia(i));
     }
     s.velocity(i) = v, s.angular_velocity(i) = w;
-    if (!(ok && finite(v) && finite(w))) flag(bad, i, Reason::kNonFiniteState);
+    if (!(ok && finite(sum(v) + sum(w)))) flag(bad, i, Reason::kNonFiniteState);
   }
   KOKKOS_INLINE_FUNCTION void init(BadParticles& b) const { b = BadParticles{}; }
   KOKKOS_INLINE_FUNCTION void join(volatile BadParticles& dst, const volatile BadParticles& src) const {

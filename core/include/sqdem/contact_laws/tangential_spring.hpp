@@ -13,6 +13,8 @@
 // lengthened), keeping its direction, to k_t |xi| = mu |F_n|. With
 // tangential damping the dashpot share is not stored, so the spring length is
 // the one a purely elastic contact would keep at the limit.
+#include <cmath>
+
 #include "sqdem/math/vec3.hpp"
 
 namespace sqdem::contact_laws {
@@ -44,7 +46,12 @@ KOKKOS_FORCEINLINE_FUNCTION void coulomb_limit(const Vec3& spring, const Vec3& t
   force = -stiffness * spring - damping * tangential_velocity;
   new_spring = spring;
   sliding = false;
-  const double magnitude = norm(force);
+  // Sticking contacts skip the root: |F|^2 below limit^2 (1 - 1e-15), which
+  // covers the rounding of both squares, implies norm(force) <= limit, so
+  // the decision and the bits are those of the root's comparison.
+  const double magnitude2 = norm2(force);
+  if (magnitude2 <= (limit * limit) * (1.0 - 1e-15)) return;
+  const double magnitude = std::sqrt(magnitude2);
   if (magnitude <= limit) return;
   sliding = true;
   force *= limit / magnitude;

@@ -42,6 +42,12 @@ struct InertiaClass {
   double i_perp = 0.0;  // the two equal moments of an axisymmetric body
 };
 
+// Spheres of the shape table have three equal moments: they take the
+// sphere path without the tolerance test, with classify_inertia's i_iso
+// (the same bits).
+KOKKOS_INLINE_FUNCTION bool exactly_isotropic(const Vec3& I) { return I.x == I.y && I.y == I.z; }
+KOKKOS_INLINE_FUNCTION double isotropic_moment(const Vec3& I) { return (I.x + I.y + I.z) / 3.0; }
+
 // Principal moments within rel_tol of each other count as equal: the
 // closed-form paths then use their mean, a perturbation of relative size
 // rel_tol of the Hamiltonian, far below the O(dt^2) splitting error.
@@ -52,7 +58,7 @@ KOKKOS_INLINE_FUNCTION InertiaClass classify_inertia(const Vec3& I, double rel_t
   InertiaClass c;
   if (xy && yz && xz) {
     c.path = RotationPath::kSphere;
-    c.i_iso = (I.x + I.y + I.z) / 3.0;
+    c.i_iso = isotropic_moment(I);
   } else if (xy) {
     c.path = RotationPath::kAxisymmetric, c.axis = 2, c.i_perp = 0.5 * (I.x + I.y);
   } else if (yz) {
@@ -198,12 +204,17 @@ struct RigidBodyStepper {
   bool symmetric_shortcuts = true;  // exact paths for spheres and axisymmetric bodies
   double symmetry_tolerance = 1e-12;
 
-  KOKKOS_INLINE_FUNCTION void first_half_kick_and_drift(Vec3& x, Vec3& v, Vec3& omega, Quat& q,
-                                                        const Vec3& force, const Vec3& torque, double mass,
-                                                        const Vec3& inertia) const {
+  KOKKOS_FORCEINLINE_FUNCTION void first_half_kick_and_drift(Vec3& x, Vec3& v, Vec3& omega, Quat& q,
+                                                             const Vec3& force, const Vec3& torque,
+                                                             double mass, const Vec3& inertia) const {
     const double h = 0.5 * dt;
     v += (force * (1.0 / mass) + gravity) * h;
     x += v * dt;
+    if (symmetric_shortcuts && exactly_isotropic(inertia)) {  // classify_inertia's sphere, sooner
+      omega += torque * (h / isotropic_moment(inertia));
+      free_rotation_sphere(omega, dt, q);
+      return;
+    }
     const InertiaClass c =
         symmetric_shortcuts ? classify_inertia(inertia, symmetry_tolerance) : InertiaClass{};
     if (c.path == RotationPath::kSphere) {
@@ -221,10 +232,15 @@ struct RigidBodyStepper {
   }
 
   // omega += M I^-1 M^T T dt/2, i.e. L_world += T dt/2 at fixed orientation.
-  KOKKOS_INLINE_FUNCTION void second_half_kick(Vec3& v, Vec3& omega, const Quat& q, const Vec3& force,
-                                               const Vec3& torque, double mass, const Vec3& inertia) const {
+  KOKKOS_FORCEINLINE_FUNCTION void second_half_kick(Vec3& v, Vec3& omega, const Quat& q, const Vec3& force,
+                                                    const Vec3& torque, double mass,
+                                                    const Vec3& inertia) const {
     const double h = 0.5 * dt;
     v += (force * (1.0 / mass) + gravity) * h;
+    if (symmetric_shortcuts && exactly_isotropic(inertia)) {
+      omega += torque * (h / isotropic_moment(inertia));
+      return;
+    }
     const InertiaClass c =
         symmetric_shortcuts ? classify_inertia(inertia, symmetry_tolerance) : InertiaClass{};
     if (c.path == RotationPath::kSphere) {
