@@ -23,8 +23,8 @@ KOKKOS_FORCEINLINE_FUNCTION bool sphere_sphere_frame(const Vec3& xa, double ra, 
   if (dist2 >= reach * reach) return false;
   const double dist = std::sqrt(dist2);
   // Coincident centres: any direction is a common normal; pick +z so the
-  // result stays finite and deterministic.
-  f.normal = dist > 0.0 ? d / dist : Vec3{0.0, 0.0, 1.0};
+  // result stays finite and deterministic. One division, not three.
+  f.normal = dist > 0.0 ? d * (1.0 / dist) : Vec3{0.0, 0.0, 1.0};
   f.overlap = reach - dist;
   // Surface points xa + ra n and xb - rb n; the contact point is their middle.
   f.point = xa + (ra - 0.5 * f.overlap) * f.normal;

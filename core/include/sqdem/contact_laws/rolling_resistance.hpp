@@ -14,8 +14,9 @@ namespace sqdem::contact_laws {
 KOKKOS_INLINE_FUNCTION Vec3 constant_rolling_torque(const Vec3& relative_angular_velocity,
                                                     double rolling_friction, double effective_radius,
                                                     double normal_force) {
+  if (rolling_friction <= 0.0) return Vec3{0.0, 0.0, 0.0};  // no root for the usual case
   const double w = norm(relative_angular_velocity);
-  if (rolling_friction <= 0.0 || w == 0.0) return Vec3{0.0, 0.0, 0.0};
+  if (w == 0.0) return Vec3{0.0, 0.0, 0.0};
   return (-rolling_friction * effective_radius * normal_force / w) * relative_angular_velocity;
 }
 
