@@ -12,3 +12,4 @@ target_include_directories(test_geometry_shape_command PRIVATE ${PROJECT_SOURCE_
 sqdem_add_test(geometry_nested_exponent SOURCES test_nested_exponent.cpp LABELS geometry)
 sqdem_add_test(geometry_exp2_log2 SOURCES test_exp2_log2.cpp LABELS geometry)
 sqdem_add_test(geometry_equal_exponent_pair SOURCES test_equal_exponent_pair.cpp LABELS geometry)
+sqdem_add_test(geometry_exp2_log2_pair SOURCES test_exp2_log2_pair.cpp LABELS geometry)

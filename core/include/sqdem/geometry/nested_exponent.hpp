@@ -22,6 +22,7 @@
 // c (R grad)(R grad)^T: three rank-one updates instead of R H R^T.
 #include <sqdem/geometry/equal_exponent.hpp>
 #include <sqdem/geometry/exp2_log2.hpp>
+#include <sqdem/geometry/exp2_log2_pair.hpp>
 #include <sqdem/geometry/power.hpp>
 #include <sqdem/geometry/superquadric.hpp>
 
@@ -196,6 +197,145 @@ struct RuntimePowers {
     return p;
   }
 };
+
+#if SQDEM_PAIR_SIMD
+// pow_log on two lanes (two bodies), each lane with pow_log's bits: the
+// exponent's branch (split for |e| <= 1, else exp2(e log2 v)) taken per lane
+// by selects (exp2_poly2), v <= 0 (or NaN) -> e == 0 ? 1 : 0. A lane of
+// the mask `ok` is cleared when it leaves the fast paths (the caller then
+// recomputes both bodies with the scalar stages).
+KOKKOS_FORCEINLINE_FUNCTION __m128d pow_log2(__m128d v, __m128d e, __m128d& ok) {
+  const __m128d one = _mm_set1_pd(1.0);
+  const __m128d pos = _mm_cmpgt_pd(v, _mm_setzero_pd());
+  const __m128d vs = select2(pos, v, one);
+  const __m128d wide = _mm_cmple_pd(_mm_andnot_pd(_mm_set1_pd(-0.0), e), one);
+  ok = _mm_and_pd(ok, log2_args_normal2(vs));
+  const Log2Split2 l = fast_log2_split2(vs);
+  const __m128d hi = select2(wide, _mm_mul_pd(e, l.hi), _mm_mul_pd(e, _mm_add_pd(l.hi, l.lo)));
+  const __m128d lo = _mm_and_pd(wide, _mm_mul_pd(e, l.lo));
+  ok = _mm_and_pd(ok, exp2_args_in_range2(hi));
+  const __m128d p = fast_exp2_split2(hi, lo, exp2_poly2(wide));
+  return select2(pos, p, _mm_and_pd(_mm_cmpeq_pd(e, _mm_setzero_pd()), one));
+}
+// The same for exponents in [-1, 1] (checked: `ok` cleared otherwise): the
+// split form only.
+KOKKOS_FORCEINLINE_FUNCTION __m128d pow_log_split2(__m128d v, __m128d e, __m128d& ok) {
+  const __m128d one = _mm_set1_pd(1.0);
+  const __m128d pos = _mm_cmpgt_pd(v, _mm_setzero_pd());
+  const __m128d vs = select2(pos, v, one);
+  ok = _mm_and_pd(ok, _mm_cmple_pd(_mm_andnot_pd(_mm_set1_pd(-0.0), e), one));
+  ok = _mm_and_pd(ok, log2_args_normal2(vs));
+  const Log2Split2 l = fast_log2_split2(vs);
+  const __m128d hi = _mm_mul_pd(e, l.hi);
+  ok = _mm_and_pd(ok, exp2_args_in_range2(hi));
+  const __m128d p = fast_exp2_split2(hi, _mm_mul_pd(e, l.lo), exp2_wide_poly2());
+  return select2(pos, p, _mm_and_pd(_mm_cmpeq_pd(e, _mm_setzero_pd()), one));
+}
+// fast_exp2_split(hi, lo) on two lanes (ok cleared when |hi| >= 1000).
+KOKKOS_FORCEINLINE_FUNCTION __m128d exp2_split2(__m128d hi, __m128d lo, __m128d& ok) {
+  ok = _mm_and_pd(ok, exp2_args_in_range2(hi));
+  return fast_exp2_split2(hi, lo, exp2_wide_poly2());
+}
+
+// RuntimePowers' stages for two bodies at once, the bodies as the lanes of
+// SSE2 vectors: the same operations per lane in the same order, so the same
+// bits as RuntimePowers::support / gauge of each body (the kernels are
+// throughput-bound, and this halves the arithmetic instructions of their
+// 5 log2 + 8 exp2 per support point and 5 + 5 per gauge). Returns false,
+// with the outputs unspecified, when a lane leaves the fast paths of the
+// inline log2 / exp2 (arguments outside the normal range, exponentials of
+// |x| >= 1000): the caller then takes RuntimePowers for both bodies.
+// Everything is computed before the one test (no out-of-range index: the
+// table indices come from masked bits).
+struct RuntimePairPowers {
+  KOKKOS_FORCEINLINE_FUNCTION static bool support(double n1a, double n2a, double Aa, double Ba, double Ca,
+                                                  double n1b, double n2b, double Ab, double Bb, double Cb,
+                                                  SupportPowers& pa, SupportPowers& pb) {
+    __m128d ok = _mm_castsi128_pd(_mm_set1_epi32(-1));  // lanes in the fast paths so far
+    const __m128d one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
+    const __m128d n1 = lanes(n1a, n1b), n2 = lanes(n2a, n2b);
+    const __m128d A = lanes(Aa, Ab), B = lanes(Ba, Bb), C = lanes(Ca, Cb);
+    // components (RuntimePowers::support_components)
+    const __m128d e2 = _mm_div_pd(one, _mm_sub_pd(n2, one)), e1 = _mm_div_pd(one, _mm_sub_pd(n1, one));
+    const __m128d i2 = _mm_div_pd(one, n2), i1 = _mm_div_pd(one, n1);
+    const __m128d tA = pow_log_split2(A, e2, ok), tB = pow_log_split2(B, e2, ok);
+    const __m128d tC = pow_log_split2(C, e1, ok);
+    const __m128d S2 = _mm_add_pd(_mm_mul_pd(A, tA), _mm_mul_pd(B, tB));
+    const __m128d cP = _mm_sub_pd(one, i2);
+    const __m128d cO = _mm_sub_pd(_mm_mul_pd(e1, cP), i2);
+    // inner: sigma2, P, tP from one logarithm of S2 (0 where S2 = 0)
+    const __m128d has2 = _mm_cmpgt_pd(S2, zero);
+    const __m128d S2s = select2(has2, S2, one);
+    ok = _mm_and_pd(ok, log2_args_normal2(S2s));
+    const Log2Split2 lS2 = fast_log2_split2(S2s);
+    const __m128d e1cP = _mm_mul_pd(e1, cP);
+    const __m128d sigma2 = _mm_and_pd(has2, exp2_split2(_mm_mul_pd(i2, lS2.hi), _mm_mul_pd(i2, lS2.lo), ok));
+    const __m128d P = _mm_and_pd(has2, exp2_split2(_mm_mul_pd(cP, lS2.hi), _mm_mul_pd(cP, lS2.lo), ok));
+    const __m128d tP = _mm_and_pd(has2, exp2_split2(_mm_mul_pd(e1cP, lS2.hi), _mm_mul_pd(e1cP, lS2.lo), ok));
+    const __m128d S = _mm_add_pd(_mm_mul_pd(P, tP), _mm_mul_pd(C, tC));
+    // outer: 1 / sigma and tP / (sigma2 sigma) (0 where S = 0, resp. S2 = 0)
+    const __m128d has = _mm_cmpgt_pd(S, zero);
+    const __m128d Ss = select2(has, S, one);
+    ok = _mm_and_pd(ok, log2_args_normal2(Ss));
+    const Log2Split2 lS = fast_log2_split2(Ss);
+    const __m128d mi1 = _mm_xor_pd(i1, _mm_set1_pd(-0.0));  // -i1
+    const __m128d inv_sigma =
+        _mm_and_pd(has, exp2_split2(_mm_mul_pd(mi1, lS.hi), _mm_mul_pd(mi1, lS.lo), ok));
+    const __m128d outer = _mm_and_pd(
+        _mm_and_pd(has, has2), exp2_split2(_mm_sub_pd(_mm_mul_pd(cO, lS2.hi), _mm_mul_pd(i1, lS.hi)),
+                                           _mm_sub_pd(_mm_mul_pd(cO, lS2.lo), _mm_mul_pd(i1, lS.lo)), ok));
+    if (!all_lanes(ok)) return false;
+    pa.tA = lane0(tA), pb.tA = lane1(tA);
+    pa.tB = lane0(tB), pb.tB = lane1(tB);
+    pa.tC = lane0(tC), pb.tC = lane1(tC);
+    pa.S2 = lane0(S2), pb.S2 = lane1(S2);
+    pa.sigma2 = lane0(sigma2), pb.sigma2 = lane1(sigma2);
+    pa.P = lane0(P), pb.P = lane1(P);
+    pa.tP = lane0(tP), pb.tP = lane1(tP);
+    pa.S = lane0(S), pb.S = lane1(S);
+    pa.inv_sigma = lane0(inv_sigma), pb.inv_sigma = lane1(inv_sigma);
+    pa.outer = lane0(outer), pb.outer = lane1(outer);
+    return true;
+  }
+  KOKKOS_FORCEINLINE_FUNCTION static bool gauge(double n1a, double n2a, double Xa, double Ya, double Za,
+                                                double n1b, double n2b, double Xb, double Yb, double Zb,
+                                                GaugePowers& pa, GaugePowers& pb) {
+    __m128d ok = _mm_castsi128_pd(_mm_set1_epi32(-1));  // lanes in the fast paths so far
+    const __m128d one = _mm_set1_pd(1.0), two = _mm_set1_pd(2.0), zero = _mm_setzero_pd();
+    const __m128d n1 = lanes(n1a, n1b), n2 = lanes(n2a, n2b);
+    const __m128d Xp = lanes(Xa, Xb), Yp = lanes(Ya, Yb), Zp = lanes(Za, Zb);
+    // components (RuntimePowers::gauge_components)
+    const __m128d en2 = _mm_sub_pd(n2, two);
+    const __m128d pX = pow_log2(Xp, en2, ok), pY = pow_log2(Yp, en2, ok);
+    const __m128d QX = _mm_mul_pd(pX, Xp), QY = _mm_mul_pd(pY, Yp);
+    const __m128d u = _mm_add_pd(_mm_mul_pd(QX, Xp), _mm_mul_pd(QY, Yp));
+    const __m128d pZ = pow_log2(Zp, _mm_sub_pd(n1, two), ok);
+    const __m128d QZ = _mm_mul_pd(pZ, Zp);
+    // inner: 1 / u and u^(n1/n2 - 1) (0 where u = 0)
+    const __m128d has_u = _mm_cmpgt_pd(u, zero);
+    const __m128d inv_u = _mm_and_pd(has_u, _mm_div_pd(one, u));
+    const __m128d w = _mm_and_pd(has_u, pow_log2(u, _mm_sub_pd(_mm_div_pd(n1, n2), one), ok));
+    const __m128d phi = _mm_add_pd(_mm_mul_pd(w, u), _mm_mul_pd(QZ, Zp));
+    // outer
+    const __m128d k = pow_log2(phi, _mm_sub_pd(_mm_div_pd(one, n1), one), ok);
+    const __m128d inv_G_scaled = _mm_div_pd(one, _mm_mul_pd(k, phi));
+    if (!all_lanes(ok)) return false;
+    pa.pX = lane0(pX), pb.pX = lane1(pX);
+    pa.pY = lane0(pY), pb.pY = lane1(pY);
+    pa.QX = lane0(QX), pb.QX = lane1(QX);
+    pa.QY = lane0(QY), pb.QY = lane1(QY);
+    pa.u = lane0(u), pb.u = lane1(u);
+    pa.w = lane0(w), pb.w = lane1(w);
+    pa.pZ = lane0(pZ), pb.pZ = lane1(pZ);
+    pa.QZ = lane0(QZ), pb.QZ = lane1(QZ);
+    pa.phi = lane0(phi), pb.phi = lane1(phi);
+    pa.k = lane0(k), pb.k = lane1(k);
+    pa.inv_u = lane0(inv_u), pb.inv_u = lane1(inv_u);
+    pa.inv_G_scaled = lane0(inv_G_scaled), pb.inv_G_scaled = lane1(inv_G_scaled);
+    return true;
+  }
+};
+#endif
 
 // v^K for a compile-time K >= 1 by squaring (K <= 7 here).
 template <int K>
@@ -378,6 +518,26 @@ KOKKOS_INLINE_FUNCTION void nested_support_pair_with(const SuperQuadric& qa, con
   ra = nested_support_from<Powers>(qa, na, Aa, Ba, Ca, wa, want_curvature);
   rb = nested_support_from<Powers>(qb, nb, Ab, Bb, Cb, wb, want_curvature);
 }
+
+// Two runtime-exponent support points: both bodies' powers in the lanes of
+// RuntimePairPowers (SSE2), else (or when a lane leaves the fast paths) the
+// interleaved scalar stages; the same bits either way.
+KOKKOS_INLINE_FUNCTION void nested_support_pair_runtime(const SuperQuadric& qa, const Vec3& na,
+                                                        const SuperQuadric& qb, const Vec3& nb,
+                                                        bool want_curvature, NestedSupport& ra,
+                                                        NestedSupport& rb) {
+#if SQDEM_PAIR_SIMD
+  const double Aa = qa.a * std::fabs(na.x), Ba = qa.b * std::fabs(na.y), Ca = qa.c * std::fabs(na.z);
+  const double Ab = qb.a * std::fabs(nb.x), Bb = qb.b * std::fabs(nb.y), Cb = qb.c * std::fabs(nb.z);
+  SupportPowers wa, wb;
+  if (RuntimePairPowers::support(qa.n1, qa.n2, Aa, Ba, Ca, qb.n1, qb.n2, Ab, Bb, Cb, wa, wb)) {
+    ra = nested_support_from<RuntimePowers>(qa, na, Aa, Ba, Ca, wa, want_curvature);
+    rb = nested_support_from<RuntimePowers>(qb, nb, Ab, Bb, Cb, wb, want_curvature);
+    return;
+  }
+#endif
+  nested_support_pair_with<RuntimePowers>(qa, na, qb, nb, want_curvature, ra, rb);
+}
 }  // namespace detail
 
 // Both exponents in {2, 3, 4, 8} (n1 != n2): FixedPowers, else RuntimePowers.
@@ -446,7 +606,7 @@ KOKKOS_INLINE_FUNCTION void nested_support_pair(const SuperQuadric& qa, const Ve
     SQDEM_NESTED_SUPPORT_PAIR(14, 8, 4)
 #undef SQDEM_NESTED_SUPPORT_PAIR
     default:
-      return detail::nested_support_pair_with<detail::RuntimePowers>(qa, na, qb, nb, want_curvature, ra, rb);
+      return detail::nested_support_pair_runtime(qa, na, qb, nb, want_curvature, ra, rb);
   }
 }
 
@@ -549,6 +709,25 @@ KOKKOS_INLINE_FUNCTION void nested_gauge_pair_with(const SuperQuadric& qa, const
   ga = nested_gauge_from(qa, xa, ca, pa);
   gb = nested_gauge_from(qb, xb, cb, pb);
 }
+
+// Two runtime-exponent gauges: RuntimePairPowers (SSE2 lanes) when it can,
+// else the interleaved scalar stages; the same bits either way.
+KOKKOS_INLINE_FUNCTION void nested_gauge_pair_runtime(const SuperQuadric& qa, const Vec3& xa,
+                                                      const SuperQuadric& qb, const Vec3& xb, NestedGauge& ga,
+                                                      NestedGauge& gb) {
+#if SQDEM_PAIR_SIMD
+  const GaugeScaled ca = gauge_scaled(qa, xa), cb = gauge_scaled(qb, xb);
+  GaugePowers pa, pb;
+  if (ca.s > 0.0 && cb.s > 0.0 &&
+      RuntimePairPowers::gauge(qa.n1, qa.n2, ca.Xp, ca.Yp, ca.Zp, qb.n1, qb.n2, cb.Xp, cb.Yp, cb.Zp, pa,
+                               pb)) {
+    ga = nested_gauge_from(qa, xa, ca, pa);
+    gb = nested_gauge_from(qb, xb, cb, pb);
+    return;
+  }
+#endif
+  nested_gauge_pair_with<RuntimePowers>(qa, xa, qb, xb, ga, gb);
+}
 }  // namespace detail
 
 KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, const Vec3& x) {
@@ -612,7 +791,7 @@ KOKKOS_INLINE_FUNCTION void nested_gauge_pair(const SuperQuadric& qa, const Vec3
     SQDEM_NESTED_GAUGE_PAIR(14, 8, 4)
 #undef SQDEM_NESTED_GAUGE_PAIR
     default:
-      return detail::nested_gauge_pair_with<detail::RuntimePowers>(qa, xa, qb, xb, ga, gb);
+      return detail::nested_gauge_pair_runtime(qa, xa, qb, xb, ga, gb);
   }
 }
 
