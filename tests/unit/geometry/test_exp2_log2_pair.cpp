@@ -200,17 +200,22 @@ TEST(RuntimePairPowers, EqualTheScalarStagesBitForBit) {
     const Vec3 na = direction(rng, k), nb = direction(rng, k + 3);
     const double Aa = qa.a * std::fabs(na.x), Ba = qa.b * std::fabs(na.y), Ca = qa.c * std::fabs(na.z);
     const double Ab = qb.a * std::fabs(nb.x), Bb = qb.b * std::fabs(nb.y), Cb = qb.c * std::fabs(nb.z);
-    detail::SupportPowers wa, wb;
-    if (detail::RuntimePairPowers::support(qa.n1, qa.n2, Aa, Ba, Ca, qb.n1, qb.n2, Ab, Bb, Cb, wa, wb)) {
+    detail::SupportPowers2 w;
+    if (detail::RuntimePairPowers::support(detail::lanes(qa.n1, qb.n1), detail::lanes(qa.n2, qb.n2),
+                                           detail::lanes(Aa, Ab), detail::lanes(Ba, Bb),
+                                           detail::lanes(Ca, Cb), w)) {
       ++simd_support;
       const detail::SupportPowers sa = detail::RuntimePowers::support(qa.n1, qa.n2, Aa, Ba, Ca);
       const detail::SupportPowers sb = detail::RuntimePowers::support(qb.n1, qb.n2, Ab, Bb, Cb);
-      for (const auto& [w, s] : {std::pair{&wa, &sa}, std::pair{&wb, &sb}})
-        ASSERT_TRUE(same_bits(w->tA, s->tA) && same_bits(w->tB, s->tB) && same_bits(w->tC, s->tC) &&
-                    same_bits(w->S2, s->S2) && same_bits(w->sigma2, s->sigma2) && same_bits(w->P, s->P) &&
-                    same_bits(w->tP, s->tP) && same_bits(w->S, s->S) &&
-                    same_bits(w->inv_sigma, s->inv_sigma) && same_bits(w->outer, s->outer))
-            << "k " << k;
+      for (int lane = 0; lane < 2; ++lane) {
+        const detail::SupportPowers& r = lane ? sb : sa;
+        const auto at = [lane](__m128d v) { return lane ? detail::lane1(v) : detail::lane0(v); };
+        ASSERT_TRUE(same_bits(at(w.tA), r.tA) && same_bits(at(w.tB), r.tB) && same_bits(at(w.tC), r.tC) &&
+                    same_bits(at(w.sigma2), r.sigma2) && same_bits(at(w.P), r.P) &&
+                    same_bits(at(w.tP), r.tP) && same_bits(at(w.S), r.S) &&
+                    same_bits(at(w.inv_sigma), r.inv_sigma) && same_bits(at(w.outer), r.outer))
+            << "k " << k << " lane " << lane;
+      }
     }
     // End to end: the pair kernel (lanes or fallback) against two single calls.
     const bool curv = k % 2 == 0;
@@ -230,20 +235,32 @@ TEST(RuntimePairPowers, EqualTheScalarStagesBitForBit) {
     if (k % 7 == 0) xb = {0.0, 0.0, U(rng)};
     if (k % 19 == 0) xa.x = 1e-310;
     if (k % 29 == 0) xb.z = 1e-200;
+    if (k % 31 == 0) xa = Vec3{};  // a centroid (the cone point): the scalar path
     const detail::GaugeScaled ca = detail::gauge_scaled(qa, xa), cb = detail::gauge_scaled(qb, xb);
-    detail::GaugePowers ga, gb;
-    if (detail::RuntimePairPowers::gauge(qa.n1, qa.n2, ca.Xp, ca.Yp, ca.Zp, qb.n1, qb.n2, cb.Xp, cb.Yp, cb.Zp,
-                                         ga, gb)) {
+    detail::GaugeScaled2 c2;
+    detail::GaugePowers2 g;
+    if (detail::gauge_scaled2(qa, xa, qb, xb, c2) &&
+        detail::RuntimePairPowers::gauge(detail::lanes(qa.n1, qb.n1), detail::lanes(qa.n2, qb.n2), c2.Xp,
+                                         c2.Yp, c2.Zp, g)) {
       ++simd_gauge;
       const detail::GaugePowers sa = detail::RuntimePowers::gauge(qa.n1, qa.n2, ca.Xp, ca.Yp, ca.Zp);
       const detail::GaugePowers sb = detail::RuntimePowers::gauge(qb.n1, qb.n2, cb.Xp, cb.Yp, cb.Zp);
-      for (const auto& [g, s] : {std::pair{&ga, &sa}, std::pair{&gb, &sb}})
-        ASSERT_TRUE(same_bits(g->pX, s->pX) && same_bits(g->pY, s->pY) && same_bits(g->QX, s->QX) &&
-                    same_bits(g->QY, s->QY) && same_bits(g->u, s->u) && same_bits(g->w, s->w) &&
-                    same_bits(g->pZ, s->pZ) && same_bits(g->QZ, s->QZ) && same_bits(g->phi, s->phi) &&
-                    same_bits(g->k, s->k) && same_bits(g->inv_u, s->inv_u) &&
-                    same_bits(g->inv_G_scaled, s->inv_G_scaled))
-            << "k " << k;
+      for (int lane = 0; lane < 2; ++lane) {
+        const detail::GaugeScaled& cs = lane ? cb : ca;
+        const detail::GaugePowers& r = lane ? sb : sa;
+        const auto at = [lane](__m128d v) { return lane ? detail::lane1(v) : detail::lane0(v); };
+        ASSERT_TRUE(same_bits(at(c2.ia), cs.ia) && same_bits(at(c2.ib), cs.ib) &&
+                    same_bits(at(c2.ic), cs.ic) && same_bits(at(c2.s), cs.s) &&
+                    same_bits(at(c2.inv_s), cs.inv_s) && same_bits(at(c2.Xp), cs.Xp) &&
+                    same_bits(at(c2.Yp), cs.Yp) && same_bits(at(c2.Zp), cs.Zp))
+            << "k " << k << " lane " << lane;
+        ASSERT_TRUE(same_bits(at(g.pX), r.pX) && same_bits(at(g.pY), r.pY) && same_bits(at(g.QX), r.QX) &&
+                    same_bits(at(g.QY), r.QY) && same_bits(at(g.u), r.u) && same_bits(at(g.w), r.w) &&
+                    same_bits(at(g.pZ), r.pZ) && same_bits(at(g.QZ), r.QZ) && same_bits(at(g.phi), r.phi) &&
+                    same_bits(at(g.k), r.k) && same_bits(at(g.inv_u), r.inv_u) &&
+                    same_bits(at(g.inv_G_scaled), r.inv_G_scaled))
+            << "k " << k << " lane " << lane;
+      }
     }
     NestedGauge fa, fb;
     nested_gauge_pair(qa, xa, qb, xb, fa, fb);
@@ -255,7 +272,7 @@ TEST(RuntimePairPowers, EqualTheScalarStagesBitForBit) {
           << "k " << k;
   }
   std::printf("lanes taken: support %d, gauge %d of %d pairs\n", simd_support, simd_gauge, n);
-  // The lanes carry most pairs; the subnormal components (k % 19) take the fallback.
+  // The lanes carry most pairs; subnormal components (k % 19) and centroids (k % 31) take the fallback.
   EXPECT_GT(simd_support, n * 8 / 10);
   EXPECT_LT(simd_support, n);
   EXPECT_GT(simd_gauge, n * 8 / 10);

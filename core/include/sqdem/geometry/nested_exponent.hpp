@@ -247,14 +247,23 @@ KOKKOS_FORCEINLINE_FUNCTION __m128d exp2_split2(__m128d hi, __m128d lo, __m128d&
 // |x| >= 1000): the caller then takes RuntimePowers for both bodies.
 // Everything is computed before the one test (no out-of-range index: the
 // table indices come from masked bits).
+// The powers of SupportPowers that the support point and its curvature
+// use, one body per lane.
+struct SupportPowers2 {
+  __m128d tA, tB, tC, sigma2, P, tP, S, inv_sigma, outer;
+};
+
+// GaugePowers, one body per lane.
+struct GaugePowers2 {
+  __m128d pX, pY, QX, QY, u, w, pZ, QZ, phi, k, inv_u, inv_G_scaled;
+};
+
 struct RuntimePairPowers {
-  KOKKOS_FORCEINLINE_FUNCTION static bool support(double n1a, double n2a, double Aa, double Ba, double Ca,
-                                                  double n1b, double n2b, double Ab, double Bb, double Cb,
-                                                  SupportPowers& pa, SupportPowers& pb) {
+  // Lanes = bodies: n1, n2 the exponents, A, B, C = (a|n_x|, b|n_y|, c|n_z|).
+  KOKKOS_FORCEINLINE_FUNCTION static bool support(__m128d n1, __m128d n2, __m128d A, __m128d B, __m128d C,
+                                                  SupportPowers2& p) {
     __m128d ok = _mm_castsi128_pd(_mm_set1_epi32(-1));  // lanes in the fast paths so far
     const __m128d one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
-    const __m128d n1 = lanes(n1a, n1b), n2 = lanes(n2a, n2b);
-    const __m128d A = lanes(Aa, Ab), B = lanes(Ba, Bb), C = lanes(Ca, Cb);
     // components (RuntimePowers::support_components)
     const __m128d e2 = _mm_div_pd(one, _mm_sub_pd(n2, one)), e1 = _mm_div_pd(one, _mm_sub_pd(n1, one));
     const __m128d i2 = _mm_div_pd(one, n2), i1 = _mm_div_pd(one, n1);
@@ -284,26 +293,14 @@ struct RuntimePairPowers {
     const __m128d outer = _mm_and_pd(
         _mm_and_pd(has, has2), exp2_split2(_mm_sub_pd(_mm_mul_pd(cO, lS2.hi), _mm_mul_pd(i1, lS.hi)),
                                            _mm_sub_pd(_mm_mul_pd(cO, lS2.lo), _mm_mul_pd(i1, lS.lo)), ok));
-    if (!all_lanes(ok)) return false;
-    pa.tA = lane0(tA), pb.tA = lane1(tA);
-    pa.tB = lane0(tB), pb.tB = lane1(tB);
-    pa.tC = lane0(tC), pb.tC = lane1(tC);
-    pa.S2 = lane0(S2), pb.S2 = lane1(S2);
-    pa.sigma2 = lane0(sigma2), pb.sigma2 = lane1(sigma2);
-    pa.P = lane0(P), pb.P = lane1(P);
-    pa.tP = lane0(tP), pb.tP = lane1(tP);
-    pa.S = lane0(S), pb.S = lane1(S);
-    pa.inv_sigma = lane0(inv_sigma), pb.inv_sigma = lane1(inv_sigma);
-    pa.outer = lane0(outer), pb.outer = lane1(outer);
-    return true;
+    p = {tA, tB, tC, sigma2, P, tP, S, inv_sigma, outer};
+    return all_lanes(ok);
   }
-  KOKKOS_FORCEINLINE_FUNCTION static bool gauge(double n1a, double n2a, double Xa, double Ya, double Za,
-                                                double n1b, double n2b, double Xb, double Yb, double Zb,
-                                                GaugePowers& pa, GaugePowers& pb) {
+  // Lanes = bodies: the point's normalised scaled coordinates (Xp, Yp, Zp).
+  KOKKOS_FORCEINLINE_FUNCTION static bool gauge(__m128d n1, __m128d n2, __m128d Xp, __m128d Yp, __m128d Zp,
+                                                GaugePowers2& p) {
     __m128d ok = _mm_castsi128_pd(_mm_set1_epi32(-1));  // lanes in the fast paths so far
     const __m128d one = _mm_set1_pd(1.0), two = _mm_set1_pd(2.0), zero = _mm_setzero_pd();
-    const __m128d n1 = lanes(n1a, n1b), n2 = lanes(n2a, n2b);
-    const __m128d Xp = lanes(Xa, Xb), Yp = lanes(Ya, Yb), Zp = lanes(Za, Zb);
     // components (RuntimePowers::gauge_components)
     const __m128d en2 = _mm_sub_pd(n2, two);
     const __m128d pX = pow_log2(Xp, en2, ok), pY = pow_log2(Yp, en2, ok);
@@ -319,20 +316,8 @@ struct RuntimePairPowers {
     // outer
     const __m128d k = pow_log2(phi, _mm_sub_pd(_mm_div_pd(one, n1), one), ok);
     const __m128d inv_G_scaled = _mm_div_pd(one, _mm_mul_pd(k, phi));
-    if (!all_lanes(ok)) return false;
-    pa.pX = lane0(pX), pb.pX = lane1(pX);
-    pa.pY = lane0(pY), pb.pY = lane1(pY);
-    pa.QX = lane0(QX), pb.QX = lane1(QX);
-    pa.QY = lane0(QY), pb.QY = lane1(QY);
-    pa.u = lane0(u), pb.u = lane1(u);
-    pa.w = lane0(w), pb.w = lane1(w);
-    pa.pZ = lane0(pZ), pb.pZ = lane1(pZ);
-    pa.QZ = lane0(QZ), pb.QZ = lane1(QZ);
-    pa.phi = lane0(phi), pb.phi = lane1(phi);
-    pa.k = lane0(k), pb.k = lane1(k);
-    pa.inv_u = lane0(inv_u), pb.inv_u = lane1(inv_u);
-    pa.inv_G_scaled = lane0(inv_G_scaled), pb.inv_G_scaled = lane1(inv_G_scaled);
-    return true;
+    p = {pX, pY, QX, QY, u, w, pZ, QZ, phi, k, inv_u, inv_G_scaled};
+    return all_lanes(ok);
   }
 };
 #endif
@@ -519,20 +504,85 @@ KOKKOS_INLINE_FUNCTION void nested_support_pair_with(const SuperQuadric& qa, con
   rb = nested_support_from<Powers>(qb, nb, Ab, Bb, Cb, wb, want_curvature);
 }
 
-// Two runtime-exponent support points: both bodies' powers in the lanes of
-// RuntimePairPowers (SSE2), else (or when a lane leaves the fast paths) the
-// interleaved scalar stages; the same bits either way.
+#if SQDEM_PAIR_SIMD
+// nested_support_from for two runtime-exponent bodies, one per lane: the
+// same operations (the scalar branches as selects: S = 0 -> all 0, zero
+// components -> the power_ratio limits, P = 0 -> the z-axis limit), so each
+// lane has the scalar result's bits; 6 two-lane divisions instead of 12.
+KOKKOS_FORCEINLINE_FUNCTION void nested_support_from2(const SuperQuadric& qa, const Vec3& na,
+                                                      const SuperQuadric& qb, const Vec3& nb, __m128d A,
+                                                      __m128d B, __m128d C, const SupportPowers2& w,
+                                                      bool want_curvature, NestedSupport& ra,
+                                                      NestedSupport& rb) {
+  const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), two = _mm_set1_pd(2.0);
+  const __m128d has = _mm_cmpgt_pd(w.S, zero);
+  const __m128d h = _mm_and_pd(has, _mm_mul_pd(w.S, w.inv_sigma));
+  const auto sign = [&](double u, double v) {
+    return select2(_mm_cmplt_pd(lanes(u, v), zero), _mm_set1_pd(-1.0), one);
+  };
+  const __m128d sx = sign(na.x, nb.x), sy = sign(na.y, nb.y), sz = sign(na.z, nb.z);
+  const __m128d a = lanes(qa.a, qb.a), b = lanes(qa.b, qb.b), c = lanes(qa.c, qb.c);
+  const __m128d x = _mm_and_pd(has, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(sx, a), w.tA), w.outer));
+  const __m128d y = _mm_and_pd(has, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(sy, b), w.tB), w.outer));
+  const __m128d z = _mm_and_pd(has, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(sz, c), w.tC), w.inv_sigma));
+  ra = NestedSupport{};
+  rb = NestedSupport{};
+  ra.h = lane0(h), rb.h = lane1(h);
+  ra.x = {lane0(x), lane0(y), lane0(z)};
+  rb.x = {lane1(x), lane1(y), lane1(z)};
+  if (!want_curvature) return;
+  // RuntimePowers::curvature
+  const __m128d n1 = lanes(qa.n1, qb.n1), n2 = lanes(qa.n2, qb.n2);
+  const __m128d n1_is2 = _mm_cmpeq_pd(n1, two);
+  const __m128d lim1 = _mm_and_pd(n1_is2, one), lim2 = _mm_and_pd(_mm_cmpeq_pd(n2, two), one);
+  const __m128d hos = _mm_mul_pd(h, w.inv_sigma);
+  const __m128d rP = select2(_mm_cmpgt_pd(w.tP, zero), _mm_div_pd(w.P, _mm_mul_pd(hos, w.tP)), lim1);
+  const __m128d hasP = _mm_cmpgt_pd(w.P, zero);
+  const __m128d iP = _mm_div_pd(one, w.P);
+  const __m128d xiA =
+      select2(_mm_cmpgt_pd(w.tA, zero), _mm_div_pd(_mm_mul_pd(A, w.sigma2), _mm_mul_pd(w.P, w.tA)), lim2);
+  const __m128d xiB =
+      select2(_mm_cmpgt_pd(w.tB, zero), _mm_div_pd(_mm_mul_pd(B, w.sigma2), _mm_mul_pd(w.P, w.tB)), lim2);
+  const __m128d qA = _mm_mul_pd(A, iP), qB = _mm_mul_pd(B, iP);
+  const __m128d zC = select2(_mm_cmpgt_pd(w.tC, zero), _mm_div_pd(C, _mm_mul_pd(hos, w.tC)), lim1);
+  // nested_support_from: one division for the three reciprocal semi-axes
+  const __m128d iabc = _mm_div_pd(one, _mm_mul_pd(_mm_mul_pd(a, b), c));
+  const __m128d ia = _mm_mul_pd(_mm_mul_pd(b, c), iabc), ib = _mm_mul_pd(_mm_mul_pd(a, c), iabc);
+  const __m128d ic = _mm_mul_pd(_mm_mul_pd(a, b), iabc);
+  const __m128d n2m1rP = _mm_mul_pd(_mm_sub_pd(n2, one), rP);
+  const __m128d Dx = select2(hasP, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(n2m1rP, xiA), ia), ia),
+                             _mm_and_pd(n1_is2, _mm_mul_pd(ia, ia)));
+  const __m128d Dy = select2(hasP, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(n2m1rP, xiB), ib), ib),
+                             _mm_and_pd(n1_is2, _mm_mul_pd(ib, ib)));
+  const __m128d Dz = _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n1, one), zC), ic), ic);
+  const __m128d qx = _mm_and_pd(hasP, _mm_mul_pd(_mm_mul_pd(sx, qA), ia));
+  const __m128d qy = _mm_and_pd(hasP, _mm_mul_pd(_mm_mul_pd(sy, qB), ib));
+  const __m128d alpha = _mm_and_pd(hasP, _mm_mul_pd(_mm_sub_pd(n1, n2), rP));
+  const __m128d Dxm = _mm_and_pd(has, Dx), Dym = _mm_and_pd(has, Dy), Dzm = _mm_and_pd(has, Dz);
+  const __m128d qxm = _mm_and_pd(has, qx), qym = _mm_and_pd(has, qy), am = _mm_and_pd(has, alpha);
+  ra.D = {lane0(Dxm), lane0(Dym), lane0(Dzm)};
+  rb.D = {lane1(Dxm), lane1(Dym), lane1(Dzm)};
+  ra.q = {lane0(qxm), lane0(qym), 0.0};
+  rb.q = {lane1(qxm), lane1(qym), 0.0};
+  ra.alpha = lane0(am), rb.alpha = lane1(am);
+}
+#endif
+
+// Two runtime-exponent support points: both bodies in the lanes of
+// RuntimePairPowers and nested_support_from2 (SSE2), else (or when a lane
+// leaves the fast paths) the interleaved scalar stages; the same bits
+// either way.
 KOKKOS_INLINE_FUNCTION void nested_support_pair_runtime(const SuperQuadric& qa, const Vec3& na,
                                                         const SuperQuadric& qb, const Vec3& nb,
                                                         bool want_curvature, NestedSupport& ra,
                                                         NestedSupport& rb) {
 #if SQDEM_PAIR_SIMD
-  const double Aa = qa.a * std::fabs(na.x), Ba = qa.b * std::fabs(na.y), Ca = qa.c * std::fabs(na.z);
-  const double Ab = qb.a * std::fabs(nb.x), Bb = qb.b * std::fabs(nb.y), Cb = qb.c * std::fabs(nb.z);
-  SupportPowers wa, wb;
-  if (RuntimePairPowers::support(qa.n1, qa.n2, Aa, Ba, Ca, qb.n1, qb.n2, Ab, Bb, Cb, wa, wb)) {
-    ra = nested_support_from<RuntimePowers>(qa, na, Aa, Ba, Ca, wa, want_curvature);
-    rb = nested_support_from<RuntimePowers>(qb, nb, Ab, Bb, Cb, wb, want_curvature);
+  const __m128d A = _mm_mul_pd(lanes(qa.a, qb.a), lanes(std::fabs(na.x), std::fabs(nb.x)));
+  const __m128d B = _mm_mul_pd(lanes(qa.b, qb.b), lanes(std::fabs(na.y), std::fabs(nb.y)));
+  const __m128d C = _mm_mul_pd(lanes(qa.c, qb.c), lanes(std::fabs(na.z), std::fabs(nb.z)));
+  SupportPowers2 w;
+  if (RuntimePairPowers::support(lanes(qa.n1, qb.n1), lanes(qa.n2, qb.n2), A, B, C, w)) {
+    nested_support_from2(qa, na, qb, nb, A, B, C, w, want_curvature, ra, rb);
     return;
   }
 #endif
@@ -710,19 +760,89 @@ KOKKOS_INLINE_FUNCTION void nested_gauge_pair_with(const SuperQuadric& qa, const
   gb = nested_gauge_from(qb, xb, cb, pb);
 }
 
-// Two runtime-exponent gauges: RuntimePairPowers (SSE2 lanes) when it can,
-// else the interleaved scalar stages; the same bits either way.
+#if SQDEM_PAIR_SIMD
+// gauge_scaled and nested_gauge_from for two runtime-exponent bodies, one
+// per lane (as nested_support_from2: the same operations, branches as
+// selects, so each lane has the scalar bits).
+struct GaugeScaled2 {
+  __m128d ia, ib, ic, s, inv_s, Xp, Yp, Zp;
+};
+// False when a point is at its body's centroid (s = 0: the scalar path).
+KOKKOS_FORCEINLINE_FUNCTION bool gauge_scaled2(const SuperQuadric& qa, const Vec3& xa, const SuperQuadric& qb,
+                                               const Vec3& xb, GaugeScaled2& c) {
+  const __m128d one = _mm_set1_pd(1.0), abs_mask = _mm_set1_pd(-0.0);
+  c.ia = _mm_div_pd(one, lanes(qa.a, qb.a));
+  c.ib = _mm_div_pd(one, lanes(qa.b, qb.b));
+  c.ic = _mm_div_pd(one, lanes(qa.c, qb.c));
+  const __m128d vx = _mm_mul_pd(_mm_andnot_pd(abs_mask, lanes(xa.x, xb.x)), c.ia);
+  const __m128d vy = _mm_mul_pd(_mm_andnot_pd(abs_mask, lanes(xa.y, xb.y)), c.ib);
+  const __m128d vz = _mm_mul_pd(_mm_andnot_pd(abs_mask, lanes(xa.z, xb.z)), c.ic);
+  // s = v > s ? v : s in turn, from 0 (maxpd(v, s) is exactly that select)
+  c.s = _mm_max_pd(vz, _mm_max_pd(vy, _mm_max_pd(vx, _mm_setzero_pd())));
+  c.inv_s = _mm_div_pd(one, c.s);
+  c.Xp = _mm_mul_pd(vx, c.inv_s);
+  c.Yp = _mm_mul_pd(vy, c.inv_s);
+  c.Zp = _mm_mul_pd(vz, c.inv_s);
+  return all_lanes(_mm_cmpgt_pd(c.s, _mm_setzero_pd()));
+}
+
+KOKKOS_FORCEINLINE_FUNCTION void nested_gauge_from2(const SuperQuadric& qa, const Vec3& xa,
+                                                    const SuperQuadric& qb, const Vec3& xb,
+                                                    const GaugeScaled2& c, const GaugePowers2& gp,
+                                                    NestedGauge& ga, NestedGauge& gb) {
+  const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), sign_bit = _mm_set1_pd(-0.0);
+  const __m128d n1 = lanes(qa.n1, qb.n1), n2 = lanes(qa.n2, qb.n2);
+  // (x_i < 0 ? -v : v)
+  const auto signed_by = [&](double ua, double ub, __m128d v) {
+    return select2(_mm_cmplt_pd(lanes(ua, ub), zero), _mm_xor_pd(v, sign_bit), v);
+  };
+  const __m128d G = _mm_mul_pd(_mm_mul_pd(c.s, gp.k), gp.phi);
+  const __m128d kw = _mm_mul_pd(gp.k, gp.w);
+  const __m128d gx = _mm_mul_pd(signed_by(xa.x, xb.x, _mm_mul_pd(kw, gp.QX)), c.ia);
+  const __m128d gy = _mm_mul_pd(signed_by(xa.y, xb.y, _mm_mul_pd(kw, gp.QY)), c.ib);
+  const __m128d gz = _mm_mul_pd(signed_by(xa.z, xb.z, _mm_mul_pd(gp.k, gp.QZ)), c.ic);
+  const __m128d kd = _mm_mul_pd(gp.k, c.inv_s);
+  const __m128d n2m1kdw = _mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n2, one), kd), gp.w);
+  __m128d Dx = _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(n2m1kdw, gp.pX), c.ia), c.ia);
+  __m128d Dy = _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(n2m1kdw, gp.pY), c.ib), c.ib);
+  const __m128d Dz =
+      _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n1, one), kd), gp.pZ), c.ic), c.ic);
+  const __m128d has_u = _mm_cmpgt_pd(gp.u, zero);
+  const __m128d alpha =
+      _mm_and_pd(has_u, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n1, n2), kd), gp.w), gp.inv_u));
+  const __m128d qx = _mm_and_pd(has_u, _mm_mul_pd(signed_by(xa.x, xb.x, gp.QX), c.ia));
+  const __m128d qy = _mm_and_pd(has_u, _mm_mul_pd(signed_by(xa.y, xb.y, gp.QY), c.ib));
+  // z axis of an n1 = 2 shape (u = 0): the x-axis limit
+  const __m128d axis_limit = _mm_andnot_pd(has_u, _mm_cmpeq_pd(n1, _mm_set1_pd(2.0)));
+  Dx = select2(axis_limit, _mm_mul_pd(_mm_mul_pd(kd, c.ia), c.ia), Dx);
+  Dy = select2(axis_limit, _mm_mul_pd(_mm_mul_pd(kd, c.ib), c.ib), Dy);
+  const __m128d rank_one = _mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n1, one), c.inv_s), gp.inv_G_scaled);
+  ga = NestedGauge{};
+  gb = NestedGauge{};
+  ga.G = lane0(G), gb.G = lane1(G);
+  ga.gradient = {lane0(gx), lane0(gy), lane0(gz)};
+  gb.gradient = {lane1(gx), lane1(gy), lane1(gz)};
+  ga.D = {lane0(Dx), lane0(Dy), lane0(Dz)};
+  gb.D = {lane1(Dx), lane1(Dy), lane1(Dz)};
+  ga.q = {lane0(qx), lane0(qy), 0.0};
+  gb.q = {lane1(qx), lane1(qy), 0.0};
+  ga.alpha = lane0(alpha), gb.alpha = lane1(alpha);
+  ga.rank_one = lane0(rank_one), gb.rank_one = lane1(rank_one);
+}
+#endif
+
+// Two runtime-exponent gauges: gauge_scaled2, RuntimePairPowers and
+// nested_gauge_from2 (SSE2 lanes) when they can, else the interleaved scalar
+// stages; the same bits either way.
 KOKKOS_INLINE_FUNCTION void nested_gauge_pair_runtime(const SuperQuadric& qa, const Vec3& xa,
                                                       const SuperQuadric& qb, const Vec3& xb, NestedGauge& ga,
                                                       NestedGauge& gb) {
 #if SQDEM_PAIR_SIMD
-  const GaugeScaled ca = gauge_scaled(qa, xa), cb = gauge_scaled(qb, xb);
-  GaugePowers pa, pb;
-  if (ca.s > 0.0 && cb.s > 0.0 &&
-      RuntimePairPowers::gauge(qa.n1, qa.n2, ca.Xp, ca.Yp, ca.Zp, qb.n1, qb.n2, cb.Xp, cb.Yp, cb.Zp, pa,
-                               pb)) {
-    ga = nested_gauge_from(qa, xa, ca, pa);
-    gb = nested_gauge_from(qb, xb, cb, pb);
+  GaugeScaled2 c;
+  GaugePowers2 p;
+  if (gauge_scaled2(qa, xa, qb, xb, c) &&
+      RuntimePairPowers::gauge(lanes(qa.n1, qb.n1), lanes(qa.n2, qb.n2), c.Xp, c.Yp, c.Zp, p)) {
+    nested_gauge_from2(qa, xa, qb, xb, c, p, ga, gb);
     return;
   }
 #endif
