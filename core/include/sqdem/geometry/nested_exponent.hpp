@@ -102,7 +102,10 @@ struct GaugePowers {
 // the same stages for two bodies alternately: the two chains are then close
 // in program order and the out-of-order core overlaps them (one support
 // point alone is longer than its window). Same operations per body, so the
-// pair results are bit-identical to two single calls.
+// pair results are bit-identical to two single calls. Two runtime-exponent
+// bodies go further (RuntimePairPowers, below): their powers are
+// throughput-bound, so they run in the two lanes of SSE2 vectors, again
+// with the scalar bits.
 
 struct RuntimePowers {
   // A support point is a chain of three logarithm -> exponential levels
