@@ -16,11 +16,13 @@
 // the scalar functions for both lanes otherwise (results near the double
 // range: rare), so every lane keeps the scalar bits.
 //
-// Without SSE2 (another architecture or a device build) SQDEM_PAIR_SIMD is
-// 0 and the kernels keep their scalar pair stages.
+// Without SSE2 (another architecture, a device compilation pass, or
+// SQDEM_NO_PAIR_SIMD defined) SQDEM_PAIR_SIMD is 0 and the kernels keep
+// their scalar pair stages (the same results).
 #include <sqdem/geometry/exp2_log2.hpp>
 
-#if defined(__SSE2__) && !defined(SQDEM_NO_PAIR_SIMD)
+#if defined(__SSE2__) && !defined(SQDEM_NO_PAIR_SIMD) && !defined(__CUDA_ARCH__) && \
+    !defined(__HIP_DEVICE_COMPILE__)
 #define SQDEM_PAIR_SIMD 1
 #include <emmintrin.h>
 
@@ -44,7 +46,7 @@ KOKKOS_FORCEINLINE_FUNCTION __m128i splat64(std::uint64_t v) {
 // Lanes (all-ones mask) in the fast path of fast_log2_split: v normal and
 // positive (fast_log2_split sends 0, subnormals, negatives, infinities and
 // NaN, i.e. biased exponent 0 or >= 0x7ff with the sign bit, to std::log2).
-// The callers and these masks together and test them once (all_lanes).
+// Callers combine these masks (_mm_and_pd) and test them once (all_lanes).
 KOKKOS_FORCEINLINE_FUNCTION __m128d log2_args_normal2(__m128d v) {
   return _mm_and_pd(_mm_cmpge_pd(v, _mm_set1_pd(DBL_MIN)), _mm_cmple_pd(v, _mm_set1_pd(DBL_MAX)));
 }
