@@ -22,6 +22,7 @@
 // c (R grad)(R grad)^T: three rank-one updates instead of R H R^T.
 #include <sqdem/geometry/equal_exponent.hpp>
 #include <sqdem/geometry/exp2_log2.hpp>
+#include <sqdem/geometry/exp2_log2_pair.hpp>
 #include <sqdem/geometry/power.hpp>
 #include <sqdem/geometry/superquadric.hpp>
 
@@ -101,7 +102,10 @@ struct GaugePowers {
 // the same stages for two bodies alternately: the two chains are then close
 // in program order and the out-of-order core overlaps them (one support
 // point alone is longer than its window). Same operations per body, so the
-// pair results are bit-identical to two single calls.
+// pair results are bit-identical to two single calls. Two runtime-exponent
+// bodies go further (RuntimePairPowers, below): their powers are
+// throughput-bound, so they run in the two lanes of SSE2 vectors, again
+// with the scalar bits.
 
 struct RuntimePowers {
   // A support point is a chain of three logarithm -> exponential levels
@@ -196,6 +200,130 @@ struct RuntimePowers {
     return p;
   }
 };
+
+#if SQDEM_PAIR_SIMD
+// pow_log on two lanes (two bodies), each lane with pow_log's bits: the
+// exponent's branch (split for |e| <= 1, else exp2(e log2 v)) taken per lane
+// by selects (exp2_poly2), v <= 0 (or NaN) -> e == 0 ? 1 : 0. A lane of
+// the mask `ok` is cleared when it leaves the fast paths (the caller then
+// recomputes both bodies with the scalar stages).
+KOKKOS_FORCEINLINE_FUNCTION __m128d pow_log2(__m128d v, __m128d e, __m128d& ok) {
+  const __m128d one = _mm_set1_pd(1.0);
+  const __m128d pos = _mm_cmpgt_pd(v, _mm_setzero_pd());
+  const __m128d vs = select2(pos, v, one);
+  const __m128d wide = _mm_cmple_pd(_mm_andnot_pd(_mm_set1_pd(-0.0), e), one);
+  ok = _mm_and_pd(ok, log2_args_normal2(vs));
+  const Log2Split2 l = fast_log2_split2(vs);
+  const __m128d hi = select2(wide, _mm_mul_pd(e, l.hi), _mm_mul_pd(e, _mm_add_pd(l.hi, l.lo)));
+  const __m128d lo = _mm_and_pd(wide, _mm_mul_pd(e, l.lo));
+  ok = _mm_and_pd(ok, exp2_args_in_range2(hi));
+  const __m128d p = fast_exp2_split2(hi, lo, exp2_poly2(wide));
+  return select2(pos, p, _mm_and_pd(_mm_cmpeq_pd(e, _mm_setzero_pd()), one));
+}
+// The same for exponents in [-1, 1] (checked: `ok` cleared otherwise): the
+// split form only.
+KOKKOS_FORCEINLINE_FUNCTION __m128d pow_log_split2(__m128d v, __m128d e, __m128d& ok) {
+  const __m128d one = _mm_set1_pd(1.0);
+  const __m128d pos = _mm_cmpgt_pd(v, _mm_setzero_pd());
+  const __m128d vs = select2(pos, v, one);
+  ok = _mm_and_pd(ok, _mm_cmple_pd(_mm_andnot_pd(_mm_set1_pd(-0.0), e), one));
+  ok = _mm_and_pd(ok, log2_args_normal2(vs));
+  const Log2Split2 l = fast_log2_split2(vs);
+  const __m128d hi = _mm_mul_pd(e, l.hi);
+  ok = _mm_and_pd(ok, exp2_args_in_range2(hi));
+  const __m128d p = fast_exp2_split2(hi, _mm_mul_pd(e, l.lo), exp2_wide_poly2());
+  return select2(pos, p, _mm_and_pd(_mm_cmpeq_pd(e, _mm_setzero_pd()), one));
+}
+// fast_exp2_split(hi, lo) on two lanes (ok cleared when |hi| >= 1000).
+KOKKOS_FORCEINLINE_FUNCTION __m128d exp2_split2(__m128d hi, __m128d lo, __m128d& ok) {
+  ok = _mm_and_pd(ok, exp2_args_in_range2(hi));
+  return fast_exp2_split2(hi, lo, exp2_wide_poly2());
+}
+
+// RuntimePowers' stages for two bodies at once, the bodies as the lanes of
+// SSE2 vectors: the same operations per lane in the same order, so the same
+// bits as RuntimePowers::support / gauge of each body (the kernels are
+// throughput-bound, and this halves the arithmetic instructions of their
+// 5 log2 + 8 exp2 per support point and 5 + 5 per gauge). Returns false,
+// with the outputs unspecified, when a lane leaves the fast paths of the
+// inline log2 / exp2 (arguments outside the normal range, exponentials of
+// |x| >= 1000): the caller then takes RuntimePowers for both bodies.
+// Everything is computed before the one test (no out-of-range index: the
+// table indices come from masked bits).
+// The powers of SupportPowers that the support point and its curvature
+// use, one body per lane.
+struct SupportPowers2 {
+  __m128d tA, tB, tC, sigma2, P, tP, S, inv_sigma, outer;
+};
+
+// GaugePowers, one body per lane.
+struct GaugePowers2 {
+  __m128d pX, pY, QX, QY, u, w, pZ, QZ, phi, k, inv_u, inv_G_scaled;
+};
+
+struct RuntimePairPowers {
+  // Lanes = bodies: n1, n2 the exponents, A, B, C = (a|n_x|, b|n_y|, c|n_z|).
+  KOKKOS_FORCEINLINE_FUNCTION static bool support(__m128d n1, __m128d n2, __m128d A, __m128d B, __m128d C,
+                                                  SupportPowers2& p) {
+    __m128d ok = _mm_castsi128_pd(_mm_set1_epi32(-1));  // lanes in the fast paths so far
+    const __m128d one = _mm_set1_pd(1.0), zero = _mm_setzero_pd();
+    // components (RuntimePowers::support_components)
+    const __m128d e2 = _mm_div_pd(one, _mm_sub_pd(n2, one)), e1 = _mm_div_pd(one, _mm_sub_pd(n1, one));
+    const __m128d i2 = _mm_div_pd(one, n2), i1 = _mm_div_pd(one, n1);
+    const __m128d tA = pow_log_split2(A, e2, ok), tB = pow_log_split2(B, e2, ok);
+    const __m128d tC = pow_log_split2(C, e1, ok);
+    const __m128d S2 = _mm_add_pd(_mm_mul_pd(A, tA), _mm_mul_pd(B, tB));
+    const __m128d cP = _mm_sub_pd(one, i2);
+    const __m128d cO = _mm_sub_pd(_mm_mul_pd(e1, cP), i2);
+    // inner: sigma2, P, tP from one logarithm of S2 (0 where S2 = 0)
+    const __m128d has2 = _mm_cmpgt_pd(S2, zero);
+    const __m128d S2s = select2(has2, S2, one);
+    ok = _mm_and_pd(ok, log2_args_normal2(S2s));
+    const Log2Split2 lS2 = fast_log2_split2(S2s);
+    const __m128d e1cP = _mm_mul_pd(e1, cP);
+    const __m128d sigma2 = _mm_and_pd(has2, exp2_split2(_mm_mul_pd(i2, lS2.hi), _mm_mul_pd(i2, lS2.lo), ok));
+    const __m128d P = _mm_and_pd(has2, exp2_split2(_mm_mul_pd(cP, lS2.hi), _mm_mul_pd(cP, lS2.lo), ok));
+    const __m128d tP = _mm_and_pd(has2, exp2_split2(_mm_mul_pd(e1cP, lS2.hi), _mm_mul_pd(e1cP, lS2.lo), ok));
+    const __m128d S = _mm_add_pd(_mm_mul_pd(P, tP), _mm_mul_pd(C, tC));
+    // outer: 1 / sigma and tP / (sigma2 sigma) (0 where S = 0, resp. S2 = 0)
+    const __m128d has = _mm_cmpgt_pd(S, zero);
+    const __m128d Ss = select2(has, S, one);
+    ok = _mm_and_pd(ok, log2_args_normal2(Ss));
+    const Log2Split2 lS = fast_log2_split2(Ss);
+    const __m128d mi1 = _mm_xor_pd(i1, _mm_set1_pd(-0.0));  // -i1
+    const __m128d inv_sigma =
+        _mm_and_pd(has, exp2_split2(_mm_mul_pd(mi1, lS.hi), _mm_mul_pd(mi1, lS.lo), ok));
+    const __m128d outer = _mm_and_pd(
+        _mm_and_pd(has, has2), exp2_split2(_mm_sub_pd(_mm_mul_pd(cO, lS2.hi), _mm_mul_pd(i1, lS.hi)),
+                                           _mm_sub_pd(_mm_mul_pd(cO, lS2.lo), _mm_mul_pd(i1, lS.lo)), ok));
+    p = {tA, tB, tC, sigma2, P, tP, S, inv_sigma, outer};
+    return all_lanes(ok);
+  }
+  // Lanes = bodies: the point's normalised scaled coordinates (Xp, Yp, Zp).
+  KOKKOS_FORCEINLINE_FUNCTION static bool gauge(__m128d n1, __m128d n2, __m128d Xp, __m128d Yp, __m128d Zp,
+                                                GaugePowers2& p) {
+    __m128d ok = _mm_castsi128_pd(_mm_set1_epi32(-1));  // lanes in the fast paths so far
+    const __m128d one = _mm_set1_pd(1.0), two = _mm_set1_pd(2.0), zero = _mm_setzero_pd();
+    // components (RuntimePowers::gauge_components)
+    const __m128d en2 = _mm_sub_pd(n2, two);
+    const __m128d pX = pow_log2(Xp, en2, ok), pY = pow_log2(Yp, en2, ok);
+    const __m128d QX = _mm_mul_pd(pX, Xp), QY = _mm_mul_pd(pY, Yp);
+    const __m128d u = _mm_add_pd(_mm_mul_pd(QX, Xp), _mm_mul_pd(QY, Yp));
+    const __m128d pZ = pow_log2(Zp, _mm_sub_pd(n1, two), ok);
+    const __m128d QZ = _mm_mul_pd(pZ, Zp);
+    // inner: 1 / u and u^(n1/n2 - 1) (0 where u = 0)
+    const __m128d has_u = _mm_cmpgt_pd(u, zero);
+    const __m128d inv_u = _mm_and_pd(has_u, _mm_div_pd(one, u));
+    const __m128d w = _mm_and_pd(has_u, pow_log2(u, _mm_sub_pd(_mm_div_pd(n1, n2), one), ok));
+    const __m128d phi = _mm_add_pd(_mm_mul_pd(w, u), _mm_mul_pd(QZ, Zp));
+    // outer
+    const __m128d k = pow_log2(phi, _mm_sub_pd(_mm_div_pd(one, n1), one), ok);
+    const __m128d inv_G_scaled = _mm_div_pd(one, _mm_mul_pd(k, phi));
+    p = {pX, pY, QX, QY, u, w, pZ, QZ, phi, k, inv_u, inv_G_scaled};
+    return all_lanes(ok);
+  }
+};
+#endif
 
 // v^K for a compile-time K >= 1 by squaring (K <= 7 here).
 template <int K>
@@ -378,6 +506,91 @@ KOKKOS_INLINE_FUNCTION void nested_support_pair_with(const SuperQuadric& qa, con
   ra = nested_support_from<Powers>(qa, na, Aa, Ba, Ca, wa, want_curvature);
   rb = nested_support_from<Powers>(qb, nb, Ab, Bb, Cb, wb, want_curvature);
 }
+
+#if SQDEM_PAIR_SIMD
+// nested_support_from for two runtime-exponent bodies, one per lane: the
+// same operations (the scalar branches as selects: S = 0 -> all 0, zero
+// components -> the power_ratio limits, P = 0 -> the z-axis limit), so each
+// lane has the scalar result's bits; 6 two-lane divisions instead of 12.
+KOKKOS_FORCEINLINE_FUNCTION void nested_support_from2(const SuperQuadric& qa, const Vec3& na,
+                                                      const SuperQuadric& qb, const Vec3& nb, __m128d A,
+                                                      __m128d B, __m128d C, const SupportPowers2& w,
+                                                      bool want_curvature, NestedSupport& ra,
+                                                      NestedSupport& rb) {
+  const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), two = _mm_set1_pd(2.0);
+  const __m128d has = _mm_cmpgt_pd(w.S, zero);
+  const __m128d h = _mm_and_pd(has, _mm_mul_pd(w.S, w.inv_sigma));
+  const auto sign = [&](double u, double v) {
+    return select2(_mm_cmplt_pd(lanes(u, v), zero), _mm_set1_pd(-1.0), one);
+  };
+  const __m128d sx = sign(na.x, nb.x), sy = sign(na.y, nb.y), sz = sign(na.z, nb.z);
+  const __m128d a = lanes(qa.a, qb.a), b = lanes(qa.b, qb.b), c = lanes(qa.c, qb.c);
+  const __m128d x = _mm_and_pd(has, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(sx, a), w.tA), w.outer));
+  const __m128d y = _mm_and_pd(has, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(sy, b), w.tB), w.outer));
+  const __m128d z = _mm_and_pd(has, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(sz, c), w.tC), w.inv_sigma));
+  ra = NestedSupport{};
+  rb = NestedSupport{};
+  ra.h = lane0(h), rb.h = lane1(h);
+  ra.x = {lane0(x), lane0(y), lane0(z)};
+  rb.x = {lane1(x), lane1(y), lane1(z)};
+  if (!want_curvature) return;
+  // RuntimePowers::curvature
+  const __m128d n1 = lanes(qa.n1, qb.n1), n2 = lanes(qa.n2, qb.n2);
+  const __m128d n1_is2 = _mm_cmpeq_pd(n1, two);
+  const __m128d lim1 = _mm_and_pd(n1_is2, one), lim2 = _mm_and_pd(_mm_cmpeq_pd(n2, two), one);
+  const __m128d hos = _mm_mul_pd(h, w.inv_sigma);
+  const __m128d rP = select2(_mm_cmpgt_pd(w.tP, zero), _mm_div_pd(w.P, _mm_mul_pd(hos, w.tP)), lim1);
+  const __m128d hasP = _mm_cmpgt_pd(w.P, zero);
+  const __m128d iP = _mm_div_pd(one, w.P);
+  const __m128d xiA =
+      select2(_mm_cmpgt_pd(w.tA, zero), _mm_div_pd(_mm_mul_pd(A, w.sigma2), _mm_mul_pd(w.P, w.tA)), lim2);
+  const __m128d xiB =
+      select2(_mm_cmpgt_pd(w.tB, zero), _mm_div_pd(_mm_mul_pd(B, w.sigma2), _mm_mul_pd(w.P, w.tB)), lim2);
+  const __m128d qA = _mm_mul_pd(A, iP), qB = _mm_mul_pd(B, iP);
+  const __m128d zC = select2(_mm_cmpgt_pd(w.tC, zero), _mm_div_pd(C, _mm_mul_pd(hos, w.tC)), lim1);
+  // nested_support_from: one division for the three reciprocal semi-axes
+  const __m128d iabc = _mm_div_pd(one, _mm_mul_pd(_mm_mul_pd(a, b), c));
+  const __m128d ia = _mm_mul_pd(_mm_mul_pd(b, c), iabc), ib = _mm_mul_pd(_mm_mul_pd(a, c), iabc);
+  const __m128d ic = _mm_mul_pd(_mm_mul_pd(a, b), iabc);
+  const __m128d n2m1rP = _mm_mul_pd(_mm_sub_pd(n2, one), rP);
+  const __m128d Dx = select2(hasP, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(n2m1rP, xiA), ia), ia),
+                             _mm_and_pd(n1_is2, _mm_mul_pd(ia, ia)));
+  const __m128d Dy = select2(hasP, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(n2m1rP, xiB), ib), ib),
+                             _mm_and_pd(n1_is2, _mm_mul_pd(ib, ib)));
+  const __m128d Dz = _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n1, one), zC), ic), ic);
+  const __m128d qx = _mm_and_pd(hasP, _mm_mul_pd(_mm_mul_pd(sx, qA), ia));
+  const __m128d qy = _mm_and_pd(hasP, _mm_mul_pd(_mm_mul_pd(sy, qB), ib));
+  const __m128d alpha = _mm_and_pd(hasP, _mm_mul_pd(_mm_sub_pd(n1, n2), rP));
+  const __m128d Dxm = _mm_and_pd(has, Dx), Dym = _mm_and_pd(has, Dy), Dzm = _mm_and_pd(has, Dz);
+  const __m128d qxm = _mm_and_pd(has, qx), qym = _mm_and_pd(has, qy), am = _mm_and_pd(has, alpha);
+  ra.D = {lane0(Dxm), lane0(Dym), lane0(Dzm)};
+  rb.D = {lane1(Dxm), lane1(Dym), lane1(Dzm)};
+  ra.q = {lane0(qxm), lane0(qym), 0.0};
+  rb.q = {lane1(qxm), lane1(qym), 0.0};
+  ra.alpha = lane0(am), rb.alpha = lane1(am);
+}
+#endif
+
+// Two runtime-exponent support points: both bodies in the lanes of
+// RuntimePairPowers and nested_support_from2 (SSE2), else (or when a lane
+// leaves the fast paths) the interleaved scalar stages; the same bits
+// either way.
+KOKKOS_INLINE_FUNCTION void nested_support_pair_runtime(const SuperQuadric& qa, const Vec3& na,
+                                                        const SuperQuadric& qb, const Vec3& nb,
+                                                        bool want_curvature, NestedSupport& ra,
+                                                        NestedSupport& rb) {
+#if SQDEM_PAIR_SIMD
+  const __m128d A = _mm_mul_pd(lanes(qa.a, qb.a), lanes(std::fabs(na.x), std::fabs(nb.x)));
+  const __m128d B = _mm_mul_pd(lanes(qa.b, qb.b), lanes(std::fabs(na.y), std::fabs(nb.y)));
+  const __m128d C = _mm_mul_pd(lanes(qa.c, qb.c), lanes(std::fabs(na.z), std::fabs(nb.z)));
+  SupportPowers2 w;
+  if (RuntimePairPowers::support(lanes(qa.n1, qb.n1), lanes(qa.n2, qb.n2), A, B, C, w)) {
+    nested_support_from2(qa, na, qb, nb, A, B, C, w, want_curvature, ra, rb);
+    return;
+  }
+#endif
+  nested_support_pair_with<RuntimePowers>(qa, na, qb, nb, want_curvature, ra, rb);
+}
 }  // namespace detail
 
 // Both exponents in {2, 3, 4, 8} (n1 != n2): FixedPowers, else RuntimePowers.
@@ -446,7 +659,7 @@ KOKKOS_INLINE_FUNCTION void nested_support_pair(const SuperQuadric& qa, const Ve
     SQDEM_NESTED_SUPPORT_PAIR(14, 8, 4)
 #undef SQDEM_NESTED_SUPPORT_PAIR
     default:
-      return detail::nested_support_pair_with<detail::RuntimePowers>(qa, na, qb, nb, want_curvature, ra, rb);
+      return detail::nested_support_pair_runtime(qa, na, qb, nb, want_curvature, ra, rb);
   }
 }
 
@@ -549,6 +762,95 @@ KOKKOS_INLINE_FUNCTION void nested_gauge_pair_with(const SuperQuadric& qa, const
   ga = nested_gauge_from(qa, xa, ca, pa);
   gb = nested_gauge_from(qb, xb, cb, pb);
 }
+
+#if SQDEM_PAIR_SIMD
+// gauge_scaled and nested_gauge_from for two runtime-exponent bodies, one
+// per lane (as nested_support_from2: the same operations, branches as
+// selects, so each lane has the scalar bits).
+struct GaugeScaled2 {
+  __m128d ia, ib, ic, s, inv_s, Xp, Yp, Zp;
+};
+// False when a point is at its body's centroid (s = 0: the scalar path).
+KOKKOS_FORCEINLINE_FUNCTION bool gauge_scaled2(const SuperQuadric& qa, const Vec3& xa, const SuperQuadric& qb,
+                                               const Vec3& xb, GaugeScaled2& c) {
+  const __m128d one = _mm_set1_pd(1.0), abs_mask = _mm_set1_pd(-0.0);
+  c.ia = _mm_div_pd(one, lanes(qa.a, qb.a));
+  c.ib = _mm_div_pd(one, lanes(qa.b, qb.b));
+  c.ic = _mm_div_pd(one, lanes(qa.c, qb.c));
+  const __m128d vx = _mm_mul_pd(_mm_andnot_pd(abs_mask, lanes(xa.x, xb.x)), c.ia);
+  const __m128d vy = _mm_mul_pd(_mm_andnot_pd(abs_mask, lanes(xa.y, xb.y)), c.ib);
+  const __m128d vz = _mm_mul_pd(_mm_andnot_pd(abs_mask, lanes(xa.z, xb.z)), c.ic);
+  // s = v > s ? v : s in turn, from 0 (maxpd(v, s) is exactly that select)
+  c.s = _mm_max_pd(vz, _mm_max_pd(vy, _mm_max_pd(vx, _mm_setzero_pd())));
+  c.inv_s = _mm_div_pd(one, c.s);
+  c.Xp = _mm_mul_pd(vx, c.inv_s);
+  c.Yp = _mm_mul_pd(vy, c.inv_s);
+  c.Zp = _mm_mul_pd(vz, c.inv_s);
+  return all_lanes(_mm_cmpgt_pd(c.s, _mm_setzero_pd()));
+}
+
+KOKKOS_FORCEINLINE_FUNCTION void nested_gauge_from2(const SuperQuadric& qa, const Vec3& xa,
+                                                    const SuperQuadric& qb, const Vec3& xb,
+                                                    const GaugeScaled2& c, const GaugePowers2& gp,
+                                                    NestedGauge& ga, NestedGauge& gb) {
+  const __m128d zero = _mm_setzero_pd(), one = _mm_set1_pd(1.0), sign_bit = _mm_set1_pd(-0.0);
+  const __m128d n1 = lanes(qa.n1, qb.n1), n2 = lanes(qa.n2, qb.n2);
+  // (x_i < 0 ? -v : v)
+  const auto signed_by = [&](double ua, double ub, __m128d v) {
+    return select2(_mm_cmplt_pd(lanes(ua, ub), zero), _mm_xor_pd(v, sign_bit), v);
+  };
+  const __m128d G = _mm_mul_pd(_mm_mul_pd(c.s, gp.k), gp.phi);
+  const __m128d kw = _mm_mul_pd(gp.k, gp.w);
+  const __m128d gx = _mm_mul_pd(signed_by(xa.x, xb.x, _mm_mul_pd(kw, gp.QX)), c.ia);
+  const __m128d gy = _mm_mul_pd(signed_by(xa.y, xb.y, _mm_mul_pd(kw, gp.QY)), c.ib);
+  const __m128d gz = _mm_mul_pd(signed_by(xa.z, xb.z, _mm_mul_pd(gp.k, gp.QZ)), c.ic);
+  const __m128d kd = _mm_mul_pd(gp.k, c.inv_s);
+  const __m128d n2m1kdw = _mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n2, one), kd), gp.w);
+  __m128d Dx = _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(n2m1kdw, gp.pX), c.ia), c.ia);
+  __m128d Dy = _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(n2m1kdw, gp.pY), c.ib), c.ib);
+  const __m128d Dz =
+      _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n1, one), kd), gp.pZ), c.ic), c.ic);
+  const __m128d has_u = _mm_cmpgt_pd(gp.u, zero);
+  const __m128d alpha =
+      _mm_and_pd(has_u, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n1, n2), kd), gp.w), gp.inv_u));
+  const __m128d qx = _mm_and_pd(has_u, _mm_mul_pd(signed_by(xa.x, xb.x, gp.QX), c.ia));
+  const __m128d qy = _mm_and_pd(has_u, _mm_mul_pd(signed_by(xa.y, xb.y, gp.QY), c.ib));
+  // z axis of an n1 = 2 shape (u = 0): the x-axis limit
+  const __m128d axis_limit = _mm_andnot_pd(has_u, _mm_cmpeq_pd(n1, _mm_set1_pd(2.0)));
+  Dx = select2(axis_limit, _mm_mul_pd(_mm_mul_pd(kd, c.ia), c.ia), Dx);
+  Dy = select2(axis_limit, _mm_mul_pd(_mm_mul_pd(kd, c.ib), c.ib), Dy);
+  const __m128d rank_one = _mm_mul_pd(_mm_mul_pd(_mm_sub_pd(n1, one), c.inv_s), gp.inv_G_scaled);
+  ga = NestedGauge{};
+  gb = NestedGauge{};
+  ga.G = lane0(G), gb.G = lane1(G);
+  ga.gradient = {lane0(gx), lane0(gy), lane0(gz)};
+  gb.gradient = {lane1(gx), lane1(gy), lane1(gz)};
+  ga.D = {lane0(Dx), lane0(Dy), lane0(Dz)};
+  gb.D = {lane1(Dx), lane1(Dy), lane1(Dz)};
+  ga.q = {lane0(qx), lane0(qy), 0.0};
+  gb.q = {lane1(qx), lane1(qy), 0.0};
+  ga.alpha = lane0(alpha), gb.alpha = lane1(alpha);
+  ga.rank_one = lane0(rank_one), gb.rank_one = lane1(rank_one);
+}
+#endif
+
+// Two runtime-exponent gauges: gauge_scaled2, RuntimePairPowers and
+// nested_gauge_from2 (SSE2 lanes) when they can, else the interleaved scalar
+// stages; the same bits either way.
+KOKKOS_INLINE_FUNCTION void nested_gauge_pair_runtime(const SuperQuadric& qa, const Vec3& xa,
+                                                      const SuperQuadric& qb, const Vec3& xb, NestedGauge& ga,
+                                                      NestedGauge& gb) {
+#if SQDEM_PAIR_SIMD
+  GaugeScaled2 c;
+  GaugePowers2 p;
+  if (gauge_scaled2(qa, xa, qb, xb, c) &&
+      RuntimePairPowers::gauge(lanes(qa.n1, qb.n1), lanes(qa.n2, qb.n2), c.Xp, c.Yp, c.Zp, p)) {
+    nested_gauge_from2(qa, xa, qb, xb, c, p, ga, gb);
+    return;
+  }
+#endif
+  nested_gauge_pair_with<RuntimePowers>(qa, xa, qb, xb, ga, gb);
+}
 }  // namespace detail
 
 KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, const Vec3& x) {
@@ -612,7 +914,7 @@ KOKKOS_INLINE_FUNCTION void nested_gauge_pair(const SuperQuadric& qa, const Vec3
     SQDEM_NESTED_GAUGE_PAIR(14, 8, 4)
 #undef SQDEM_NESTED_GAUGE_PAIR
     default:
-      return detail::nested_gauge_pair_with<detail::RuntimePowers>(qa, xa, qb, xb, ga, gb);
+      return detail::nested_gauge_pair_runtime(qa, xa, qb, xb, ga, gb);
   }
 }
 
