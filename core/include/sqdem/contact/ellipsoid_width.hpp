@@ -75,6 +75,64 @@ struct EllipsoidNormal {
   TurnHessian turn_hessian;
 };
 
+// One evaluation of the width and its tangential gradient at the unit
+// normal n (d = x_B - x_A): the link of ellipsoid_common_normal's chain that
+// every turn repeats, shared with the batched warm solve
+// (ellipsoid_warm_lanes.hpp) so both run the same operations (same bits).
+struct EllipsoidWidthEval {
+  Vec3 pa, pb;           // M_A n, M_B n
+  double ha, hb;         // h_A(n), h_B(-n)
+  double iha, ihb;       // 1 / h
+  double w;              // width
+  Vec3 grad, r;          // grad w, its tangential part
+  double lambda_lb, r2;  // rule 1's curvature bound, |r|^2
+  // Rule 1 of ellipsoid_common_normal: the turn still needed is provably <= accept.
+  KOKKOS_INLINE_FUNCTION bool accepted(double accept2) const {
+    return lambda_lb > 0.0 && r2 <= accept2 * lambda_lb * lambda_lb;
+  }
+  // The accepted normal's fields of `out` (all but iterations, rule and the turn Hessian).
+  KOKKOS_INLINE_FUNCTION void store(const Vec3& xa, const Vec3& xb, const Vec3& n,
+                                    EllipsoidNormal& out) const {
+    out.n = n;
+    out.width = w;
+    out.h_a = ha;
+    out.h_b = hb;
+    out.support_a = xa + iha * pa;
+    out.support_b = xb - ihb * pb;
+    out.residual = r;
+    out.converged = true;
+  }
+};
+
+KOKKOS_INLINE_FUNCTION EllipsoidWidthEval ellipsoid_width_eval(const Mat3& MA, const Mat3& MB, double kA,
+                                                               double kB, const Vec3& d, const Vec3& n) {
+  EllipsoidWidthEval v;
+  v.pa = MA * n;
+  v.pb = MB * n;
+  const double qa = dot(n, v.pa), qb = dot(n, v.pb);  // h^2
+  v.ha = std::sqrt(qa);
+  v.hb = std::sqrt(qb);
+  const double iqa = 1.0 / qa, iqb = 1.0 / qb;  // beside the roots, not after them
+  v.iha = v.ha * iqa;
+  v.ihb = v.hb * iqb;
+  v.w = v.ha + v.hb - dot(n, d);
+  v.grad = v.iha * v.pa + v.ihb * v.pb - d;
+  v.r = v.grad - dot(v.grad, n) * n;
+  v.lambda_lb = kA * v.iha + kB * v.ihb - v.w;
+  v.r2 = norm2(v.r);
+  return v;
+}
+
+// The carried chord turn's end (rule 4's candidate): n + y, y = -P r, when
+// |y| <= 0.01 rad (a larger one is not the small correction P is kept for);
+// false otherwise, n unchanged.
+KOKKOS_INLINE_FUNCTION bool carried_chord_turn(const TurnHessian& P, const Vec3& r, Vec3& n) {
+  const Vec3 y = -P.times(r);
+  if (!(norm2(y) <= 1e-4)) return false;
+  n = unit_near_sphere(n + y);
+  return true;
+}
+
 // Newton on the sphere from the unit start n. A normal is accepted, after
 // evaluating it (the support points and width returned are always those of
 // the accepted normal, so no extra evaluation follows), by the first of:
@@ -121,25 +179,11 @@ KOKKOS_INLINE_FUNCTION EllipsoidNormal ellipsoid_common_normal(
   bool after_carried = false;  // n is the end of the carried chord turn (rule 1 accepts it as rule 4)
   int final_eval = 0;          // n is the end of an accepted turn (its rule, 2 or 3): evaluate and stop
   for (int k = 0;; ++k) {
-    const Vec3 pa = MA * n, pb = MB * n;
-    const double qa = dot(n, pa), qb = dot(n, pb);  // h^2
-    const double ha = std::sqrt(qa), hb = std::sqrt(qb);
-    const double iqa = 1.0 / qa, iqb = 1.0 / qb;  // beside the roots, not after them
-    const double iha = ha * iqa, ihb = hb * iqb;
-    const double w = ha + hb - dot(n, d);
-    const Vec3 grad = iha * pa + ihb * pb - d;
-    const Vec3 r = grad - dot(grad, n) * n;
-    const double lambda_lb = kA * iha + kB * ihb - w;
-    const double r2 = norm2(r);
-    if (final_eval || (lambda_lb > 0.0 && r2 <= accept2 * lambda_lb * lambda_lb)) {
-      out.n = n;
-      out.width = w;
-      out.h_a = ha;
-      out.h_b = hb;
-      out.support_a = xa + iha * pa;
-      out.support_b = xb - ihb * pb;
-      out.residual = r;
-      out.converged = true;
+    const EllipsoidWidthEval v = ellipsoid_width_eval(MA, MB, kA, kB, d, n);
+    const Vec3 &pa = v.pa, &pb = v.pb, &grad = v.grad, &r = v.r;
+    const double iha = v.iha, ihb = v.ihb, w = v.w;
+    if (final_eval || v.accepted(accept2)) {
+      v.store(xa, xb, n, out);
       out.rule = final_eval ? final_eval : (after_carried ? 4 : 1);
       if (want_hessian && full_turn) {
         // P = T S^-1 T^T = (S22 t1 t1^T - S12 (t1 t2^T + t2 t1^T) + S11 t2 t2^T) / det.
@@ -159,11 +203,10 @@ KOKKOS_INLINE_FUNCTION EllipsoidNormal ellipsoid_common_normal(
     }
     after_carried = false;
     if (carried) {  // the carried chord turn, once, from the start
-      const Vec3 y = -carried->times(r);
+      const TurnHessian* P = carried;
       carried = nullptr;
-      if (norm2(y) <= 1e-4) {  // <= 0.01 rad: a larger one is not the small correction P is kept for
+      if (carried_chord_turn(*P, r, n)) {
         ++out.iterations;
-        n = unit_near_sphere(n + y);
         after_carried = true;
         continue;
       }

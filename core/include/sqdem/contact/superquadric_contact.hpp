@@ -608,6 +608,49 @@ KOKKOS_INLINE_FUNCTION bool separation_certified(const PosedShape& A, const Pose
   return dot(n, B.x - A.x) - ha - hb > 1e-12 * (ha + hb);
 }
 
+// Start of an ellipsoid pair's warm polish: the mean of the two carried unit
+// normals, unit up to the square of their angle, normalised by series (same
+// direction as normalized()).
+KOKKOS_INLINE_FUNCTION Vec3 ellipsoid_warm_start(const PosedShape& A, const PosedShape& B,
+                                                 const PairState& state) {
+  return unit_near_sphere(0.5 * (A.R * state.normal_in_a + B.R * state.normal_in_b));
+}
+
+// The rest of an ellipsoid pair's warm polish once its common normal e
+// converged (warm_polish_contact, or the batched warm solve of
+// ellipsoid_warm_lanes.hpp, which give the same e): decides the pair and
+// stores its state, or returns false with neither state nor g touched (the
+// caller runs the full method). `had_hessian`: the state held a TurnHessian
+// before the solve.
+KOKKOS_INLINE_FUNCTION bool ellipsoid_warm_finish(const PosedShape& A, const PosedShape& B,
+                                                  const EllipsoidNormal& e, bool had_hessian,
+                                                  PairState& state, ContactGeometry& g) {
+  if (!(e.width > 0.0)) {  // n separates the bodies: exact no-contact certificate
+    state.valid = false;
+    state.separating_axis = -1;
+    store_separation(A, B, e.n, state);
+    return true;
+  }
+  const Vec3 m = 0.5 * (e.support_a + e.support_b);
+  // Inside both: from the common-normal geometry (no body-frame transform),
+  // else, for the rare pairs that does not prove, from the gauges.
+  if (!ellipsoid_midpoint_inside(e, ellipsoid_rolling_radius(A.shape), ellipsoid_rolling_radius(B.shape)) &&
+      !(ellipsoid_gauge2(A, m) < 1.0 && ellipsoid_gauge2(B, m) < 1.0))
+    return false;
+  g.in_contact = true;
+  g.overlap = e.width;
+  g.normal = e.n;
+  if (e.rule == 4) g.status |= kCarriedChord;
+  set_contact_point(g, m, A.x, B.x);
+  store_state(A, B, m, state.lambda, g, state);
+  if (e.has_turn_hessian) {
+    state.set_turn_hessian(e.turn_hessian);  // refreshed by a full turn
+  } else {
+    state.has_turn_hessian = had_hessian;  // no full turn: its words still hold the last one's
+  }
+  return true;
+}
+
 // Warm polish: for a pair in contact last call, polish the stored normal
 // (carried by both bodies' rotations) directly to the common normal, with
 // no midway solve. Returns true when the pair is decided:
@@ -624,42 +667,16 @@ KOKKOS_INLINE_FUNCTION bool warm_polish_contact(const PosedShape& A, const Posed
                                                 const NewtonOptions& opt, ContactGeometry& g) {
   if (A.shape.kind() != geometry::ShapeKind::SuperQuadric &&
       B.shape.kind() != geometry::ShapeKind::SuperQuadric) {
-    // The mean of the two carried unit normals is unit up to the square of
-    // their angle: normalised by series (same direction as normalized()).
-    const Vec3 n0 = unit_near_sphere(0.5 * (A.R * state.normal_in_a + B.R * state.normal_in_b));
-    // The last full turn's inverse Hessian, if kept: the first turn is its chord turn.
     const bool had_hessian = state.has_turn_hessian;
+    // The last full turn's inverse Hessian, if kept: the first turn is its chord turn.
     const TurnHessian carried = state.turn_hessian();
     const EllipsoidNormal e = ellipsoid_common_normal(
         ellipsoid_moment(A), ellipsoid_moment(B), ellipsoid_min_axis2(A.shape), ellipsoid_min_axis2(B.shape),
-        A.x, B.x, n0, opt.polish_tolerance, opt.polish_accept, opt.warm_polish_iterations,
-        had_hessian ? &carried : nullptr, true);
+        A.x, B.x, ellipsoid_warm_start(A, B, state), opt.polish_tolerance, opt.polish_accept,
+        opt.warm_polish_iterations, had_hessian ? &carried : nullptr, true);
     g.iterations += e.iterations;
     if (!e.converged) return false;
-    if (!(e.width > 0.0)) {  // n separates the bodies: exact no-contact certificate
-      state.valid = false;
-      state.separating_axis = -1;
-      store_separation(A, B, e.n, state);
-      return true;
-    }
-    const Vec3 m = 0.5 * (e.support_a + e.support_b);
-    // Inside both: from the common-normal geometry (no body-frame transform),
-    // else, for the rare pairs that does not prove, from the gauges.
-    if (!ellipsoid_midpoint_inside(e, ellipsoid_rolling_radius(A.shape), ellipsoid_rolling_radius(B.shape)) &&
-        !(ellipsoid_gauge2(A, m) < 1.0 && ellipsoid_gauge2(B, m) < 1.0))
-      return false;
-    g.in_contact = true;
-    g.overlap = e.width;
-    g.normal = e.n;
-    if (e.rule == 4) g.status |= kCarriedChord;
-    set_contact_point(g, m, A.x, B.x);
-    store_state(A, B, m, state.lambda, g, state);
-    if (e.has_turn_hessian) {
-      state.set_turn_hessian(e.turn_hessian);  // refreshed by a full turn
-    } else {
-      state.has_turn_hessian = had_hessian;  // no full turn: its words still hold the last one's
-    }
-    return true;
+    return ellipsoid_warm_finish(A, B, e, had_hessian, state, g);
   }
   const Vec3 n0 = normalized(A.R * state.normal_in_a + B.R * state.normal_in_b);
   // Super-quadrics: the carried midway point certifies contact when it lies
