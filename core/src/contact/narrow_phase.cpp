@@ -1,6 +1,8 @@
 // Batch driver of the narrow phase (see narrow_phase.hpp).
+#include <sqdem/contact/ellipsoid_warm_lanes.hpp>
 #include <sqdem/contact/narrow_phase.hpp>
 
+#include <new>
 #include <stdexcept>
 
 namespace sqdem::contact {
@@ -16,8 +18,29 @@ KOKKOS_INLINE_FUNCTION void prefetch(const void* address) {
 #endif
 }
 
-// Reduction functor: evaluates one pair and folds its result into the
-// counters (a struct-valued reduction needs init/join).
+// The warm ellipsoid contacts of one block of pairs, solved together at the
+// block's end (ellipsoid_warm_lanes.hpp). Slots are constructed only when
+// a pair takes one (a constructed array would be zero-filled per block).
+struct WarmEllipsoidPair {
+  int k;  // pair index
+  PosedShape A, B;
+};
+union WarmEllipsoidSlot {
+  WarmEllipsoidPair pair;
+  char unused;
+  KOKKOS_INLINE_FUNCTION WarmEllipsoidSlot() : unused() {}
+};
+struct WarmEllipsoidBatch {
+  static constexpr int kCapacity = 16;  // = NarrowPhaseKernel::kBlock
+  int count = 0;
+  WarmEllipsoidSlot slot[kCapacity];
+};
+
+// Reduction functor: evaluates one block of kBlock consecutive pairs and
+// folds their results into the counters (a struct-valued reduction needs
+// init/join). Pairs are independent (each writes only its own state and
+// result), so the order within a block does not matter: the warm
+// ellipsoid contacts are deferred to the block's end and solved together.
 struct NarrowPhaseKernel {
   using value_type = ContactCounters;
   Kokkos::View<const CandidatePair*> pairs;
@@ -33,9 +56,20 @@ struct NarrowPhaseKernel {
   Kokkos::View<const double*> travel;          // per particle, when carrying gaps
   bool carry_gaps = false;
   int num_pairs = 0;
+  // The options let the batched warm solve decide what superquadric_contact_into()'s warm polish would.
+  bool batch_warm_ellipsoids = false;
   static constexpr int kAhead = 4;  // pairs take ~50-200 ns each: enough to cover a miss
+  static constexpr int kBlock = WarmEllipsoidBatch::kCapacity;  // pairs per work item
 
-  KOKKOS_INLINE_FUNCTION void operator()(const int k, ContactCounters& c) const {
+  KOKKOS_INLINE_FUNCTION void operator()(const int block, ContactCounters& c) const {
+    WarmEllipsoidBatch batch;
+    const int begin = block * kBlock;
+    const int end = begin + kBlock < num_pairs ? begin + kBlock : num_pairs;
+    for (int k = begin; k < end; ++k) pair(k, c, batch);
+    solve_warm_batch(batch, c);
+  }
+
+  KOKKOS_INLINE_FUNCTION void pair(const int k, ContactCounters& c, WarmEllipsoidBatch& batch) const {
     // Partner j is a random access (particles are stored in insertion
     // order): start loading the data of the pair kAhead places on now, so
     // that its misses overlap this pair's solve instead of stalling it.
@@ -128,9 +162,61 @@ struct NarrowPhaseKernel {
         }
       }
     }
+    if (batch_warm_ellipsoids && closed_form && !sphere_pair && state.valid) {
+      WarmEllipsoidPair& w = *new (&batch.slot[batch.count++].pair) WarmEllipsoidPair;
+      w.k = k;
+      w.A = A;
+      w.B = B;
+      return;
+    }
     ContactGeometry& g = results(k);  // written in place, not returned and copied
     superquadric_contact_into(A, B, state, solve_options, g);
     c.add(g);
+  }
+
+  // The block's warm ellipsoid contacts: the first links of their warm
+  // polish side by side, then each pair finished as warm_polish_contact()
+  // would finish it; a pair those links leave undecided takes
+  // superquadric_contact_into() from the start. Either way the bits of
+  // superquadric_contact_into() on the pair alone.
+  KOKKOS_INLINE_FUNCTION void solve_warm_batch(const WarmEllipsoidBatch& batch, ContactCounters& c) const {
+    if (batch.count == 0) return;
+    detail::EllipsoidWarmLaneSlot lanes[WarmEllipsoidBatch::kCapacity];
+    for (int l = 0; l < batch.count; ++l) {
+      const WarmEllipsoidPair& w = batch.slot[l].pair;
+      const PairState& state = states(w.k);
+      detail::EllipsoidWarmLane& L = *new (&lanes[l].lane) detail::EllipsoidWarmLane;
+      L.MA = w.A.moment;
+      L.MB = w.B.moment;
+      L.kA = detail::ellipsoid_min_axis2(w.A.shape);
+      L.kB = detail::ellipsoid_min_axis2(w.B.shape);
+      L.xa = w.A.x;
+      L.xb = w.B.x;
+      L.n = detail::ellipsoid_warm_start(w.A, w.B, state);
+      L.has_turn_hessian = state.has_turn_hessian;
+      L.P = state.turn_hessian();
+    }
+    detail::ellipsoid_warm_lanes(lanes, batch.count, solve_options.polish_tolerance,
+                                 solve_options.polish_accept);
+    for (int l = 0; l < batch.count; ++l) {
+      const WarmEllipsoidPair& w = batch.slot[l].pair;
+      PairState& state = states(w.k);
+      ContactGeometry& g = results(w.k);
+      const detail::EllipsoidWarmLane& L = lanes[l].lane;
+      if (L.out.converged) {
+        // superquadric_contact_into()'s record up to its warm polish, then the polish's end.
+        g.in_contact = false;
+        g.status = kWarmStarted;
+        g.iterations = L.out.iterations;
+        if (detail::ellipsoid_warm_finish(w.A, w.B, L.out, L.has_turn_hessian, state, g)) {
+          g.status |= kWarmPolish;
+          c.add(g);
+          continue;
+        }
+      }
+      superquadric_contact_into(w.A, w.B, state, solve_options, g);
+      c.add(g);
+    }
   }
 
   // Budget from a certified gap (a lower bound along a unit direction, world
@@ -269,10 +355,12 @@ ContactCounters run_narrow_phase(const Kokkos::View<const CandidatePair*>& pairs
   solve_options.use_separation_certificate = false;
   solve_options.use_obb = false;
   ContactCounters counters;
+  const bool batch_warm = options.use_warm_start && options.use_warm_polish;
+  const int blocks = (num_pairs + NarrowPhaseKernel::kBlock - 1) / NarrowPhaseKernel::kBlock;
   Kokkos::parallel_reduce(
-      "sqdem::contact::narrow_phase", num_pairs,
+      "sqdem::contact::narrow_phase", blocks,
       NarrowPhaseKernel{pairs, particles, box, states, results, options, solve_options, workspace.rotation,
-                        workspace.moment, workspace.travel, workspace.carry_gaps, num_pairs},
+                        workspace.moment, workspace.travel, workspace.carry_gaps, num_pairs, batch_warm},
       counters);
   return counters;
 }
