@@ -19,21 +19,15 @@ KOKKOS_INLINE_FUNCTION void prefetch(const void* address) {
 }
 
 // The warm ellipsoid contacts of one block of pairs, solved together at the
-// block's end (ellipsoid_warm_lanes.hpp). Slots are constructed only when
-// a pair takes one (a constructed array would be zero-filled per block).
-struct WarmEllipsoidPair {
-  int k;  // pair index
-  PosedShape A, B;
-};
-union WarmEllipsoidSlot {
-  WarmEllipsoidPair pair;
-  char unused;
-  KOKKOS_INLINE_FUNCTION WarmEllipsoidSlot() : unused() {}
-};
+// block's end (ellipsoid_warm_lanes.hpp): pair index, particles and the
+// lane. Lanes are constructed only when a pair takes one (a constructed
+// array would be zero-filled per block); the posed bodies are rebuilt from
+// the particles when the pair is finished (cheaper than carrying them).
 struct WarmEllipsoidBatch {
   static constexpr int kCapacity = 16;  // = NarrowPhaseKernel::kBlock
   int count = 0;
-  WarmEllipsoidSlot slot[kCapacity];
+  int pair[kCapacity], first[kCapacity], second[kCapacity];
+  detail::EllipsoidWarmLaneSlot lane[kCapacity];
 };
 
 // Reduction functor: evaluates one block of kBlock consecutive pairs and
@@ -84,10 +78,13 @@ struct NarrowPhaseKernel {
     // A pair in contact last call reads and writes its whole state (normals
     // and midway point on the next cache lines) and its result: its flags,
     // prefetched two pairs ago, say whether to load the rest now.
-    if (k + kAhead / 2 < num_pairs && states(k + kAhead / 2).valid) {
+    // Selected, not branched on: the flag follows no pattern a branch
+    // predictor could learn (a pair apart prefetches its first lines again).
+    if (k + kAhead / 2 < num_pairs) {
       const char* s = reinterpret_cast<const char*>(&states(k + kAhead / 2));
-      prefetch(s + 64);
-      prefetch(s + sizeof(PairState) - 1);
+      const bool valid = states(k + kAhead / 2).valid;
+      prefetch(valid ? s + 64 : s);
+      prefetch(valid ? s + sizeof(PairState) - 1 : s);
       prefetch(&results(k + kAhead / 2));
     }
     const int i = pairs(k).i, j = pairs(k).j;
@@ -123,6 +120,28 @@ struct NarrowPhaseKernel {
       decided(k, (state.has_separation ? kSeparationCertificate : kRejectedByObb) | kCarriedGap, c);
       return;
     }
+    // A warm ellipsoid contact (superquadric_contact_into() would go straight
+    // to its warm polish): to the block's batch, with the start normal and
+    // what the batched links read, before any body is posed.
+    const bool sphere_pair = options.sphere_short_path && qa.kind() == geometry::ShapeKind::Sphere &&
+                             qb.kind() == geometry::ShapeKind::Sphere;
+    if (batch_warm_ellipsoids && closed_form && !sphere_pair && state.valid) {
+      const int l = batch.count++;
+      batch.pair[l] = k;
+      batch.first[l] = i;
+      batch.second[l] = j;
+      detail::EllipsoidWarmLane& L = *new (&batch.lane[l].lane) detail::EllipsoidWarmLane;
+      L.MA = &moment(i);
+      L.MB = &moment(j);
+      L.kA = detail::ellipsoid_min_axis2(qa);
+      L.kB = detail::ellipsoid_min_axis2(qb);
+      L.xa = xa;
+      L.xb = xb;
+      L.n = detail::ellipsoid_warm_start(rotation(i), rotation(j), state);
+      L.has_turn_hessian = state.has_turn_hessian;
+      L.P = state.turn_hessian();
+      return;
+    }
     PosedShape A, B;
     A.shape = qa;
     A.x = xa;
@@ -137,8 +156,6 @@ struct NarrowPhaseKernel {
     // superquadric_contact()'s quick decisions, in its order (spheres take
     // their short path first), here so that a decided pair writes only its
     // result instead of returning a whole ContactGeometry through the call.
-    const bool sphere_pair = options.sphere_short_path && A.shape.kind() == geometry::ShapeKind::Sphere &&
-                             B.shape.kind() == geometry::ShapeKind::Sphere;
     if (!sphere_pair && !state.valid) {
       if (options.use_separation_certificate && state.has_separation) {
         double gap = 0.0;
@@ -162,13 +179,6 @@ struct NarrowPhaseKernel {
         }
       }
     }
-    if (batch_warm_ellipsoids && closed_form && !sphere_pair && state.valid) {
-      WarmEllipsoidPair& w = *new (&batch.slot[batch.count++].pair) WarmEllipsoidPair;
-      w.k = k;
-      w.A = A;
-      w.B = B;
-      return;
-    }
     ContactGeometry& g = results(k);  // written in place, not returned and copied
     superquadric_contact_into(A, B, state, solve_options, g);
     c.add(g);
@@ -179,44 +189,41 @@ struct NarrowPhaseKernel {
   // would finish it; a pair those links leave undecided takes
   // superquadric_contact_into() from the start. Either way the bits of
   // superquadric_contact_into() on the pair alone.
-  KOKKOS_INLINE_FUNCTION void solve_warm_batch(const WarmEllipsoidBatch& batch, ContactCounters& c) const {
+  KOKKOS_INLINE_FUNCTION void solve_warm_batch(WarmEllipsoidBatch& batch, ContactCounters& c) const {
     if (batch.count == 0) return;
-    detail::EllipsoidWarmLaneSlot lanes[WarmEllipsoidBatch::kCapacity];
-    for (int l = 0; l < batch.count; ++l) {
-      const WarmEllipsoidPair& w = batch.slot[l].pair;
-      const PairState& state = states(w.k);
-      detail::EllipsoidWarmLane& L = *new (&lanes[l].lane) detail::EllipsoidWarmLane;
-      L.MA = w.A.moment;
-      L.MB = w.B.moment;
-      L.kA = detail::ellipsoid_min_axis2(w.A.shape);
-      L.kB = detail::ellipsoid_min_axis2(w.B.shape);
-      L.xa = w.A.x;
-      L.xb = w.B.x;
-      L.n = detail::ellipsoid_warm_start(w.A, w.B, state);
-      L.has_turn_hessian = state.has_turn_hessian;
-      L.P = state.turn_hessian();
-    }
-    detail::ellipsoid_warm_lanes(lanes, batch.count, solve_options.polish_tolerance,
+    detail::ellipsoid_warm_lanes(batch.lane, batch.count, solve_options.polish_tolerance,
                                  solve_options.polish_accept);
     for (int l = 0; l < batch.count; ++l) {
-      const WarmEllipsoidPair& w = batch.slot[l].pair;
-      PairState& state = states(w.k);
-      ContactGeometry& g = results(w.k);
-      const detail::EllipsoidWarmLane& L = lanes[l].lane;
+      const int k = batch.pair[l];
+      PairState& state = states(k);
+      ContactGeometry& g = results(k);
+      const detail::EllipsoidWarmLane& L = batch.lane[l].lane;
+      const PosedShape A = posed(batch.first[l], L.xa), B = posed(batch.second[l], L.xb);
       if (L.out.converged) {
         // superquadric_contact_into()'s record up to its warm polish, then the polish's end.
         g.in_contact = false;
         g.status = kWarmStarted;
         g.iterations = L.out.iterations;
-        if (detail::ellipsoid_warm_finish(w.A, w.B, L.out, L.has_turn_hessian, state, g)) {
+        if (detail::ellipsoid_warm_finish(A, B, L.out, L.has_turn_hessian, state, g)) {
           g.status |= kWarmPolish;
           c.add(g);
           continue;
         }
       }
-      superquadric_contact_into(w.A, w.B, state, solve_options, g);
+      superquadric_contact_into(A, B, state, solve_options, g);
       c.add(g);
     }
+  }
+
+  // Particle q posed at x (its centroid or the nearest periodic image), as pair() poses it.
+  KOKKOS_INLINE_FUNCTION PosedShape posed(const int q, const Vec3& x) const {
+    PosedShape b;
+    b.shape = p.shapes(p.shape_id(q));
+    b.x = x;
+    b.R = rotation(q);
+    b.bounding_radius = p.bounding_radius(p.shape_id(q));
+    if (b.shape.kind() != geometry::ShapeKind::SuperQuadric) b.moment = &moment(q);
+    return b;
   }
 
   // Budget from a certified gap (a lower bound along a unit direction, world

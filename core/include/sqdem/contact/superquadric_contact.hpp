@@ -611,9 +611,12 @@ KOKKOS_INLINE_FUNCTION bool separation_certified(const PosedShape& A, const Pose
 // Start of an ellipsoid pair's warm polish: the mean of the two carried unit
 // normals, unit up to the square of their angle, normalised by series (same
 // direction as normalized()).
+KOKKOS_INLINE_FUNCTION Vec3 ellipsoid_warm_start(const Mat3& RA, const Mat3& RB, const PairState& state) {
+  return unit_near_sphere(0.5 * (RA * state.normal_in_a + RB * state.normal_in_b));
+}
 KOKKOS_INLINE_FUNCTION Vec3 ellipsoid_warm_start(const PosedShape& A, const PosedShape& B,
                                                  const PairState& state) {
-  return unit_near_sphere(0.5 * (A.R * state.normal_in_a + B.R * state.normal_in_b));
+  return ellipsoid_warm_start(A.R, B.R, state);
 }
 
 // The rest of an ellipsoid pair's warm polish once its common normal e
