@@ -177,13 +177,15 @@ geometry::SuperQuadric shape(double a, double b, double c, double n1, double n2)
 int main(int argc, char** argv) {
   // --quick: only the per-family tables (for repeated comparisons).
   // --profile K: only the warm run of family K, repeated (for perf record).
+  // --batch: only the batch narrow-phase table (settled-bed-like motion).
   // --accept X: NewtonOptions::polish_accept of the tables (0 = only the
   // turn <= tolerance rule of the ellipsoid common normal, as before 2026-12-12 14:00).
-  bool quick = false;
+  bool quick = false, batch_only = false;
   int profile = -1;
   NewtonOptions opt;
   for (int i = 1; i < argc; ++i) {
     quick = quick || std::strcmp(argv[i], "--quick") == 0;
+    batch_only = batch_only || std::strcmp(argv[i], "--batch") == 0;
     if (std::strcmp(argv[i], "--profile") == 0 && i + 1 < argc) profile = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--accept") == 0 && i + 1 < argc) opt.polish_accept = std::atof(argv[i + 1]);
   }
@@ -212,58 +214,127 @@ int main(int argc, char** argv) {
       Kokkos::finalize();
       return 0;
     }
-    std::printf(
-        "== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerances (Newton 1e-6, "
-        "polish 1e-6 rad, ellipsoid accept %.0e rad) ==\n",
-        opt.polish_accept);
-    std::printf("warm: 20 steps, each body turned by 2e-4 rad, B shifted by 1e-4 d_v per step\n");
-    std::printf("%-26s %8s %6s %8s %8s | %8s %6s %8s %8s %7s %8s | %9s %9s %9s\n", "family", "cold ns",
-                "cold it", "cold fb", "cold fail", "warm ns", "warm it", "warm fb", "warm fail", "polish",
-                "miss", "cold err", "warm-cold", "abs");
-    for (const auto& f : families) {
-      auto pairs = make_pairs(f, npairs, rng_for(f));
-      const Stats cold = run_cold(pairs, opt);
-      const Stats warm = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng_for(f));
+    if (!batch_only) {
       std::printf(
-          "%-26s %8.0f %6.2f %8.1e %8.1e | %8.0f %6.2f %8.1e %8.1e %6.1f%% %8.1e | %9.1e %9.1e %9.1e\n",
-          f.name, cold.ns, cold.mean_it, cold.fallback_rate, cold.failure_rate, warm.ns, warm.mean_it,
-          warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate, cold.max_err,
-          warm.max_err, warm.max_abs_err);
-    }
+          "== Narrow phase per pair in contact (overlap 1e-4..5e-2 d_v), default tolerances (Newton 1e-6, "
+          "polish 1e-6 rad, ellipsoid accept %.0e rad) ==\n",
+          opt.polish_accept);
+      std::printf("warm: 20 steps, each body turned by 2e-4 rad, B shifted by 1e-4 d_v per step\n");
+      std::printf("%-26s %8s %6s %8s %8s | %8s %6s %8s %8s %7s %8s | %9s %9s %9s\n", "family", "cold ns",
+                  "cold it", "cold fb", "cold fail", "warm ns", "warm it", "warm fb", "warm fail", "polish",
+                  "miss", "cold err", "warm-cold", "abs");
+      for (const auto& f : families) {
+        auto pairs = make_pairs(f, npairs, rng_for(f));
+        const Stats cold = run_cold(pairs, opt);
+        const Stats warm = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng_for(f));
+        std::printf(
+            "%-26s %8.0f %6.2f %8.1e %8.1e | %8.0f %6.2f %8.1e %8.1e %6.1f%% %8.1e | %9.1e %9.1e %9.1e\n",
+            f.name, cold.ns, cold.mean_it, cold.fallback_rate, cold.failure_rate, warm.ns, warm.mean_it,
+            warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate, cold.max_err,
+            warm.max_err, warm.max_abs_err);
+      }
 
-    std::printf("\n== Settling-like motion: 2e-3 rad and 1e-3 d_v per step (10x the above) ==\n");
-    std::printf("%-26s %10s %8s %10s %10s %8s %9s %10s\n", "family", "warm ns", "warm it", "warm fb",
-                "warm fail", "polish", "miss", "warm-cold");
-    for (const auto& f : families) {
-      if (f.base.kind() == geometry::ShapeKind::Sphere) continue;
-      auto pairs = make_pairs(f, npairs, rng_for(f));
-      const Stats warm = run_warm(pairs, opt, 2e-3, 1e-3, 20, rng_for(f));
-      std::printf("%-26s %10.0f %8.2f %10.1e %10.1e %7.1f%% %9.1e %10.1e\n", f.name, warm.ns, warm.mean_it,
-                  warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate,
-                  warm.max_err);
+      std::printf("\n== Settling-like motion: 2e-3 rad and 1e-3 d_v per step (10x the above) ==\n");
+      std::printf("%-26s %10s %8s %10s %10s %8s %9s %10s\n", "family", "warm ns", "warm it", "warm fb",
+                  "warm fail", "polish", "miss", "warm-cold");
+      for (const auto& f : families) {
+        if (f.base.kind() == geometry::ShapeKind::Sphere) continue;
+        auto pairs = make_pairs(f, npairs, rng_for(f));
+        const Stats warm = run_warm(pairs, opt, 2e-3, 1e-3, 20, rng_for(f));
+        std::printf("%-26s %10.0f %8.2f %10.1e %10.1e %7.1f%% %9.1e %10.1e\n", f.name, warm.ns, warm.mean_it,
+                    warm.fallback_rate, warm.failure_rate, 100.0 * warm.polish_rate, warm.miss_rate,
+                    warm.max_err);
+      }
+      // Candidates of a skin list that do not touch: gap 1e-4..1e-1 d_v along
+      // the constructed normal, DEM-like motion (some pairs close up and touch).
+      // Without the certificate each such call is an OBB test and, when the
+      // boxes overlap, a cold midway solve that proves the separation again.
+      std::printf(
+          "\n== Separated candidates (gap 1e-4..1e-1 d_v), 20 steps of 2e-4 rad and 1e-4 d_v: separation "
+          "certificate off / on ==\n");
+      std::printf("%-26s %9s %7s %7s | %9s %7s %7s %7s | %8s %9s\n", "family", "off ns", "off it", "OBB",
+                  "on ns", "on it", "OBB", "cert", "contact", "warm-cold");
+      for (const auto& f : families) {
+        if (f.base.kind() == geometry::ShapeKind::Sphere && !f.random_sq) continue;
+        auto pairs = make_pairs(f, npairs, rng_for(f), 1e-4, 1e-1, true);
+        NewtonOptions off;
+        off.use_separation_certificate = false;
+        std::mt19937_64 rng_off(7), rng_on(7);  // same motion for both runs
+        const Stats a = run_warm(pairs, off, 2e-4, 1e-4, 20, rng_off);
+        const Stats b = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng_on);
+        std::printf("%-26s %9.0f %7.2f %6.1f%% | %9.0f %7.2f %6.1f%% %6.1f%% | %7.2f%% %9.1e\n", f.name, a.ns,
+                    a.mean_it, 100.0 * a.obb_rate, b.ns, b.mean_it, 100.0 * b.obb_rate,
+                    100.0 * b.certificate_rate, 100.0 * b.contact_rate, b.max_err);
+      }
     }
-    // Candidates of a skin list that do not touch: gap 1e-4..1e-1 d_v along
-    // the constructed normal, DEM-like motion (some pairs close up and touch).
-    // Without the certificate each such call is an OBB test and, when the
-    // boxes overlap, a cold midway solve that proves the separation again.
+    // The batch narrow phase in the regime of issue #4's settled bed: every
+    // body turns ~1e-6 rad and moves ~1e-6 d_v per step, so nearly every
+    // contact takes the carried chord and nearly every separated candidate
+    // its carried gap. The rows above call superquadric_contact() one pair
+    // at a time and move 100x more; this one times run_narrow_phase().
     std::printf(
-        "\n== Separated candidates (gap 1e-4..1e-1 d_v), 20 steps of 2e-4 rad and 1e-4 d_v: separation "
-        "certificate off / on ==\n");
-    std::printf("%-26s %9s %7s %7s | %9s %7s %7s %7s | %8s %9s\n", "family", "off ns", "off it", "OBB",
-                "on ns", "on it", "OBB", "cert", "contact", "warm-cold");
-    for (const auto& f : families) {
-      if (f.base.kind() == geometry::ShapeKind::Sphere && !f.random_sq) continue;
-      auto pairs = make_pairs(f, npairs, rng_for(f), 1e-4, 1e-1, true);
-      NewtonOptions off;
-      off.use_separation_certificate = false;
-      std::mt19937_64 rng_off(7), rng_on(7);  // same motion for both runs
-      const Stats a = run_warm(pairs, off, 2e-4, 1e-4, 20, rng_off);
-      const Stats b = run_warm(pairs, opt, 2e-4, 1e-4, 20, rng_on);
-      std::printf("%-26s %9.0f %7.2f %6.1f%% | %9.0f %7.2f %6.1f%% %6.1f%% | %7.2f%% %9.1e\n", f.name, a.ns,
-                  a.mean_it, 100.0 * a.obb_rate, b.ns, b.mean_it, 100.0 * b.obb_rate,
-                  100.0 * b.certificate_rate, 100.0 * b.contact_rate, b.max_err);
+        "\n== Batch narrow phase, settled-bed-like motion: AR-2 ellipsoids on a jittered lattice (periodic), "
+        "1e-6 rad and 1e-6 d_v per step, carried gaps on ==\n");
+    std::printf("%-26s %9s %9s %10s %10s %8s %8s %9s\n", "family", "cand/part", "cont/part", "ns/cand",
+                "ns/contact", "chord", "gap", "it/cont");
+    for (int rep = 0; rep < 2; ++rep) {
+      std::mt19937_64 rng_bed(99);  // the same bodies and motion in both repetitions
+      std::uniform_real_distribution<double> U(-1.0, 1.0);
+      const geometry::SuperQuadric q = testing::scaled_to_unit_dv(shape(1, 1, 2, 2, 2));
+      const int side = 16, n = side * side * side;
+      const double spacing = 0.95, L = side * spacing;
+      Kokkos::View<Vec3*> x("x", n);
+      Kokkos::View<Quat*> qt("q", n);
+      Kokkos::View<int*> sid("sid", n);
+      Kokkos::View<geometry::SuperQuadric*> shapes("shapes", 1);
+      Kokkos::View<double*> rad("rad", 1), r("r", n);
+      shapes(0) = q;
+      rad(0) = geometry::bounding_radius(q);
+      for (int i = 0; i < n; ++i) {
+        const int a = i % side, b = (i / side) % side, c = i / (side * side);
+        x(i) = {(a + 0.5) * spacing + 0.05 * U(rng_bed), (b + 0.5) * spacing + 0.05 * U(rng_bed),
+                (c + 0.5) * spacing + 0.05 * U(rng_bed)};
+        qt(i) = testing::random_rotation(rng_bed);
+        r(i) = rad(0);
+      }
+      BroadPhaseOptions bo;
+      bo.skin = 0.1;
+      bo.periodic = {true, true, true};
+      bo.hi = {L, L, L};
+      CellListBroadPhase bp(bo);
+      bp.build(x, r);
+      const int np = bp.num_pairs();
+      Kokkos::View<PairState*> st("st", np);
+      Kokkos::View<ContactGeometry*> res("res", np);
+      const PeriodicBox pb{{L, L, L}, {true, true, true}};
+      NarrowPhaseWorkspace ws;
+      ws.carry_gaps = true;
+      ContactCounters total;
+      double elapsed = 0.0;
+      const int warmup = 4, steps = 60;
+      for (int step = 0; step < warmup + steps; ++step) {
+        const auto t0 = Clock::now();
+        const ContactCounters cs =
+            run_narrow_phase(bp.pairs(), np, {x, qt, sid, shapes, rad}, pb, st, res, opt, ws);
+        if (step >= warmup) {
+          elapsed += seconds(t0, Clock::now());
+          total += cs;
+        }
+        for (int i = 0; i < n; ++i) {
+          x(i) += 1e-6 * testing::random_unit(rng_bed);
+          qt(i) = normalized(qt(i) * Quat::from_axis_angle(testing::random_unit(rng_bed), 1e-6));
+        }
+      }
+      const double calls = static_cast<double>(total.pairs);
+      std::printf("%-26s %9.2f %9.2f %10.1f %10.1f %7.1f%% %7.1f%% %9.3f%s\n", "ellipsoid AR 2, batch",
+                  calls / steps / n, static_cast<double>(total.contacts) / steps / n, 1e9 * elapsed / calls,
+                  1e9 * elapsed / static_cast<double>(total.contacts),
+                  100.0 * static_cast<double>(total.carried_chords) / static_cast<double>(total.contacts),
+                  100.0 * static_cast<double>(total.carried_gaps) / calls,
+                  static_cast<double>(total.iterations) / static_cast<double>(total.contacts),
+                  total.failures ? " (failures!)" : "");
     }
-    if (quick) {
+    if (quick || batch_only) {
       std::printf("\n(sink %g)\n", sink);
       Kokkos::finalize();
       return 0;
