@@ -79,7 +79,11 @@ struct NarrowPhaseWorkspace {
 // in `failures`; the caller turns a non-zero count into an error with the
 // pair's ids. Same results, bit for bit, as superquadric_contact() on each
 // pair: pairs beyond their bounding spheres are decided before any rotation
-// is looked at, the others read the workspace's per-particle matrices.
+// is looked at, the others read the workspace's per-particle matrices, and
+// the warm ellipsoid contacts of each block of 16 pairs are solved side by
+// side (ellipsoid_warm_lanes.hpp: the same operations per pair, their
+// dependency chains overlapped; a pair those links leave undecided takes
+// the one-pair path from the start).
 // A pair out of contact (found apart without a solve, or by one) gets only
 // in_contact = false, status and iterations written: its other result
 // fields keep whatever they held (read none of them for a pair out of
