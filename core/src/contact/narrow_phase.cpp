@@ -50,7 +50,8 @@ struct NarrowPhaseKernel {
   Kokkos::View<const double*> travel;          // per particle, when carrying gaps
   bool carry_gaps = false;
   int num_pairs = 0;
-  // The options let the batched warm solve decide what superquadric_contact_into()'s warm polish would.
+  // use_warm_start && use_warm_polish: superquadric_contact_into() would warm-polish a pair in contact, so
+  // the batched links (the start of that polish) may take it.
   bool batch_warm_ellipsoids = false;
   static constexpr int kAhead = 4;  // pairs take ~50-200 ns each: enough to cover a miss
   static constexpr int kBlock = WarmEllipsoidBatch::kCapacity;  // pairs per work item
