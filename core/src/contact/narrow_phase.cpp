@@ -1,6 +1,8 @@
 // Batch driver of the narrow phase (see narrow_phase.hpp).
+#include <sqdem/contact/ellipsoid_warm_lanes.hpp>
 #include <sqdem/contact/narrow_phase.hpp>
 
+#include <new>
 #include <stdexcept>
 
 namespace sqdem::contact {
@@ -16,8 +18,23 @@ KOKKOS_INLINE_FUNCTION void prefetch(const void* address) {
 #endif
 }
 
-// Reduction functor: evaluates one pair and folds its result into the
-// counters (a struct-valued reduction needs init/join).
+// The warm ellipsoid contacts of one block of pairs, solved together at the
+// block's end (ellipsoid_warm_lanes.hpp): pair index, particles and the
+// lane. Lanes are constructed only when a pair takes one (a constructed
+// array would be zero-filled per block); the posed bodies are rebuilt from
+// the particles when the pair is finished (cheaper than carrying them).
+struct WarmEllipsoidBatch {
+  static constexpr int kCapacity = 16;  // = NarrowPhaseKernel::kBlock
+  int count = 0;
+  int pair[kCapacity], first[kCapacity], second[kCapacity];
+  detail::EllipsoidWarmLaneSlot lane[kCapacity];
+};
+
+// Reduction functor: evaluates one block of kBlock consecutive pairs and
+// folds their results into the counters (a struct-valued reduction needs
+// init/join). Pairs are independent (each writes only its own state and
+// result), so the order within a block does not matter: the warm
+// ellipsoid contacts are deferred to the block's end and solved together.
 struct NarrowPhaseKernel {
   using value_type = ContactCounters;
   Kokkos::View<const CandidatePair*> pairs;
@@ -33,9 +50,21 @@ struct NarrowPhaseKernel {
   Kokkos::View<const double*> travel;          // per particle, when carrying gaps
   bool carry_gaps = false;
   int num_pairs = 0;
+  // use_warm_start && use_warm_polish: superquadric_contact_into() would warm-polish a pair in contact, so
+  // the batched links (the start of that polish) may take it.
+  bool batch_warm_ellipsoids = false;
   static constexpr int kAhead = 4;  // pairs take ~50-200 ns each: enough to cover a miss
+  static constexpr int kBlock = WarmEllipsoidBatch::kCapacity;  // pairs per work item
 
-  KOKKOS_INLINE_FUNCTION void operator()(const int k, ContactCounters& c) const {
+  KOKKOS_INLINE_FUNCTION void operator()(const int block, ContactCounters& c) const {
+    WarmEllipsoidBatch batch;
+    const int begin = block * kBlock;
+    const int end = begin + kBlock < num_pairs ? begin + kBlock : num_pairs;
+    for (int k = begin; k < end; ++k) pair(k, c, batch);
+    solve_warm_batch(batch, c);
+  }
+
+  KOKKOS_INLINE_FUNCTION void pair(const int k, ContactCounters& c, WarmEllipsoidBatch& batch) const {
     // Partner j is a random access (particles are stored in insertion
     // order): start loading the data of the pair kAhead places on now, so
     // that its misses overlap this pair's solve instead of stalling it.
@@ -50,10 +79,13 @@ struct NarrowPhaseKernel {
     // A pair in contact last call reads and writes its whole state (normals
     // and midway point on the next cache lines) and its result: its flags,
     // prefetched two pairs ago, say whether to load the rest now.
-    if (k + kAhead / 2 < num_pairs && states(k + kAhead / 2).valid) {
+    // Selected, not branched on: the flag follows no pattern a branch
+    // predictor could learn (a pair apart prefetches its first lines again).
+    if (k + kAhead / 2 < num_pairs) {
       const char* s = reinterpret_cast<const char*>(&states(k + kAhead / 2));
-      prefetch(s + 64);
-      prefetch(s + sizeof(PairState) - 1);
+      const bool valid = states(k + kAhead / 2).valid;
+      prefetch(valid ? s + 64 : s);
+      prefetch(valid ? s + sizeof(PairState) - 1 : s);
       prefetch(&results(k + kAhead / 2));
     }
     const int i = pairs(k).i, j = pairs(k).j;
@@ -89,6 +121,28 @@ struct NarrowPhaseKernel {
       decided(k, (state.has_separation ? kSeparationCertificate : kRejectedByObb) | kCarriedGap, c);
       return;
     }
+    // A warm ellipsoid contact (superquadric_contact_into() would go straight
+    // to its warm polish): to the block's batch, with the start normal and
+    // what the batched links read, before any body is posed.
+    const bool sphere_pair = options.sphere_short_path && qa.kind() == geometry::ShapeKind::Sphere &&
+                             qb.kind() == geometry::ShapeKind::Sphere;
+    if (batch_warm_ellipsoids && closed_form && !sphere_pair && state.valid) {
+      const int l = batch.count++;
+      batch.pair[l] = k;
+      batch.first[l] = i;
+      batch.second[l] = j;
+      detail::EllipsoidWarmLane& L = *new (&batch.lane[l].lane) detail::EllipsoidWarmLane;
+      L.MA = &moment(i);
+      L.MB = &moment(j);
+      L.kA = detail::ellipsoid_min_axis2(qa);
+      L.kB = detail::ellipsoid_min_axis2(qb);
+      L.xa = xa;
+      L.xb = xb;
+      L.n = detail::ellipsoid_warm_start(rotation(i), rotation(j), state);
+      L.has_turn_hessian = state.has_turn_hessian;
+      L.P = state.turn_hessian();
+      return;
+    }
     PosedShape A, B;
     A.shape = qa;
     A.x = xa;
@@ -103,8 +157,6 @@ struct NarrowPhaseKernel {
     // superquadric_contact()'s quick decisions, in its order (spheres take
     // their short path first), here so that a decided pair writes only its
     // result instead of returning a whole ContactGeometry through the call.
-    const bool sphere_pair = options.sphere_short_path && A.shape.kind() == geometry::ShapeKind::Sphere &&
-                             B.shape.kind() == geometry::ShapeKind::Sphere;
     if (!sphere_pair && !state.valid) {
       if (options.use_separation_certificate && state.has_separation) {
         double gap = 0.0;
@@ -131,6 +183,48 @@ struct NarrowPhaseKernel {
     ContactGeometry& g = results(k);  // written in place, not returned and copied
     superquadric_contact_into(A, B, state, solve_options, g);
     c.add(g);
+  }
+
+  // The block's warm ellipsoid contacts: the first links of their warm
+  // polish side by side, then each pair finished as warm_polish_contact()
+  // would finish it; a pair those links leave undecided takes
+  // superquadric_contact_into() from the start. Either way the bits of
+  // superquadric_contact_into() on the pair alone.
+  KOKKOS_INLINE_FUNCTION void solve_warm_batch(WarmEllipsoidBatch& batch, ContactCounters& c) const {
+    if (batch.count == 0) return;
+    detail::ellipsoid_warm_lanes(batch.lane, batch.count, solve_options.polish_tolerance,
+                                 solve_options.polish_accept);
+    for (int l = 0; l < batch.count; ++l) {
+      const int k = batch.pair[l];
+      PairState& state = states(k);
+      ContactGeometry& g = results(k);
+      const detail::EllipsoidWarmLane& L = batch.lane[l].lane;
+      const PosedShape A = posed(batch.first[l], L.xa), B = posed(batch.second[l], L.xb);
+      if (L.out.converged) {
+        // superquadric_contact_into()'s record up to its warm polish, then the polish's end.
+        g.in_contact = false;
+        g.status = kWarmStarted;
+        g.iterations = L.out.iterations;
+        if (detail::ellipsoid_warm_finish(A, B, L.out, L.has_turn_hessian, state, g)) {
+          g.status |= kWarmPolish;
+          c.add(g);
+          continue;
+        }
+      }
+      superquadric_contact_into(A, B, state, solve_options, g);
+      c.add(g);
+    }
+  }
+
+  // Particle q posed at x (its centroid or the nearest periodic image), as pair() poses it.
+  KOKKOS_INLINE_FUNCTION PosedShape posed(const int q, const Vec3& x) const {
+    PosedShape b;
+    b.shape = p.shapes(p.shape_id(q));
+    b.x = x;
+    b.R = rotation(q);
+    b.bounding_radius = p.bounding_radius(p.shape_id(q));
+    if (b.shape.kind() != geometry::ShapeKind::SuperQuadric) b.moment = &moment(q);
+    return b;
   }
 
   // Budget from a certified gap (a lower bound along a unit direction, world
@@ -269,10 +363,12 @@ ContactCounters run_narrow_phase(const Kokkos::View<const CandidatePair*>& pairs
   solve_options.use_separation_certificate = false;
   solve_options.use_obb = false;
   ContactCounters counters;
+  const bool batch_warm = options.use_warm_start && options.use_warm_polish;
+  const int blocks = (num_pairs + NarrowPhaseKernel::kBlock - 1) / NarrowPhaseKernel::kBlock;
   Kokkos::parallel_reduce(
-      "sqdem::contact::narrow_phase", num_pairs,
+      "sqdem::contact::narrow_phase", blocks,
       NarrowPhaseKernel{pairs, particles, box, states, results, options, solve_options, workspace.rotation,
-                        workspace.moment, workspace.travel, workspace.carry_gaps, num_pairs},
+                        workspace.moment, workspace.travel, workspace.carry_gaps, num_pairs, batch_warm},
       counters);
   return counters;
 }
