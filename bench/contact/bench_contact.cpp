@@ -2,6 +2,7 @@
 // iterations, fallback/failure rates, warm vs cold start per shape family,
 // the sphere path, the tolerance/error trade-off, the OBB reject, and the
 // broad phase per particle. Prints tables; never passes or fails on time.
+#include <algorithm>
 #include <sqdem/contact/broad_phase.hpp>
 #include <sqdem/contact/narrow_phase.hpp>
 #include <sqdem/contact/superquadric_contact.hpp>
@@ -180,14 +181,21 @@ int main(int argc, char** argv) {
   // --batch: only the batch narrow-phase table (settled-bed-like motion).
   // --accept X: NewtonOptions::polish_accept of the tables (0 = only the
   // turn <= tolerance rule of the ellipsoid common normal, as before 2026-12-12 14:00).
+  // --max-iterations K: NewtonOptions::max_iterations (per attempt) of every table.
+  // --fallbacks N: only the cold fallback and failure counts over N pairs per family (the
+  // issue's "fewer than 1 in 10^4" needs more pairs than the tables' 4000).
   bool quick = false, batch_only = false;
   int profile = -1;
+  long fallback_pairs = 0;
   NewtonOptions opt;
   for (int i = 1; i < argc; ++i) {
     quick = quick || std::strcmp(argv[i], "--quick") == 0;
     batch_only = batch_only || std::strcmp(argv[i], "--batch") == 0;
     if (std::strcmp(argv[i], "--profile") == 0 && i + 1 < argc) profile = std::atoi(argv[i + 1]);
     if (std::strcmp(argv[i], "--accept") == 0 && i + 1 < argc) opt.polish_accept = std::atof(argv[i + 1]);
+    if (std::strcmp(argv[i], "--fallbacks") == 0 && i + 1 < argc) fallback_pairs = std::atol(argv[i + 1]);
+    if (std::strcmp(argv[i], "--max-iterations") == 0 && i + 1 < argc)
+      opt.max_iterations = std::atoi(argv[i + 1]);
   }
   Kokkos::initialize(argc, argv);
   {
@@ -211,6 +219,29 @@ int main(int argc, char** argv) {
       double ns = 0.0;
       for (int k = 0; k < 10; ++k) ns += run_warm(pairs, opt, 2e-4, 1e-4, 20, rng).ns / 10.0;
       std::printf("%s: warm %.0f ns\n", families[profile].name, ns);
+      Kokkos::finalize();
+      return 0;
+    }
+    if (fallback_pairs > 0) {
+      std::printf("== Cold solves: fallbacks and failures over %ld pairs per family (seed 42 + chunk) ==\n",
+                  fallback_pairs);
+      std::printf("%-26s %10s %10s %10s %12s\n", "family", "pairs", "fallbacks", "failures", "rate");
+      for (const auto& f : families) {
+        if (f.base.kind() == geometry::ShapeKind::Sphere && !f.random_sq) continue;
+        long done = 0;
+        double fallbacks = 0.0, failures = 0.0;
+        for (int chunk = 0; done < fallback_pairs; ++chunk) {
+          std::mt19937_64 chunk_rng(42 + static_cast<std::uint64_t>(chunk));
+          const int n = static_cast<int>(std::min<long>(npairs, fallback_pairs - done));
+          auto pairs = make_pairs(f, n, chunk_rng);
+          const Stats cold = run_cold(pairs, opt);
+          fallbacks += cold.fallback_rate * n;
+          failures += cold.failure_rate * n;
+          done += n;
+        }
+        std::printf("%-26s %10ld %10.0f %10.0f %12.1e\n", f.name, done, fallbacks, failures,
+                    fallbacks / static_cast<double>(done));
+      }
       Kokkos::finalize();
       return 0;
     }

@@ -51,7 +51,10 @@ namespace sqdem::contact {
 
 struct NewtonOptions {
   double tolerance = 1e-10;  // on |grad G_A + lambda grad G_B| / |grad G_A| and |G_A - G_B|
-  int max_iterations = 30;   // per attempt
+  // Per attempt. 50, not 30: cold random mixed-exponent pairs that need 31-50
+  // iterations then converge without the continuation (bench_contact
+  // --fallbacks 100000: 1.3e-4 -> 9e-5 of them fall back; more does not help).
+  int max_iterations = 50;
   int morph_steps = 6;       // continuation stages
   int robust_iterations = 300;
   bool use_obb = true;  // OBB separating-axis reject before Newton
