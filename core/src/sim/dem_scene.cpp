@@ -115,7 +115,9 @@ Schema dem_schema() {
   s.real("rayleigh_fraction", 0.2, "-", "alpha of eq. 22 for the automatic step").range(0.01, 1.0);
   s.real("end_time", std::nullopt, "s", "duration of the main phase").greater_than(0.0);
   s.reals("gravity", 3, std::vector<double>{0.0, 0.0, -9.81}, "m/s^2", "gravitational acceleration");
-  s.real("skin_fraction", 0.25, "-", "neighbour-list skin as a fraction of the largest bounding radius")
+  s.real("skin_fraction", 0.25, "-",
+         "neighbour-list skin as a fraction of the largest volume-equivalent radius d_v / 2 (for spheres their "
+         "radius)")
       .range(0.01, 2.0);
   s.real("delete_below_z", -1e30, "m", "particles whose centre falls below this height are removed");
   s.integer("seed", 12345, "random seed of insertion and orientations");
@@ -367,7 +369,7 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
 
   // Shapes, masses and the Rayleigh time over all groups.
   dem::ShapeTable shapes;
-  double t_rayleigh = INFINITY, largest_bound = 0.0;
+  double t_rayleigh = INFINITY, largest_volume_radius = 0.0;
   for (const Params& g : root.list("particles")) {
     const auto ax = g.reals("semi_axes"), n = g.reals("blockiness");
     const geometry::SuperQuadric q{ax[0], ax[1], ax[2], n[0], n[1]};
@@ -386,7 +388,7 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
     pour.colour = static_cast<int>(g.integer("colour"));
     t_rayleigh = std::min(t_rayleigh,
                           dem::rayleigh_time(dem::rayleigh_diameter(q), mat.density, mat.young, mat.poisson));
-    largest_bound = std::max(largest_bound, props.bounding_radius);
+    largest_volume_radius = std::max(largest_volume_radius, 0.5 * props.dv);
     const Params region = g.section("region");
     pour.request.lower = vec3(region.reals("lower"));
     pour.request.upper = vec3(region.reals("upper"));
@@ -406,7 +408,13 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
   const double alpha = dem_p.real("rayleigh_fraction");
   options.dt = dem_p.real("dt") > 0.0 ? dem_p.real("dt") : alpha * t_rayleigh;
   options.gravity = vec3(dem_p.reals("gravity"));
-  options.skin = dem_p.real("skin_fraction") * largest_bound;
+  // The skin is how far particles may move between rebuilds, so it scales
+  // with their size, d_v / 2, not with the bounding sphere of an elongated
+  // one: a rotation that moves a surface by more expires the list anyway
+  // (CellListBroadPhase::needs_rebuild). For the AR-2 bench bed 0.5 mm
+  // instead of 0.79 mm: 18% fewer candidates, 1.15-1.29 -> 1.40-1.44 M
+  // particle-steps/s, three more rebuilds per 1000 steps (bench/dem/RESULTS.md).
+  options.skin = dem_p.real("skin_fraction") * largest_volume_radius;
   options.box = box;
   options.sort_every_rebuilds = dem_p.integer("sort_every_rebuilds");
   options.sort_min_particles = static_cast<std::size_t>(dem_p.integer("sort_min_particles"));
