@@ -163,6 +163,19 @@ Stats run_warm(std::vector<Pair> pairs, const NewtonOptions& opt, double angle, 
   return s;
 }
 
+// Candidate list (skin 0.1) of bodies at x with bounding radii r in a cube of side L, periodic in all
+// directions.
+CellListBroadPhase periodic_candidates(const Kokkos::View<Vec3*>& x, const Kokkos::View<double*>& r,
+                                       double L) {
+  BroadPhaseOptions bo;
+  bo.skin = 0.1;
+  bo.periodic = {true, true, true};
+  bo.hi = {L, L, L};
+  CellListBroadPhase bp(bo);
+  bp.build(x, r);
+  return bp;
+}
+
 geometry::SuperQuadric shape(double a, double b, double c, double n1, double n2) {
   geometry::SuperQuadric q;
   q.a = a;
@@ -328,12 +341,7 @@ int main(int argc, char** argv) {
         qt(i) = testing::random_rotation(rng_bed);
         r(i) = rad(0);
       }
-      BroadPhaseOptions bo;
-      bo.skin = 0.1;
-      bo.periodic = {true, true, true};
-      bo.hi = {L, L, L};
-      CellListBroadPhase bp(bo);
-      bp.build(x, r);
+      CellListBroadPhase bp = periodic_candidates(x, r, L);
       const int np = bp.num_pairs();
       Kokkos::View<PairState*> st("st", np);
       Kokkos::View<ContactGeometry*> res("res", np);
@@ -412,12 +420,7 @@ int main(int argc, char** argv) {
         qt(i) = testing::random_rotation(rng);
         r(i) = rad(0);
       }
-      BroadPhaseOptions bo;
-      bo.skin = 0.1;
-      bo.periodic = {true, true, true};
-      bo.hi = {box, box, box};
-      CellListBroadPhase bp(bo);
-      bp.build(x, r);
+      CellListBroadPhase bp = periodic_candidates(x, r, box);
       const int np = bp.num_pairs();
       Kokkos::View<PairState*> st("st", np);
       Kokkos::View<ContactGeometry*> res("res", np);
