@@ -438,6 +438,13 @@ KOKKOS_INLINE_FUNCTION int nested_policy_index(const SuperQuadric& q) {
 }
 }  // namespace detail
 
+// The fixed (n1, n2) pairs of the policy switches as X(case, n1, n2), case =
+// nested_policy_index; every dispatch below expands it once (#undef at the end).
+#define SQDEM_FIXED_EXPONENT_PAIRS(X)                                                                  \
+  X(1, 2, 3)                                                                                           \
+  X(2, 2, 4) X(3, 2, 8) X(4, 3, 2) X(6, 3, 4) X(7, 3, 8) X(8, 4, 2) X(9, 4, 3) X(11, 4, 8) X(12, 8, 2) \
+      X(13, 8, 3) X(14, 8, 4)
+
 // Dual nested norm with conjugate exponents m = n/(n-1) (support.hpp):
 //   A = a|nx|, B = b|ny|, C = c|nz|,
 //   tA = A^(1/(n2-1)), tB = B^(1/(n2-1)), S2 = A tA + B tB (= A^m2 + B^m2),
@@ -596,32 +603,12 @@ KOKKOS_INLINE_FUNCTION void nested_support_pair_runtime(const SuperQuadric& qa, 
 // Both exponents in {2, 3, 4, 8} (n1 != n2): FixedPowers, else RuntimePowers.
 KOKKOS_INLINE_FUNCTION NestedSupport nested_support(const SuperQuadric& q, const Vec3& n,
                                                     bool want_curvature) {
-  const int i1 = detail::fixed_exponent_index(q.n1), i2 = detail::fixed_exponent_index(q.n2);
-  switch (i1 >= 0 && i2 >= 0 ? 4 * i1 + i2 : -1) {
-    case 1:
-      return detail::nested_support_with<detail::FixedPowers<2, 3>>(q, n, want_curvature);
-    case 2:
-      return detail::nested_support_with<detail::FixedPowers<2, 4>>(q, n, want_curvature);
-    case 3:
-      return detail::nested_support_with<detail::FixedPowers<2, 8>>(q, n, want_curvature);
-    case 4:
-      return detail::nested_support_with<detail::FixedPowers<3, 2>>(q, n, want_curvature);
-    case 6:
-      return detail::nested_support_with<detail::FixedPowers<3, 4>>(q, n, want_curvature);
-    case 7:
-      return detail::nested_support_with<detail::FixedPowers<3, 8>>(q, n, want_curvature);
-    case 8:
-      return detail::nested_support_with<detail::FixedPowers<4, 2>>(q, n, want_curvature);
-    case 9:
-      return detail::nested_support_with<detail::FixedPowers<4, 3>>(q, n, want_curvature);
-    case 11:
-      return detail::nested_support_with<detail::FixedPowers<4, 8>>(q, n, want_curvature);
-    case 12:
-      return detail::nested_support_with<detail::FixedPowers<8, 2>>(q, n, want_curvature);
-    case 13:
-      return detail::nested_support_with<detail::FixedPowers<8, 3>>(q, n, want_curvature);
-    case 14:
-      return detail::nested_support_with<detail::FixedPowers<8, 4>>(q, n, want_curvature);
+  switch (detail::nested_policy_index(q)) {
+#define SQDEM_CASE(K, N1, N2) \
+  case K:                     \
+    return detail::nested_support_with<detail::FixedPowers<N1, N2>>(q, n, want_curvature);
+    SQDEM_FIXED_EXPONENT_PAIRS(SQDEM_CASE)
+#undef SQDEM_CASE
     default:
       return detail::nested_support_with<detail::RuntimePowers>(q, n, want_curvature);
   }
@@ -645,18 +632,7 @@ KOKKOS_INLINE_FUNCTION void nested_support_pair(const SuperQuadric& qa, const Ve
   case K:                                                                                                    \
     return detail::nested_support_pair_with<detail::FixedPowers<N1, N2>>(qa, na, qb, nb, want_curvature, ra, \
                                                                          rb);
-    SQDEM_NESTED_SUPPORT_PAIR(1, 2, 3)
-    SQDEM_NESTED_SUPPORT_PAIR(2, 2, 4)
-    SQDEM_NESTED_SUPPORT_PAIR(3, 2, 8)
-    SQDEM_NESTED_SUPPORT_PAIR(4, 3, 2)
-    SQDEM_NESTED_SUPPORT_PAIR(6, 3, 4)
-    SQDEM_NESTED_SUPPORT_PAIR(7, 3, 8)
-    SQDEM_NESTED_SUPPORT_PAIR(8, 4, 2)
-    SQDEM_NESTED_SUPPORT_PAIR(9, 4, 3)
-    SQDEM_NESTED_SUPPORT_PAIR(11, 4, 8)
-    SQDEM_NESTED_SUPPORT_PAIR(12, 8, 2)
-    SQDEM_NESTED_SUPPORT_PAIR(13, 8, 3)
-    SQDEM_NESTED_SUPPORT_PAIR(14, 8, 4)
+    SQDEM_FIXED_EXPONENT_PAIRS(SQDEM_NESTED_SUPPORT_PAIR)
 #undef SQDEM_NESTED_SUPPORT_PAIR
     default:
       return detail::nested_support_pair_runtime(qa, na, qb, nb, want_curvature, ra, rb);
@@ -854,32 +830,12 @@ KOKKOS_INLINE_FUNCTION void nested_gauge_pair_runtime(const SuperQuadric& qa, co
 }  // namespace detail
 
 KOKKOS_INLINE_FUNCTION NestedGauge nested_gauge_parts(const SuperQuadric& q, const Vec3& x) {
-  const int i1 = detail::fixed_exponent_index(q.n1), i2 = detail::fixed_exponent_index(q.n2);
-  switch (i1 >= 0 && i2 >= 0 ? 4 * i1 + i2 : -1) {
-    case 1:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<2, 3>>(q, x);
-    case 2:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<2, 4>>(q, x);
-    case 3:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<2, 8>>(q, x);
-    case 4:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<3, 2>>(q, x);
-    case 6:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<3, 4>>(q, x);
-    case 7:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<3, 8>>(q, x);
-    case 8:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<4, 2>>(q, x);
-    case 9:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<4, 3>>(q, x);
-    case 11:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<4, 8>>(q, x);
-    case 12:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<8, 2>>(q, x);
-    case 13:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<8, 3>>(q, x);
-    case 14:
-      return detail::nested_gauge_parts_with<detail::FixedPowers<8, 4>>(q, x);
+  switch (detail::nested_policy_index(q)) {
+#define SQDEM_CASE(K, N1, N2) \
+  case K:                     \
+    return detail::nested_gauge_parts_with<detail::FixedPowers<N1, N2>>(q, x);
+    SQDEM_FIXED_EXPONENT_PAIRS(SQDEM_CASE)
+#undef SQDEM_CASE
     default:
       return detail::nested_gauge_parts_with<detail::RuntimePowers>(q, x);
   }
@@ -900,18 +856,7 @@ KOKKOS_INLINE_FUNCTION void nested_gauge_pair(const SuperQuadric& qa, const Vec3
 #define SQDEM_NESTED_GAUGE_PAIR(K, N1, N2) \
   case K:                                  \
     return detail::nested_gauge_pair_with<detail::FixedPowers<N1, N2>>(qa, xa, qb, xb, ga, gb);
-    SQDEM_NESTED_GAUGE_PAIR(1, 2, 3)
-    SQDEM_NESTED_GAUGE_PAIR(2, 2, 4)
-    SQDEM_NESTED_GAUGE_PAIR(3, 2, 8)
-    SQDEM_NESTED_GAUGE_PAIR(4, 3, 2)
-    SQDEM_NESTED_GAUGE_PAIR(6, 3, 4)
-    SQDEM_NESTED_GAUGE_PAIR(7, 3, 8)
-    SQDEM_NESTED_GAUGE_PAIR(8, 4, 2)
-    SQDEM_NESTED_GAUGE_PAIR(9, 4, 3)
-    SQDEM_NESTED_GAUGE_PAIR(11, 4, 8)
-    SQDEM_NESTED_GAUGE_PAIR(12, 8, 2)
-    SQDEM_NESTED_GAUGE_PAIR(13, 8, 3)
-    SQDEM_NESTED_GAUGE_PAIR(14, 8, 4)
+    SQDEM_FIXED_EXPONENT_PAIRS(SQDEM_NESTED_GAUGE_PAIR)
 #undef SQDEM_NESTED_GAUGE_PAIR
     default:
       return detail::nested_gauge_pair_runtime(qa, xa, qb, xb, ga, gb);
@@ -932,5 +877,7 @@ KOKKOS_INLINE_FUNCTION ShapeFunction nested_gauge(const SuperQuadric& q, const V
           (i == j ? p.D[i] : 0.0) + p.alpha * p.q[i] * p.q[j] - p.rank_one * p.gradient[i] * p.gradient[j];
   return out;
 }
+
+#undef SQDEM_FIXED_EXPONENT_PAIRS
 
 }  // namespace sqdem::geometry
