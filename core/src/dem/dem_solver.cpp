@@ -346,7 +346,9 @@ void DemSolver::delete_fallen(std::vector<std::size_t>& keep) {
 // rebuilds_ (checkpointed), so restarts sort at the same steps. Scenes
 // smaller than sort_min_particles fit in the cache and keep their numbering.
 bool DemSolver::spatial_sort_due() const {
-  return options_.sort_every_rebuilds > 0 && state_.size() >= options_.sort_min_particles &&
+  // Two particles at least: cell_order() reads the first, and one has no order to improve.
+  return options_.sort_every_rebuilds > 0 &&
+         state_.size() >= std::max<std::size_t>(options_.sort_min_particles, 2) &&
          rebuilds_ % options_.sort_every_rebuilds == 0;
 }
 
@@ -355,13 +357,10 @@ std::vector<std::size_t> DemSolver::cell_order() const {
   auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.position);
   auto shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.shape);
   auto bounding = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), shapes_.bounding_radius);
-  Vec3 lo = pos(0), hi = pos(0);
+  Vec3 lo = pos(0);
   double largest = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    for (int d = 0; d < 3; ++d) {
-      lo[d] = std::min(lo[d], pos(i)[d]);
-      hi[d] = std::max(hi[d], pos(i)[d]);
-    }
+    for (int d = 0; d < 3; ++d) lo[d] = std::min(lo[d], pos(i)[d]);
     largest = std::max(largest, bounding(shape(i)));
   }
   const double cell = 2.0 * largest + options_.skin;

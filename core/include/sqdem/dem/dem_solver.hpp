@@ -120,9 +120,8 @@ class DemSolver {
   void rebuild_neighbours(bool may_sort);  // may_sort: not at construction (restarts restore on its order)
   std::vector<std::int64_t> gap_travel_words() const;
   void restore_gap_travel(const io::CheckpointData& checkpoint);
-  void trim_candidates();
-  void extend_pair_arrays(int added);  // after the broad phase appended `added` pairs  // after a build,
-                                       // scenes with non-spheres (candidate_filter.hpp)
+  void trim_candidates();              // after a build, scenes with non-spheres (candidate_filter.hpp)
+  void extend_pair_arrays(int added);  // after the broad phase appended `added` pairs
   void delete_fallen(std::vector<std::size_t>& kept);  // kept: new -> old index, empty if none deleted
   bool spatial_sort_due() const;
   std::vector<std::size_t> cell_order() const;  // new -> old index along a Morton curve of cells
