@@ -11,6 +11,7 @@
 //    trajectory as it was, contact history included.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -210,9 +211,14 @@ TEST(DemDynamics, SuperquadricSphereThroughNewtonEqualsSpherePath) {
 
 TEST(DemDynamics, SettledPackingIsStatic) {
   // 60 ellipsoids settle in a box; afterwards the bed is static: rms speed
-  // far below sqrt(g d) and centres moving less than 1e-4 d_v over a
-  // further 0.1 s.
-  const ContactMaterial m{1500.0, 1.0e6, 0.3, 0.4, 0.5, 0.0};
+  // far below sqrt(g d) and every centre moving less than 1e-4 d_v over a
+  // further 0.1 s. With rolling resistance: a spheroid lying on the floor
+  // has a circular cross-section and, without it, rolls on at constant
+  // speed (rolling without slip dissipates nothing). Without it this seed
+  // left one rolling at 0.9 mm/s, and round-off changes decided whether
+  // the rms stayed under the limit; with mu_r = 0.02, 16 seeds give rms
+  // 1e-11 to 2e-6 m/s, 100x below it.
+  const ContactMaterial m{1500.0, 1.0e6, 0.3, 0.4, 0.5, 0.02};
   const geometry::SuperQuadric shape{0.0015, 0.0015, 0.003, 2, 2};
   std::mt19937_64 rng(7);
   dem::InsertionRequest request{
@@ -231,7 +237,9 @@ TEST(DemDynamics, SettledPackingIsStatic) {
   const double t_ray = dem::rayleigh_time(dem::rayleigh_diameter(shape), m.density, m.young, m.poisson);
   auto s = make_solver(bodies, m, "hertz-mindlin", walls, 0.2 * t_ray, {0, 0, -9.81}, big_box());
   while (s->time() < 1.0) s->step();
-  const Vec3 before = host_position(*s, 0);
+  std::vector<Vec3> before;
+  const int count = static_cast<int>(bodies.size());
+  for (int i = 0; i < count; ++i) before.push_back(host_position(*s, i));
   const double t_settled = s->time();
   while (s->time() < t_settled + 0.1) s->step();
   // Static relative to the free-fall speed over one particle size, sqrt(g d):
@@ -239,7 +247,10 @@ TEST(DemDynamics, SettledPackingIsStatic) {
   const double mass = 1500.0 * 4.0 / 3.0 * M_PI * 0.0015 * 0.0015 * 0.003;
   const double rms = std::sqrt(2.0 * s->translational_energy() / (60 * mass));
   EXPECT_LT(rms, 1e-3 * std::sqrt(9.81 * 0.0038));
-  EXPECT_LT(norm(host_position(*s, 0) - before), 1e-4 * 0.0038);
+  double largest_move = 0.0;
+  for (int i = 0; i < count; ++i)
+    largest_move = std::max(largest_move, norm(host_position(*s, i) - before[static_cast<std::size_t>(i)]));
+  EXPECT_LT(largest_move, 1e-4 * 0.0038);
   EXPECT_EQ(s->counters().failures, 0);
   EXPECT_GT(s->contacts(), 30);  // a packed bed: particles touch each other
 }
