@@ -89,36 +89,36 @@ struct NarrowPhaseKernel {
       prefetch(&results(k + kAhead / 2));
     }
     const int i = pairs(k).i, j = pairs(k).j;
-    const int si = p.shape_id(i), sj = p.shape_id(j);
-    const Vec3 xa = p.position(i);
-    // Nearest periodic image of B relative to A.
-    const Vec3 xb = xa + CellListBroadPhase::minimum_image(p.position(j) - xa, box.length, box.periodic);
-    const double ra = p.bounding_radius(si), rb = p.bounding_radius(sj);
-    if (carry_gaps) prefetch(&travel(j));
-    // superquadric_contact()'s first test, before any shape or rotation is
-    // loaded: most skin-list candidates end here.
-    const double reach = ra + rb;
-    if (norm2(xb - xa) >= reach * reach) {
-      // Written only when it changes (a pair that just left its bounding
-      // spheres): most of these candidates stay apart for many steps, and
-      // a store would dirty the state's cache line every step.
-      PairState& state = states(k);
-      if (state.valid) state.valid = false;
-      decided(k, kConverged, c);
-      return;
-    }
     // The state is updated in place: most pairs read a few of its fields and write fewer.
     PairState& state = states(k);
+    const int si = p.shape_id(i), sj = p.shape_id(j);
     const geometry::SuperQuadric& qa = p.shapes(si);
     const geometry::SuperQuadric& qb = p.shapes(sj);
     const bool closed_form =
         qa.kind() != geometry::ShapeKind::SuperQuadric && qb.kind() != geometry::ShapeKind::SuperQuadric;
     // Carried gap (narrow_phase.hpp): still apart by the last certificate's
     // or OBB axis's gap minus both bodies' travel since; nothing else is
-    // loaded. Counted as the test that set the budget would be (a pair's
-    // separation direction is only dropped once its certificate fails).
+    // loaded, not even the positions (about 4 in 10 candidates of a settled
+    // bed end here). Counted as the test that set the budget would be (a
+    // pair's separation direction is only dropped once its certificate
+    // fails). A budget is a lower bound of the gap whatever the centres'
+    // distance, so this may run before the bounding-sphere test.
     if (carry_gaps && closed_form && !state.valid && travel(i) + travel(j) < state.gap_budget) {
       decided(k, (state.has_separation ? kSeparationCertificate : kRejectedByObb) | kCarriedGap, c);
+      return;
+    }
+    const Vec3 xa = p.position(i);
+    // Nearest periodic image of B relative to A.
+    const Vec3 xb = xa + CellListBroadPhase::minimum_image(p.position(j) - xa, box.length, box.periodic);
+    const double ra = p.bounding_radius(si), rb = p.bounding_radius(sj);
+    // superquadric_contact()'s first test, before any rotation is loaded.
+    const double reach = ra + rb;
+    if (norm2(xb - xa) >= reach * reach) {
+      // Written only when it changes (a pair that just left its bounding
+      // spheres): most of these candidates stay apart for many steps, and
+      // a store would dirty the state's cache line every step.
+      if (state.valid) state.valid = false;
+      decided(k, kConverged, c);
       return;
     }
     // A warm ellipsoid contact (superquadric_contact_into() would go straight
