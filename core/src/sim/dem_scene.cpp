@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -115,9 +116,10 @@ Schema dem_schema() {
   s.real("rayleigh_fraction", 0.2, "-", "alpha of eq. 22 for the automatic step").range(0.01, 1.0);
   s.real("end_time", std::nullopt, "s", "duration of the main phase").greater_than(0.0);
   s.reals("gravity", 3, std::vector<double>{0.0, 0.0, -9.81}, "m/s^2", "gravitational acceleration");
-  s.real("skin_fraction", 0.25, "-",
-         "neighbour-list skin as a fraction of the largest volume-equivalent radius d_v / 2 (for spheres their "
-         "radius)")
+  s.real(
+       "skin_fraction", 0.25, "-",
+       "neighbour-list skin as a fraction of the largest volume-equivalent radius d_v / 2 (for spheres their "
+       "radius)")
       .range(0.01, 2.0);
   s.real("delete_below_z", -1e30, "m", "particles whose centre falls below this height are removed");
   s.integer("seed", 12345, "random seed of insertion and orientations");
@@ -127,6 +129,12 @@ Schema dem_schema() {
       .at_least(0);
   s.integer("sort_min_particles", 1024, "scenes with fewer particles are never renumbered").at_least(0);
   s.section("settle", settle_schema(), "settling before the main phase").default_value = "{}";
+  s.string("initial_state", std::nullopt,
+           "start the main phase from the particles of a checkpoint instead of inserting and settling them "
+           "(a bed settled once, reused by several runs): a checkpoint file, or a run directory, whose "
+           "checkpoint at the start of its main phase is taken. The deck's particle groups must describe "
+           "the same shapes and materials; the gas starts afresh")
+      .required = false;
   return s;
 }
 
@@ -138,8 +146,8 @@ Schema output_schema() {
          "interval of particle snapshots (HDF5 + particles.xmf for ParaView) in the main phase; 0 = none")
       .at_least(0.0);
   s.real("checkpoint_interval", 0.0, "s",
-         "interval of checkpoints in the main phase (also one at its end); 0 = none. SIGINT/SIGTERM always "
-         "write one and stop")
+         "interval of checkpoints in the main phase (also one at its start, the settled bed, and one at its "
+         "end); 0 = none. SIGINT/SIGTERM always write one and stop")
       .at_least(0.0);
   return s;
 }
@@ -334,7 +342,58 @@ void build_gas(const Params& root, Registry& registry, const Box& box, double de
   scene.drag = registry.create<DragLaw>("drag", cp.section("drag"));
 }
 
-Scene build_scene(const Params& root, Registry& registry, const io::CheckpointData* restart) {
+// A bed saved by another run (dem.initial_state) must be made of the deck's
+// particles: every particle's shape and material exist and its mass is the
+// deck's density times the shape's volume (a changed semi-axis or density is
+// refused, not run on quietly).
+void check_initial_state(const dem::ParticleState& particles, const dem::ShapeTable& shapes,
+                         const std::vector<ContactMaterial>& materials, const Params& dem_p) {
+  auto shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), particles.shape);
+  auto material = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), particles.material);
+  auto mass = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), particles.mass);
+  auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), particles.id);
+  for (std::size_t i = 0; i < particles.size(); ++i) {
+    const std::string who = dem_p.where("initial_state") + ": particle id " + std::to_string(id(i));
+    if (shape(i) < 0 || static_cast<std::size_t>(shape(i)) >= shapes.shapes.size() || material(i) < 0 ||
+        static_cast<std::size_t>(material(i)) >= materials.size())
+      throw ParamError(who + " has shape " + std::to_string(shape(i)) + " and material " +
+                       std::to_string(material(i)) + ", which the deck's particle groups and materials lack");
+    const double expected = materials[static_cast<std::size_t>(material(i))].density *
+                            shapes.properties[static_cast<std::size_t>(shape(i))].volume;
+    if (std::abs(mass(i) - expected) > 1e-9 * expected)
+      throw ParamError(who + " has mass " + io::CsvWriter::number(mass(i)) + " kg, the deck's group gives " +
+                       io::CsvWriter::number(expected) +
+                       " kg: the checkpoint holds other particles (semi_axes or density changed?)");
+  }
+}
+
+// The checkpoint a run directory's main phase started from (its lowest step),
+// or the file itself.
+std::filesystem::path initial_state_file(const Params& dem_p) {
+  const std::filesystem::path given = dem_p.string("initial_state");
+  if (std::filesystem::is_regular_file(given)) return given;
+  if (!std::filesystem::is_directory(given))
+    throw ParamError(dem_p.where("initial_state") + ": '" + given.string() +
+                     "' is neither a checkpoint file nor a run directory");
+  std::optional<std::filesystem::path> first;
+  long first_step = 0;
+  const auto dir = given / "checkpoints";
+  if (std::filesystem::is_directory(dir))
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      long step = 0;
+      if (std::sscanf(name.c_str(), "checkpoint_%ld.h5", &step) != 1) continue;
+      if (!first || step < first_step) first = e.path(), first_step = step;
+    }
+  if (!first)
+    throw ParamError(
+        dem_p.where("initial_state") + ": no checkpoint in " + dir.string() +
+        " (a run writes one at the start of its main phase when output.checkpoint_interval > 0)");
+  return *first;
+}
+
+Scene build_scene(const Params& root, Registry& registry, const io::CheckpointData* restart,
+                  const io::CheckpointData* settled) {
   Scene scene;
   if (!root.has("domain"))
     throw ParamError(root.where() + ": a deck with particles needs a 'domain' section");
@@ -443,6 +502,21 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
     scene.solver->set_clock(restart->time, restart->step);
     std::istringstream rng(restart->rng_state);
     rng >> scene.rng;
+    return scene;
+  }
+  if (settled) {
+    // A settled bed from another run: its particles and contact history, its
+    // clock; nothing is inserted.
+    check_initial_state(settled->particles, shapes, materials, dem_p);
+    for (auto& pour : scene.pours) pour.remaining = 0;
+    auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), settled->particles.id);
+    for (std::size_t i = 0; i < ids.extent(0); ++i)
+      scene.next_id = std::max<std::int64_t>(scene.next_id, ids(i) + 1);
+    auto law = registry.create<ContactLaw>("contact", root.section("contact"));
+    scene.solver = std::make_unique<dem::DemSolver>(settled->particles, shapes, materials, std::move(law),
+                                                    walls, options);
+    scene.solver->restore_history(*settled);
+    scene.solver->set_clock(settled->time, settled->step);
     return scene;
   }
 
@@ -621,13 +695,24 @@ struct PreparedDemScene {
   Scene scene;
   std::vector<std::unique_ptr<Observer>> observers;
   std::optional<io::CheckpointData> restart;
+  std::optional<io::CheckpointData> initial;  // dem.initial_state: a bed settled by another run
 };
 
 std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry& registry,
                                                     const std::string& restart_from) {
   auto prepared = std::make_shared<PreparedDemScene>();
   if (!restart_from.empty()) prepared->restart = io::read_checkpoint(restart_from);
-  prepared->scene = build_scene(root, registry, prepared->restart ? &*prepared->restart : nullptr);
+  const Params dem_p = root.section("dem");
+  if (!prepared->restart && dem_p.has("initial_state")) {
+    const auto file = initial_state_file(dem_p);
+    try {
+      prepared->initial = io::read_checkpoint(file);
+    } catch (const std::exception& e) {
+      throw ParamError(dem_p.where("initial_state") + ": " + e.what());
+    }
+  }
+  prepared->scene = build_scene(root, registry, prepared->restart ? &*prepared->restart : nullptr,
+                                prepared->initial ? &*prepared->initial : nullptr);
   const auto observers = root.list("observers");
   for (const Params& o : observers) {
     prepared->observers.push_back(registry.create<Observer>("observer", o));
@@ -688,7 +773,12 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   double settle_time = 0.0;
   std::size_t pending = 0;
   for (const auto& p : scene.pours) pending += p.remaining;
-  if (!restarting && (pending > 0 || settle.boolean("enabled"))) {
+  if (prepared.initial) {
+    settle_time = solver.time();
+    log.line("settled bed from " + dem_p.string("initial_state") + ": " +
+             std::to_string(solver.state().size()) + " particles at t = " + fixed(settle_time, 4) +
+             " s, rms speed " + io::CsvWriter::number(rms_speed(solver)) + " m/s");
+  } else if (!restarting && (pending > 0 || settle.boolean("enabled"))) {
     double next_check = settle.real("check_interval");
     const double max_time = settle.real("max_time");
     double settle_start = INFINITY;
@@ -845,6 +935,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
         next_sample[k] += observers[k]->interval();
       }
   };
+  // The bed the main phase starts from (the settled bed): a restart point
+  // before the first interval, and the dem.initial_state of other runs.
+  if (!restarting && checkpoint_interval > 0.0)
+    log.line("checkpoint at the start of the main phase " + write_checkpoint(0).string());
   if (!restarting) sample_due();
   const auto main_start = Clock::now();
   // One main step: a DEM step, or a coupled step (one gas step and its DEM sub-steps).
