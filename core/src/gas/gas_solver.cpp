@@ -671,6 +671,13 @@ void GasSolver::set_voidage(const std::vector<double>& e) {
 void GasSolver::reset_voidage(const std::vector<double>& e) {
   set_voidage(e);
   impl_->eps_old.v = impl_->eps.v;
+  // A superficial inlet's face velocity is U / eps: refill the ghosts with the
+  // new voidage, so the state before the first step (what observers see at
+  // t = 0, e.g. the inlet flux) already carries the inlet's superficial velocity.
+  Impl& m = *impl_;
+  m.fill(m.eps, Kind::scalar, 0, m.t);
+  m.fill(m.eps_old, Kind::scalar, 0, m.t);
+  m.fill_velocity(m.t);
 }
 void GasSolver::set_momentum_source(const std::vector<Vec3>& f) {
   Impl& m = *impl_;

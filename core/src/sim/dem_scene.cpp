@@ -714,11 +714,23 @@ std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry
   prepared->scene = build_scene(root, registry, prepared->restart ? &*prepared->restart : nullptr,
                                 prepared->initial ? &*prepared->initial : nullptr);
   const auto observers = root.list("observers");
+  // Observers are sampled after whole main steps (a coupled step in a CFD-DEM
+  // scene): a shorter interval could not be kept, and would quietly change
+  // what the observer averages.
+  const Scene& scene = prepared->scene;
+  const double main_dt = scene.gas ? scene.gas->options().dt : scene.solver->dt();
   for (const Params& o : observers) {
     prepared->observers.push_back(registry.create<Observer>("observer", o));
-    if (prepared->observers.back()->needs_gas() && !prepared->scene.gas)
+    const Observer& made = *prepared->observers.back();
+    if (made.needs_gas() && !scene.gas)
       throw ParamError(o.where("model") + ": observer '" + o.string("model") +
                        "' samples the gas phase, but the deck has no 'gas' section");
+    if (made.interval() < main_dt * (1.0 - 1e-9))
+      throw ParamError((o.has("every") ? o.where("every") : o.where()) + ": observer '" + made.name() +
+                       "' samples every " + io::CsvWriter::number(made.interval()) + " s, shorter than the " +
+                       (scene.gas ? "gas step" : "DEM step") + " " + io::CsvWriter::number(main_dt) +
+                       " s after which observers are sampled" +
+                       (o.string("model") == "dispersion" ? " (and so is its displacement window)" : ""));
   }
   return prepared;
 }
