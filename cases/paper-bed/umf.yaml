@@ -59,7 +59,10 @@ gas:
     z_max: {type: outlet, pressure: 0}
   time: {dt: 2.0e-4}
 coupling:
-  drag: {model: holzer-sommerfeld, voidage_form: paper}
+  # Eq. 14 read as Di Felice (1994) wrote it (exponent m = 2): with the
+  # exponent as printed (m = 1) the ramp finds U_mf 40% below the paper's
+  # (README.md, "Which reading of eq. 14").
+  drag: {model: holzer-sommerfeld, voidage_form: di-felice-1994}
 observers:
   # Lower probe in the first cell above the distributor, upper one above the
   # settled bed (~0.32 m) and below any surface the ramp lifts it to.

@@ -15,9 +15,16 @@ sqdem_add_test(coupling_fluidized_plateau SOURCES test_fluidized_plateau.cpp
   LIBRARIES nlohmann_json::nlohmann_json LABELS verification)
 sqdem_add_test(coupling_umf_ramp SOURCES test_umf_ramp.cpp LIBRARIES nlohmann_json::nlohmann_json
   LABELS verification)
+# The paper's bed, reduced: the shipped decks of cases/paper-bed on a narrow
+# periodic slice (2000 ellipsoids; about 4 minutes on one core).
+sqdem_add_test(paper_bed_slice SOURCES test_paper_bed_slice.cpp LIBRARIES nlohmann_json::nlohmann_json
+  LABELS verification)
+target_compile_definitions(test_paper_bed_slice PRIVATE SQDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # Plugins the decks and tests load from the build tree.
 set(_coupling_plugins sqdem_drag_holzer_sommerfeld sqdem_drag_gidaspow sqdem_contact_hertz_mindlin
-  sqdem_observer_pressure_probes sqdem_observer_umf_ramp)
-foreach(t coupling_packed_bed coupling_terminal_velocity coupling_umf_ramp coupling_fluidized_plateau)
+  sqdem_observer_pressure_probes sqdem_observer_umf_ramp sqdem_observer_time_average sqdem_observer_lacey
+  sqdem_observer_dispersion sqdem_observer_bed_height)
+foreach(t coupling_packed_bed coupling_terminal_velocity coupling_umf_ramp coupling_fluidized_plateau
+    paper_bed_slice)
   add_dependencies(test_${t} ${_coupling_plugins})
 endforeach()
