@@ -482,12 +482,14 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
 
   if (root.has("gas")) build_gas(root, registry, box, options.dt, scene);
 
-  if (restart) {
-    // Checkpoints are written in the main phase, after every pour. The
-    // solver's constructor recomputes forces and history; both are put back
-    // from the checkpoint so the continuation is bit for bit.
+  // A restart, or a settled bed from another run (dem.initial_state): the
+  // checkpoint's particles, contact history and clock; nothing is inserted.
+  // The solver's constructor recomputes forces and history; both are put
+  // back from the checkpoint so the continuation is bit for bit.
+  if (const io::CheckpointData* from = restart ? restart : settled) {
+    if (settled) check_initial_state(settled->particles, shapes, materials, dem_p);
     for (auto& pour : scene.pours) pour.remaining = 0;
-    dem::ParticleState saved = restart->particles;
+    const dem::ParticleState& saved = from->particles;
     Kokkos::View<Vec3*> force("force", saved.size()), torque("torque", saved.size());
     Kokkos::deep_copy(force, saved.force);
     Kokkos::deep_copy(torque, saved.torque);
@@ -498,25 +500,12 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
     scene.solver = std::make_unique<dem::DemSolver>(saved, shapes, materials, std::move(law), walls, options);
     Kokkos::deep_copy(scene.solver->state().force, force);
     Kokkos::deep_copy(scene.solver->state().torque, torque);
-    scene.solver->restore_history(*restart);
-    scene.solver->set_clock(restart->time, restart->step);
-    std::istringstream rng(restart->rng_state);
-    rng >> scene.rng;
-    return scene;
-  }
-  if (settled) {
-    // A settled bed from another run: its particles and contact history, its
-    // clock; nothing is inserted.
-    check_initial_state(settled->particles, shapes, materials, dem_p);
-    for (auto& pour : scene.pours) pour.remaining = 0;
-    auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), settled->particles.id);
-    for (std::size_t i = 0; i < ids.extent(0); ++i)
-      scene.next_id = std::max<std::int64_t>(scene.next_id, ids(i) + 1);
-    auto law = registry.create<ContactLaw>("contact", root.section("contact"));
-    scene.solver = std::make_unique<dem::DemSolver>(settled->particles, shapes, materials, std::move(law),
-                                                    walls, options);
-    scene.solver->restore_history(*settled);
-    scene.solver->set_clock(settled->time, settled->step);
+    scene.solver->restore_history(*from);
+    scene.solver->set_clock(from->time, from->step);
+    if (restart) {
+      std::istringstream rng(restart->rng_state);
+      rng >> scene.rng;
+    }
     return scene;
   }
 
