@@ -26,7 +26,9 @@ endforeach()
 install(TARGETS sqdem_core sqdem_kokkos EXPORT sqdemTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/sqdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+# Only the plugin API is installed (docs/plugins.md); everything else in
+# include/sqdem is internal to the core and its in-tree plugins.
+install(DIRECTORY include/sqdem/plugin DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sqdem
   FILES_MATCHING PATTERN "*.hpp")
 install(FILES "${PROJECT_BINARY_DIR}/include/sqdem/version.hpp"
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sqdem)

@@ -1,18 +1,3 @@
 #pragma once
-// Base of every runtime-selected model; the category interfaces
-// (DragLaw, ...) derive from it. Their key functions live in the core so
-// that dynamic_cast works across plugin libraries.
-#include "sqdem/params.hpp"
-#include "sqdem/schema.hpp"
-
-namespace sqdem {
-
-class Model {
- public:
-  virtual ~Model();
-  Model() = default;
-  Model(const Model&) = delete;
-  Model& operator=(const Model&) = delete;
-};
-
-}  // namespace sqdem
+// Moved to the plugin API (sqdem/plugin/); this path stays for in-tree code.
+#include "sqdem/plugin/model.hpp"

@@ -12,6 +12,7 @@
 // out either way. Geometry and kinematics expressions are those of
 // contact_laws/contact_kinematics.hpp, which the fused kernels use too.
 #include "sqdem/contact_laws/contact_kinematics.hpp"
+#include "sqdem/plugin/candidate_pair.hpp"
 
 namespace sqdem::dem::detail {
 

@@ -1,7 +1,7 @@
 // Stokes' law (C_D0 = 24/Re) with the Di Felice voidage function: the
 // smallest complete drag plugin, written only against installed headers.
-#include <sqdem/drag/di_felice_law.hpp>
-#include <sqdem/registry.hpp>
+#include <sqdem/plugin/di_felice_law.hpp>
+#include <sqdem/plugin/registration.hpp>
 
 namespace {
 

@@ -9,16 +9,14 @@
 // provably more than a skin apart (candidate_filter.hpp) and then asks the
 // rotation-aware needs_rebuild(), which also counts how far a rotation since
 // the build has moved each particle's surface.
-#include <sqdem/math/vec3.hpp>
+#include <sqdem/plugin/candidate_pair.hpp>
+#include <sqdem/plugin/periodic_box.hpp>
+#include <sqdem/plugin/vec3.hpp>
 
 #include <Kokkos_Core.hpp>
 #include <array>
 
 namespace sqdem::contact {
-
-struct CandidatePair {
-  int i = 0, j = 0;  // particle indices, i < j
-};
 
 struct BroadPhaseOptions {
   double skin = 0.0;  // [m], >= 0
@@ -133,19 +131,11 @@ class CellListBroadPhase {
   int builds() const { return builds_; }
   std::array<int, 3> cells_per_direction() const { return ncell_; }
 
-  // Separation vector x_j - x_i under the minimum-image convention,
-  // d - L round(d / L). Within half a box round() is 0 and d - L * 0 == d
-  // exactly, so the division and the libm call (not inlined) are skipped for
-  // |d| < 0.4999 L, where d / L < 0.5 for certain: the same bits, at a
-  // comparison instead of ~2 divisions per pair (most pairs are close).
+  // Separation vector x_j - x_i under the minimum-image convention
+  // (contact::minimum_image, plugin/periodic_box.hpp).
   KOKKOS_INLINE_FUNCTION static Vec3 minimum_image(Vec3 d, const Vec3& length,
                                                    const Kokkos::Array<bool, 3>& periodic) {
-    for (int k = 0; k < 3; ++k)
-      if (periodic[k] && !(std::fabs(d[k]) < 0.4999 * length[k])) {
-        const double r = d[k] / length[k];
-        if (!(r < 0.5 && r > -0.5)) d[k] -= length[k] * std::round(r);
-      }
-    return d;
+    return contact::minimum_image(d, length, periodic);
   }
   Vec3 box_length() const { return length_; }
   // Positions at the last build (what needs_rebuild() compares against).

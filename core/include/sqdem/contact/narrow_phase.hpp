@@ -24,13 +24,6 @@ struct NarrowPhaseParticles {
   Kokkos::View<const double*> bounding_radius;  // per shape: geometry::bounding_radius
 };
 
-// Periodic box for the minimum image of x_B - x_A (directions not periodic
-// are left alone).
-struct PeriodicBox {
-  Vec3 length;
-  Kokkos::Array<bool, 3> periodic{false, false, false};
-};
-
 // Per-particle products of the orientation that every pair of a particle
 // would otherwise rebuild: the rotation matrix and, for ellipsoids and
 // spheres, M = R diag(a^2, b^2, c^2) R^T of the closed-form ellipsoid

@@ -12,34 +12,11 @@
 //   support.hpp         support function h(n), support point, parametric surface
 //   bounds.hpp          bounding radius, oriented-bounding-box half extents
 // Host-side validation and integral properties: shape_properties.hpp.
-#include <sqdem/math/vec3.hpp>
+// The struct itself is plugin API (plugin/superquadric_shape.hpp); it comes
+// first, so that the function headers, which include this file, see it.
+#include <sqdem/plugin/superquadric_shape.hpp>
+#include <sqdem/plugin/vec3.hpp>
 
-namespace sqdem::geometry {
-
-enum class ShapeKind : int { Sphere = 0, Ellipsoid = 1, SuperQuadric = 2 };
-
-// Supported blockiness range. Below 2 the shape is not smooth-convex (the
-// Hessian of f blows up on the axes); above 20 the edges are so sharp that
-// Newton contact solves and the quadratures lose accuracy. validate_shape()
-// enforces it.
-inline constexpr double kMinBlockiness = 2.0;
-inline constexpr double kMaxBlockiness = 20.0;
-
-struct SuperQuadric {
-  double a = 1.0, b = 1.0, c = 1.0;  // semi-axes [m]
-  double n1 = 2.0, n2 = 2.0;         // blockiness exponents [-]
-
-  // The fastest code path this shape may take.
-  KOKKOS_INLINE_FUNCTION ShapeKind kind() const {
-    if (n1 == 2.0 && n2 == 2.0) return (a == b && b == c) ? ShapeKind::Sphere : ShapeKind::Ellipsoid;
-    return ShapeKind::SuperQuadric;
-  }
-};
-
-}  // namespace sqdem::geometry
-
-// After the struct: the function headers include this file first, so either
-// include order sees SuperQuadric defined.
 #include <sqdem/geometry/bounds.hpp>
 #include <sqdem/geometry/inside_outside.hpp>
 #include <sqdem/geometry/support.hpp>
