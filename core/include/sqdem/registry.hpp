@@ -13,28 +13,12 @@
 #include <vector>
 
 #include "sqdem/deck.hpp"
-#include "sqdem/model.hpp"
-#include "sqdem/plugin_abi.hpp"
+#include "sqdem/plugin/registration.hpp"
 
 namespace sqdem {
 
 struct RegistryError : std::runtime_error {
   using std::runtime_error::runtime_error;
-};
-
-struct ModelInfo {
-  std::string category;
-  std::string name;
-  Schema schema;
-  std::function<std::unique_ptr<Model>(const Params&)> create;
-  std::string library;  // path of the library that provided it ("" if built in)
-};
-
-// What a plugin's registration function receives.
-class Registrar {
- public:
-  virtual ~Registrar() = default;
-  virtual void add(ModelInfo info) = 0;
 };
 
 class Registry : public ModelResolver, private Registrar {
@@ -43,9 +27,14 @@ class Registry : public ModelResolver, private Registrar {
   // <directory of libsqdem_core>/sqdem/plugins, which is the build tree's
   // lib/sqdem/plugins or the install prefix's.
   static std::vector<std::filesystem::path> default_search_path();
+  // The same; an SQDEM_PLUGIN_PATH entry that does not exist or is not a
+  // folder adds a warning (it stays in the path: it may appear later).
+  static std::vector<std::filesystem::path> default_search_path(std::vector<std::string>& warnings);
   explicit Registry(std::vector<std::filesystem::path> search_path = default_search_path());
-  // The process-wide registry used by the application.
+  // The process-wide registry used by the application; the search path's
+  // warnings go to standard error when it is made.
   static Registry& global();
+  const std::vector<std::string>& search_path_warnings() const { return search_path_warnings_; }
 
   const std::vector<std::filesystem::path>& search_path() const { return search_path_; }
   // Categories known to the core, whether or not a plugin of it is installed.
@@ -66,6 +55,9 @@ class Registry : public ModelResolver, private Registrar {
  private:
   void add(ModelInfo info) override;
   std::filesystem::path find_library(const std::string& category, const std::string& name) const;
+  const ModelInfo& load(const std::string& category, const std::string& name,
+                        const std::filesystem::path& library);
+  std::vector<std::string> search_path_warnings_;
   std::vector<std::filesystem::path> search_path_;
   std::map<std::pair<std::string, std::string>, ModelInfo> models_;
   std::string loading_;  // library being loaded, recorded in ModelInfo::library
@@ -75,7 +67,15 @@ template <class Interface>
 std::unique_ptr<Interface> Registry::create(const std::string& category, const Params& params) {
   const std::string name = params.string("model");
   const ModelInfo& info = get(category, name);
-  std::unique_ptr<Model> model = info.create(params);
+  std::unique_ptr<Model> model;
+  try {
+    model = info.create(params);
+  } catch (const ParamError&) {
+    throw;  // located by the model itself
+  } catch (const std::exception& e) {
+    // A constructor that rejects its parameters without saying where.
+    throw ParamError(params.where() + ": " + category + " model '" + name + "': " + e.what());
+  }
   auto* typed = dynamic_cast<Interface*>(model.get());
   if (typed == nullptr)
     throw RegistryError("model '" + name + "' from " + info.library + " does not implement the " + category +
@@ -84,29 +84,4 @@ std::unique_ptr<Interface> Registry::create(const std::string& category, const P
   return std::unique_ptr<Interface>(typed);
 }
 
-// Builds the ModelInfo of a class with `static Schema schema()` and a
-// constructor taking `const Params&`.
-template <class T>
-ModelInfo make_model_info(const char* category, const char* name) {
-  ModelInfo info;
-  info.category = category;
-  info.name = name;
-  info.schema = T::schema();
-  info.create = [](const Params& p) -> std::unique_ptr<Model> { return std::make_unique<T>(p); };
-  return info;
-}
-
 }  // namespace sqdem
-
-// One registration line per plugin source file:
-//   SQDEM_PLUGIN(drag, "holzer-sommerfeld", HolzerSommerfeldDrag)
-// The category is a bare word (drag, contact, observer).
-#define SQDEM_PLUGIN(CATEGORY, NAME, CLASS)                                                            \
-  static void sqdem_register_models_(sqdem::Registrar& registrar) {                                    \
-    registrar.add(sqdem::make_model_info<CLASS>(#CATEGORY, NAME));                                     \
-  }                                                                                                    \
-  extern "C" __attribute__((visibility("default"))) const sqdem::PluginRecord* sqdem_plugin_record() { \
-    static const sqdem::PluginRecord record{sqdem::PluginAbi::current(), #CATEGORY, NAME,              \
-                                            &sqdem_register_models_};                                  \
-    return &record;                                                                                    \
-  }

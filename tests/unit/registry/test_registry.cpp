@@ -1,5 +1,6 @@
 // Plugin registry: finds plugins by name on its search path, refuses
-// libraries with another ABI, reports dlopen failures with dlerror().
+// libraries with another ABI from their ELF record before loading them,
+// refuses names that are paths, warns about bad search-path entries.
 #include <gtest/gtest.h>
 
 #include "sqdem/drag/drag_law.hpp"
@@ -47,12 +48,46 @@ TEST(Registry, AbiMismatchIsRefused) {
       << message;
 }
 
-TEST(Registry, DlopenFailureCarriesDlerror) {
+TEST(Registry, PluginWithoutAbiSectionIsRefused) {
+  sqdem::Registry r({SQDEM_BAD_PLUGIN_DIR});
+  const std::string message = failure(r, "no-abi-section");
+  EXPECT_NE(message.find("it has no sqdem ABI record (section .sqdem_plugin_abi)"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("rebuild it against this sqdem"), std::string::npos) << message;
+}
+
+TEST(Registry, NonLibraryFileIsRefusedBeforeDlopen) {
   sqdem::Registry r({SQDEM_BAD_PLUGIN_DIR});
   const std::string message = failure(r, "corrupt");
   EXPECT_NE(message.find("cannot load drag model 'corrupt'"), std::string::npos) << message;
   EXPECT_NE(message.find("sqdem-drag-corrupt.so"), std::string::npos) << message;
-  EXPECT_NE(message.find("invalid ELF header"), std::string::npos) << message;  // dlerror()'s words
+  EXPECT_NE(message.find("the file is not a shared library (no ELF header)"), std::string::npos) << message;
+}
+
+TEST(Registry, ModelNamesArePlainNames) {
+  sqdem::Registry r({SQDEM_BAD_PLUGIN_DIR});
+  for (const std::string name : {"../drag/abi-mismatch", "a/b", "..", ".hidden", ""}) {
+    const std::string message = failure(r, name);
+    EXPECT_NE(message.find("drag model name '" + name + "' is not a plain name"), std::string::npos)
+        << message;
+  }
+}
+
+TEST(Registry, LibstdcxxConfigurationMismatchSaysWhatToRebuild) {
+  const sqdem::PluginAbi core = sqdem::PluginAbi::current();
+  sqdem::PluginAbi plugin = core;
+  EXPECT_EQ(core.mismatch(plugin), "");
+  plugin.libstdcxx_checks = 1 - core.libstdcxx_checks;  // same layouts: accepted
+  EXPECT_EQ(core.mismatch(plugin), "");
+  plugin.cxx11_abi = 1 - core.cxx11_abi;
+  plugin.libstdcxx_debug = 1 - core.libstdcxx_debug;
+  const std::string message = core.mismatch(plugin);
+  EXPECT_NE(message.find("libstdc++ dual ABI: the plugin was built with _GLIBCXX_USE_CXX11_ABI=" +
+                         std::to_string(plugin.cxx11_abi)),
+            std::string::npos)
+      << message;
+  EXPECT_NE(message.find("libstdc++ debug mode: the plugin was built with"), std::string::npos) << message;
+  EXPECT_NE(message.find("rebuild the plugin"), std::string::npos) << message;
 }
 
 TEST(Registry, SearchPathEnvironmentComesFirst) {
@@ -63,6 +98,19 @@ TEST(Registry, SearchPathEnvironmentComesFirst) {
   EXPECT_EQ(path[0], "/nonexistent/a");
   EXPECT_EQ(path[1], "/nonexistent/b");
   EXPECT_EQ(path[2].filename(), "plugins");
+}
+
+TEST(Registry, BadSearchPathEntriesAreWarnings) {
+  const std::string file = std::string(SQDEM_BAD_PLUGIN_DIR) + "/sqdem-drag-corrupt.so";
+  setenv("SQDEM_PLUGIN_PATH", ("/nonexistent/a:" + file + ":" + SQDEM_BAD_PLUGIN_DIR).c_str(), 1);
+  std::vector<std::string> warnings;
+  const auto path = sqdem::Registry::default_search_path(warnings);
+  unsetenv("SQDEM_PLUGIN_PATH");
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_EQ(warnings[0], "SQDEM_PLUGIN_PATH entry '/nonexistent/a' does not exist");
+  EXPECT_NE(warnings[1].find("SQDEM_PLUGIN_PATH entry '" + file + "' is not a folder"), std::string::npos)
+      << warnings[1];
+  EXPECT_EQ(path.size(), 4u);  // kept: a folder may appear later
 }
 
 }  // namespace
