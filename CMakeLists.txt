@@ -45,6 +45,10 @@ target_compile_options(sqdem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
 include(SqdemPlugin)     # sqdem_add_plugin(), shared with out-of-tree plugins
 
 add_subdirectory(core)
+# Records the plugin API hashes after a bump of kPluginAbiVersion (the CTest
+# test plugin_api_hash fails until then; cmake/PluginApiHash.cmake).
+add_custom_target(plugin-api-hash COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DMODE=update
+  -P ${PROJECT_SOURCE_DIR}/cmake/PluginApiHash.cmake VERBATIM)
 add_subdirectory(plugins)
 add_subdirectory(apps)
 

@@ -4,3 +4,8 @@
 add_test(NAME out_of_tree_plugin COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/run.sh" "${PROJECT_BINARY_DIR}"
   "${CMAKE_CURRENT_SOURCE_DIR}/stokes_plugin" "${CMAKE_CURRENT_BINARY_DIR}/work")
 set_tests_properties(out_of_tree_plugin PROPERTIES LABELS "install" RUN_SERIAL TRUE)
+
+# The plugin API headers may not change without a bump of kPluginAbiVersion.
+add_test(NAME plugin_api_hash COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DMODE=check
+  -P ${PROJECT_SOURCE_DIR}/cmake/PluginApiHash.cmake)
+set_tests_properties(plugin_api_hash PROPERTIES LABELS "install")
