@@ -36,6 +36,26 @@ Schema drag_study_schema() {
   return s;
 }
 
+void check_drag_study(const Params& study, Registry& registry) {
+  if (study.real("re_max") <= study.real("re_min"))
+    throw ParamError(study.where("re_max") + ": must exceed re_min");
+  for (const Params& model : study.list("models")) registry.create<DragLaw>("drag", model);
+  for (const Params& shape_params : study.list("shapes")) {
+    const auto axes = shape_params.reals("semi_axes");
+    const auto n = shape_params.reals("blockiness");
+    try {
+      geometry::validate_shape(geometry::SuperQuadric{axes[0], axes[1], axes[2], n[0], n[1]});
+    } catch (const std::invalid_argument& e) {
+      throw ParamError(shape_params.where("semi_axes") + ": " + e.what());
+    }
+  }
+  for (const Params& dir : study.list("directions")) {
+    const auto v = dir.reals("vector");
+    if (norm(Vec3{v[0], v[1], v[2]}) == 0.0)
+      throw ParamError(dir.where("vector") + ": the flow direction must not be zero");
+  }
+}
+
 YAML::Node run_drag_study(const Params& study, Registry& registry, io::RunDirectory& run) {
   const double re_min = study.real("re_min"), re_max = study.real("re_max");
   if (re_max <= re_min) throw ParamError(study.where("re_max") + ": must exceed re_min");

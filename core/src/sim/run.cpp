@@ -15,6 +15,28 @@
 
 namespace sqdem::sim {
 
+namespace {
+
+// On several ranks the particles are replicated and only the gas is
+// distributed, so a particle scene without gas runs on one rank.
+void check_rank_count(const Params& root, const std::string& deck_file) {
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (has_dem_scene(root) && ranks > 1 && !root.has("gas"))
+    throw std::runtime_error(deck_file + ": a particle scene without a gas section runs on one MPI rank (" +
+                             std::to_string(ranks) +
+                             " started): the particles are replicated on every rank, only the gas phase is "
+                             "distributed; run sqdem without mpirun");
+}
+
+}  // namespace
+
+void check_scene(const Params& root, const std::string& deck_file, Registry& registry) {
+  check_rank_count(root, deck_file);
+  if (root.has("drag_study")) check_drag_study(root.section("drag_study"), registry);
+  if (has_dem_scene(root)) prepare_dem_scene(root, registry);
+}
+
 int run(const RunOptions& options, Registry& registry) {
   const auto start = std::chrono::steady_clock::now();
   // Validation first: a bad deck throws here and no directory is touched.
@@ -45,14 +67,10 @@ int run(const RunOptions& options, Registry& registry) {
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   const std::filesystem::path replica_dir =
       std::filesystem::path(options.out_dir) / (".rank-" + std::to_string(rank));
+  check_rank_count(root, options.deck_file);
+  if (root.has("drag_study")) check_drag_study(root.section("drag_study"), registry);
   std::shared_ptr<PreparedDemScene> dem_scene;
   if (has_dem_scene(root)) {
-    if (ranks > 1 && !root.has("gas"))
-      throw std::runtime_error(options.deck_file +
-                               ": a particle scene without a gas section runs on one MPI rank (" +
-                               std::to_string(ranks) +
-                               " started): the particles are replicated on every rank, only the gas phase is "
-                               "distributed; run sqdem without mpirun");
     if (rank > 0 && !checkpoint.empty()) {
       // The same checkpoint's slab of this rank.
       const std::filesystem::path own = std::filesystem::path(checkpoint).parent_path().parent_path() /

@@ -12,6 +12,11 @@ namespace sqdem::sim {
 
 Schema drag_study_schema();
 
+// Everything run_drag_study() refuses, without writing: the Re_p range,
+// each drag law built from its parameters, each shape, each direction.
+// Throws located ParamErrors; `sqdem check` and `sqdem run` call it first.
+void check_drag_study(const Params& study, Registry& registry);
+
 // Writes monitors/drag_study.csv; returns the summary entries.
 YAML::Node run_drag_study(const Params& study, Registry& registry, io::RunDirectory& run);
 

@@ -18,6 +18,12 @@ struct RunOptions {
   std::string restart;
 };
 
+// Everything `run` refuses before it writes anything, without running:
+// the rank count, the drag study, and the DEM scene built in full (walls,
+// shapes, insertion, every plugin constructed). What `sqdem check` does
+// after validating the deck. Throws located ParamErrors.
+void check_scene(const Params& root, const std::string& deck_file, Registry& registry);
+
 // Loads, validates and runs; throws DeckError before anything is written if
 // the deck is bad. Returns the process exit code.
 int run(const RunOptions& options, Registry& registry);
