@@ -18,6 +18,10 @@ Action add_analyze_command(CLI::App& app) {
   cmd->add_option("--out,-o", o->out_dir, "output directory (default: RUN_DIR/analysis)");
   cmd->add_option("--set", o->overrides, "override a deck value: key.path=value (repeatable)");
   cmd->add_flag("--overwrite", o->overwrite, "allow writing into a non-empty output directory");
+  cmd->add_flag(
+      "--resample", o->resample,
+      "accept an observer interval that is not a multiple of the snapshot interval (it then samples "
+      "the first snapshot at or after each due time; a warning lists them)");
   return [o]() {
     try {
       return sim::analyze(*o, Registry::global());
