@@ -3,3 +3,9 @@
 add_test(NAME cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" $<TARGET_FILE:sqdem>
   "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work")
 set_tests_properties(cli PROPERTIES LABELS "cli")
+
+# Plugin loading safety, `check` building the model, `analyze` schedules.
+add_subdirectory(test_plugins)
+add_test(NAME cli_plugins COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/plugin_loading_test.sh" $<TARGET_FILE:sqdem>
+  "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/plugins-work" "${SQDEM_TEST_PLUGIN_DIR}")
+set_tests_properties(cli_plugins PROPERTIES LABELS "cli")
