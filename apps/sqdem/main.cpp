@@ -2,6 +2,7 @@
 #include <mpi.h>
 
 #include <Kokkos_Core.hpp>
+#include <cstring>
 #include <iostream>
 #include <string>
 #include <utility>
@@ -10,11 +11,34 @@
 #include "commands.hpp"
 #include "sqdem/version.hpp"
 
+namespace {
+
+// Kokkos::initialize prints its own 35-line option list when it sees
+// --help; sqdem's --help is CLI11's. The argument is hidden from Kokkos
+// behind a placeholder and put back afterwards (Kokkos removes the
+// arguments it consumes, so positions cannot be used).
+char kHelpPlaceholder[] = "--sqdem-help-placeholder";
+char kHelp[] = "--help";
+
+void hide_help_from_kokkos(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--help") == 0) argv[i] = kHelpPlaceholder;
+}
+
+void restore_help(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (argv[i] == kHelpPlaceholder) argv[i] = kHelp;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
   int exit_code = 0;
   {
+    hide_help_from_kokkos(argc, argv);
     Kokkos::ScopeGuard kokkos(argc, argv);
+    restore_help(argc, argv);
     CLI::App app{"sqdem " SQDEM_VERSION_STRING ": CFD-DEM of super-quadric particles in gas-solid flows"};
     app.set_version_flag("--version", SQDEM_VERSION_STRING);
     app.require_subcommand(1);

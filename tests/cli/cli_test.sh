@@ -78,5 +78,13 @@ out="$("$sqdem" drag --model gidaspow --param switching=smooth 2>&1)"; code=$?
 diff -q "$work/models.md" "$src/docs/models.md" >/dev/null && ok "docs/models.md is current" \
   || bad "docs/models.md is stale: regenerate with 'sqdem describe --all --format md > docs/models.md'"
 
+# 7. --help is sqdem's own (Kokkos prints its option list on --help unless hidden from it).
+out="$("$sqdem" --help 2>&1)"
+[[ "$(head -1 <<<"$out")" == "sqdem "*": CFD-DEM of super-quadric particles in gas-solid flows" ]] \
+  && ! grep -q "Kokkos" <<<"$out" && ok "--help starts with sqdem's usage, no Kokkos banner" || bad "--help: $out"
+out="$("$sqdem" run --help 2>&1)"
+grep -q "^Usage: .* run " <<<"$out" && ! grep -q "Kokkos" <<<"$out" && ok "run --help is the run command's help" \
+  || bad "run --help: $out"
+
 echo "$pass passed, $fail failed"
 [[ $fail -eq 0 ]]
