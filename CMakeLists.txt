@@ -71,3 +71,5 @@ install(FILES "${PROJECT_BINARY_DIR}/sqdemConfig.cmake"
   "${PROJECT_BINARY_DIR}/sqdemConfigVersion.cmake" cmake/SqdemPlugin.cmake DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/sqdem")
 install(EXPORT sqdemTargets NAMESPACE sqdem::
   DESTINATION "${CMAKE_INSTALL_LIBDIR}/cmake/sqdem")
+install(FILES LICENSE README.md DESTINATION "${CMAKE_INSTALL_DOCDIR}")
+install(FILES docs/plugins.md DESTINATION "${CMAKE_INSTALL_DOCDIR}")
