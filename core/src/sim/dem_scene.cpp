@@ -714,6 +714,7 @@ std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry
     if (made.needs_gas() && !scene.gas)
       throw ParamError(o.where("model") + ": observer '" + o.string("model") +
                        "' samples the gas phase, but the deck has no 'gas' section");
+    made.check_scene(ObserverScene{scene.solver->options().box, main_dt});
     if (made.interval() < main_dt * (1.0 - 1e-9))
       throw ParamError((o.has("every") ? o.where("every") : o.where()) + ": observer '" + made.name() +
                        "' samples every " + io::CsvWriter::number(made.interval()) + " s, shorter than the " +

@@ -138,6 +138,7 @@ class LaceyObserver : public sqdem::Observer {
     for (const auto& c : cells) {
       CellSize size;
       size.requested = to_vec3(c.reals("size"));
+      size.where = c.where("size");
       size.label = c.has("label") ? c.string("label")
                                   : format_mm(size.requested.x) + "x" + format_mm(size.requested.y) + "x" +
                                         format_mm(size.requested.z) + "mm";
@@ -146,7 +147,7 @@ class LaceyObserver : public sqdem::Observer {
                          "'; give each a distinct `label`");
       sizes_.push_back(size);
     }
-    if (sizes_.empty()) sizes_.push_back(CellSize{"20x20x20mm", Vec3{0.02, 0.02, 0.02}, {}, 0.0, 0});
+    if (sizes_.empty()) sizes_.push_back(CellSize{"20x20x20mm", Vec3{0.02, 0.02, 0.02}, {}, 0.0, 0, {}});
     options_.min_particles = p.integer("min_particles");
     options_.denominator = p.string("s2_denominator") == "cells"
                                ? sqdem::analysis::VarianceDenominator::Cells
@@ -156,6 +157,22 @@ class LaceyObserver : public sqdem::Observer {
 
   std::string name() const override { return name_; }
   double interval() const override { return every_; }
+
+  // A cell longer than the region along an axis would be cut to the
+  // region's length (one cell): the index would not be of the size asked.
+  void check_scene(const sqdem::ObserverScene& scene) const override {
+    const auto region = region_ ? *region_ : std::make_pair(scene.box.lower, scene.box.upper);
+    for (const auto& s : sizes_) {
+      if (s.where.empty()) continue;  // the default 20 mm cube
+      for (int k = 0; k < 3; ++k) {
+        const double length = region.second[k] - region.first[k];
+        if (s.requested[k] > length * (1.0 + 1e-9))
+          throw ParamError(s.where + ": sampling cell " + std::to_string(s.requested[k]) + " m along " +
+                           "xyz"[k] + " is longer than the sampled region (" + std::to_string(length) + " m" +
+                           (region_ ? ", `region`" : ", the simulation box") + ")");
+      }
+    }
+  }
 
   void start(const sqdem::io::RunDirectory& run) override {
     std::vector<std::string> columns{"time"}, units{"s"};
@@ -229,6 +246,7 @@ class LaceyObserver : public sqdem::Observer {
     sqdem::analysis::CellTiling tiling;  // fixed at the first sample
     double sum_mi = 0.0;
     long averaged = 0;
+    std::string where;  // deck location of its `size` (empty: the default size)
   };
 
   double particle_volume(const sqdem::ParticleFrame& frame, std::size_t i) const {

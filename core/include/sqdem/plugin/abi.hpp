@@ -24,8 +24,9 @@ class Registrar;
 // 2: CsvWriter append mode; 3: GasFrame, Observer::needs_gas;
 // 4: ContactLaw::compute_fused (new virtual: vtable layout) and FusedContactBatch;
 // 5: PluginAbi records the libstdc++ debug mode and assertions, and is also
-//    stored in the ELF section SQDEM_PLUGIN_ABI_SECTION (read before loading).
-inline constexpr std::uint32_t kPluginAbiVersion = 5;
+//    stored in the ELF section SQDEM_PLUGIN_ABI_SECTION (read before loading);
+// 6: Observer::check_scene and ObserverScene (new virtual: vtable layout).
+inline constexpr std::uint32_t kPluginAbiVersion = 6;
 
 using Scalar = double;
 using Ordinal = std::int64_t;

@@ -116,6 +116,15 @@ struct ParticleFrameData {
   }
 };
 
+// The scene as an observer may check its parameters against before the run
+// starts (so `sqdem check` refuses them too): the simulation box and the
+// main step after which observers are sampled (the gas step of a CFD-DEM
+// scene, else the DEM step).
+struct ObserverScene {
+  Box box;
+  double sample_step = 0.0;  // [s]
+};
+
 class Observer : public Model {
  public:
   ~Observer() override;
@@ -130,6 +139,9 @@ class Observer : public Model {
   // True when sample() needs frame.gas; such an observer in a scene
   // without a gas section is a deck error.
   virtual bool needs_gas() const { return false; }
+  // Throws ParamError (located at the observer's own key) when a parameter
+  // cannot work in this scene, e.g. a sampling cell larger than the box.
+  virtual void check_scene(const ObserverScene& /*scene*/) const {}
   // Flushes outputs and returns the headline results.
   virtual YAML::Node finish() = 0;
 };
