@@ -420,21 +420,29 @@ def guarded(L, what, fn, *args):
         return None
 
 
-def section(bubbling, report_dir, window_override=None, slice_run=False):
+def section(bubbling, report_dir, window_override=None, slice_run=False, measured_umf=None):
+    """Markdown lines, per-AR results and the dispersion window used. measured_umf: {ar: U_mf of the ramp
+    with the bubbling run's drag reading}."""
+    measured_umf = measured_umf or {}
     L = ["## 2. Bubbling bed at U = 2 U_mf (secs. 4.1-4.3)", ""]
     results = {ar: {} for ar in bubbling}
-    L.append("| AR | run | inlet U [m/s] | U / paper's U_mf | voidage_form | simulated [s] | particles |")
-    L.append("|---|---|---|---|---|---|---|")
+    L.append("The bubbling runs are meant to run at 2 x the U_mf this code measures (the ramp with the same drag "
+             "reading); the table gives the inlet velocity against both U_mf.")
+    L.append("")
+    L.append("| AR | run | inlet U [m/s] | U / measured U_mf | U / paper's U_mf | voidage_form | simulated [s] | particles |")
+    L.append("|---|---|---|---|---|---|---|---|")
     from .runs import PAPER_UMF
     for ar in ASPECT_RATIOS + [a for a in sorted_ars(bubbling) if a not in ASPECT_RATIOS]:
         run = bubbling.get(ar)
         if run is None:
-            L.append(f"| {ar} | not run | | | | | |")
+            L.append(f"| {ar} | not run | | | | | | |")
             continue
         inlet = run.deck["gas"]["boundaries"]["z_min"]
         u = number(inlet.get("velocity", [0, 0, None])[2])
         ratio = u / PAPER_UMF[ar] if u is not None and ar in PAPER_UMF else None
-        L.append(f"| {ar} | `{run.name}` | {f(u, '{:.3f}')} | {f(ratio, '{:.2f}')} | {run.form} | "
+        umf = measured_umf.get((ar, run.form))
+        own = u / umf if u is not None and umf else None
+        L.append(f"| {ar} | `{run.name}` | {f(u, '{:.3f}')} | {f(own, '{:.2f}')} | {f(ratio, '{:.2f}')} | {run.form} | "
                  f"{f(run.simulated_s(), '{:.2f}')} | {run.particles()} |")
     L.append("")
     if not bubbling:

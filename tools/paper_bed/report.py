@@ -109,7 +109,9 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
 
     umf_lines, umf_table = umf_section.section(found["umf"], form, report_dir)
     L += umf_lines
-    bub_lines, bub_results, chosen = bubbling_section.section(found["bubbling"], report_dir, window, is_slice)
+    bub_lines, bub_results, chosen = bubbling_section.section(
+        found["bubbling"], report_dir, window, is_slice,
+        {(ar, f): v for ar, row in umf_table.items() for f, v in row["measured"].items() if v is not None})
     L += bub_lines
 
     L.append("## 3. Runs")

@@ -104,32 +104,37 @@ def fig7b(table, report_dir):
 
 
 def verdict(table):
-    """The generated sentence: which reading reproduces the paper, by the mean absolute % deviation."""
+    """The generated sentence: which reading reproduces the paper, by the mean absolute % deviation from the
+    paper's U_mf over the ARs that both readings have (over each one's own ARs when they share none)."""
     dev = {}
     for form in FORMS:
-        d = [abs(pct(r["measured"].get(form), r["paper"])) for r in table.values()
-             if r["measured"].get(form) is not None and r["paper"]]
-        if d:
-            dev[form] = (float(np.mean(d)), len(d), [a for a, r in table.items() if r["measured"].get(form) is not None])
+        ars = [a for a, r in table.items() if r["measured"].get(form) is not None and r["paper"]]
+        if ars:
+            dev[form] = ars
+
+    def mean_dev(form, ars):
+        return float(np.mean([abs(pct(table[a]["measured"][form], table[a]["paper"])) for a in ars]))
+
     if not dev:
-        return "No U_mf ramp has finished yet, so neither reading of eq. 14 can be compared with the paper.", dev
-    best = min(dev, key=lambda f: dev[f][0])
-    parts = [f"`{f}`: {dev[f][0]:.1f}% over AR {', '.join(dev[f][2])}" for f in dev]
-    text = (f"Mean absolute deviation of the measured U_mf from the paper's: {'; '.join(parts)}. ")
-    if len(dev) == 2:
-        other = next(f for f in dev if f != best)
-        common = sorted(set(dev[best][2]) & set(dev[other][2]), key=float)
-        if common:
-            cb = np.mean([abs(pct(table[a]["measured"][best], table[a]["paper"])) for a in common])
-            co = np.mean([abs(pct(table[a]["measured"][other], table[a]["paper"])) for a in common])
-            text += (f"On the {len(common)} AR(s) run with both readings ({', '.join(common)}) `{best}` is "
-                     f"{cb:.1f}% from the paper against {co:.1f}% for `{other}`, so `{best}` is the reading that "
-                     f"reproduces the paper's U_mf{' best' if co > cb else ''}.")
-        else:
-            text += f"No AR has both readings yet; `{best}` is the closer one on the ARs it has."
-    else:
-        text += f"Only `{best}` has been run so far; the other reading is not run."
-    return text, dev
+        return "No U_mf ramp has finished yet, so neither reading of eq. 14 can be compared with the paper.", {}
+    own = {f: mean_dev(f, ars) for f, ars in dev.items()}
+    text = ("Mean absolute deviation of the measured U_mf from the paper's: "
+            + "; ".join(f"`{f}` {own[f]:.1f}% over AR {', '.join(dev[f])}" for f in dev) + ". ")
+    if len(dev) < 2:
+        (form,) = dev
+        other = next(f for f in FORMS if f != form)
+        return text + f"`{other}` has no finished ramp yet, so the two readings cannot be compared.", own
+    common = sorted(set(dev[FORMS[0]]) & set(dev[FORMS[1]]), key=float)
+    if not common:
+        best = min(own, key=own.get)
+        return text + (f"No AR has finished ramps with both readings yet; on their own ARs `{best}` is the "
+                       "closer."), own
+    on_common = {f: mean_dev(f, common) for f in FORMS}
+    best, other = sorted(FORMS, key=on_common.get)
+    text += (f"On the AR(s) run with both readings ({', '.join(common)}) `{best}` is {on_common[best]:.1f}% from the "
+             f"paper against {on_common[other]:.1f}% for `{other}`: `{best}` is the reading that reproduces the "
+             f"paper's U_mf, by {on_common[other] - on_common[best]:.1f} percentage points.")
+    return text, own
 
 
 def section(umf_runs, default_form, report_dir):
