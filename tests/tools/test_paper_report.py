@@ -258,7 +258,7 @@ def main(source, work):
     for ar in ("0.75", "1.5"):
         if any(results[ar][k] is not None for k in ("umf_m_s", "mean_mixing_index", "dispersion_m2_s", "particles")):
             failures.append(f"AR {ar} has no finished run but results.json has values: {results[ar]}")
-    for text in ("not run", "incomplete (no summary.json yet)", "Table 4", "abc1234"):
+    for text in ("not run", "incomplete (no summary.json yet", "Table 4", "abc1234"):
         if text not in md:
             failures.append(f"report.md lacks {text!r}")
     for png in ("fig7a_pressure_drop.png", "fig7b_umf.png", "fig8_ar2.0.png", "fig9_ar2.0.png", "fig10_voidage.png",

@@ -482,9 +482,16 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
                      f"ellipse, coloured by the voidage of its cell from {out[1][1]}, and by its horizontal and "
                      "vertical velocity.")
             L.append("")
+        else:
+            L.append(f"Fig. 8, AR {ar}: no particle snapshot.")
+            L.append("")
         name = guarded(L, f"Fig. 9 of AR {ar}", fig9, run, report_dir)
         if name:
             L.append(f"![Fig. 9 AR {ar}]({name})")
+            L.append("")
+        else:
+            L.append(f"Fig. 9, AR {ar}: no time-averaged fields (the time_average observer writes them at the end "
+                     f"of a run that sampled after its start, {f(number(run.observer_deck('time_average') and run.observer_deck('time_average').get('start')), '{:g}')} s).")
             L.append("")
     L.append("Fig. 9 reads `monitors/time_average_midplane.csv` (time_average observer): voidage as the mean of the "
              "cell values, the solid velocity per cell as sum V_p v_p / sum V_p over the particles whose centre was "
@@ -526,7 +533,9 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
             name = guarded(L, f"{what} of AR {ar}", fig, bubbling[ar], report_dir)
             if name:
                 L.append(f"![{what} AR {ar}]({name})")
-                L.append("")
+            else:
+                L.append(f"{what}, AR {ar}: no snapshots or lacey monitor.")
+            L.append("")
     out = guarded(L, "Fig. 15", fig15, bubbling, report_dir)
     if out:
         name, means, fit = out

@@ -22,22 +22,29 @@ def commit_of_checkout():
         return "unknown"
 
 
+def deck_form(path):
+    return (((yaml.safe_load(Path(path).read_text()) or {}).get("coupling") or {}).get("drag") or {}).get("voidage_form")
+
+
 def default_form(found):
-    """The paper-bed decks' voidage_form: cases/paper-bed/bubbling.yaml (then umf.yaml) of this checkout,
-    else the deck a run names in summary.json, else 'paper'. Returns (form, where it was read)."""
-    for deck in ("bubbling.yaml", "umf.yaml"):
-        path = REPO / "cases" / "paper-bed" / deck
-        if path.exists():
-            form = (((yaml.safe_load(path.read_text()) or {}).get("coupling") or {}).get("drag") or {}).get("voidage_form")
-            if form:
-                return str(form), f"cases/paper-bed/{deck}"
+    """The paper-bed decks' voidage_form, as scripts/run-paper-bed reads it: cases/paper-bed/umf.yaml of this
+    checkout (then bubbling.yaml), else the deck a run names in summary.json, else 'paper'.
+    Returns (form, where it was read, a warning or None)."""
+    cases = REPO / "cases" / "paper-bed"
+    forms = {deck: deck_form(cases / deck) for deck in ("umf.yaml", "bubbling.yaml") if (cases / deck).exists()}
+    forms = {k: str(v) for k, v in forms.items() if v}
+    if forms:
+        deck, form = next(iter(forms.items()))
+        warning = None
+        if len(set(forms.values())) > 1:
+            warning = (f"the decks disagree: {', '.join(f'{k}: {v}' for k, v in forms.items())} (the bubbling runs "
+                       "use bubbling.yaml's unless overridden)")
+        return form, f"cases/paper-bed/{deck}", warning
     for run in list(found["bubbling"].values()) + list(found["umf"].values()):
         path = Path(run.summary.get("deck", "")) if run.summary else None
-        if path and path.exists():
-            form = (((yaml.safe_load(path.read_text()) or {}).get("coupling") or {}).get("drag") or {}).get("voidage_form")
-            if form:
-                return str(form), str(path)
-    return "paper", "built-in default (no deck found)"
+        if path and path.is_file() and deck_form(path):
+            return str(deck_form(path)), str(path), None
+    return "paper", "built-in default (no deck found)", None
 
 
 def expected_names(prefix):
@@ -72,7 +79,7 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     report_dir, runs_dir = Path(report_dir), Path(runs_dir)
     report_dir.mkdir(parents=True, exist_ok=True)
     found = discover(runs_dir, prefix)
-    form, form_source = default_form(found)
+    form, form_source, form_warning = default_form(found)
     commit = commit or commit_of_checkout()
     is_slice = prefix.startswith("slice")
     all_runs = list(found["umf"].values()) + list(found["bubbling"].values())
@@ -89,14 +96,18 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     L.append(f"- generated: {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC on {os.uname().nodename} "
              f"({os.cpu_count()} cores, nproc; shared with other work, wall times are indicative)")
     L.append(f"- runs: `{runs_dir}`{f', prefix `{prefix}`' if prefix else ''}")
-    L.append(f"- default drag reading of the paper-bed decks: `voidage_form: {form}` (from {form_source})")
+    L.append(f"- default drag reading of the paper-bed decks: `voidage_form: {form}` (from {form_source}"
+             + (f"; {form_warning}" if form_warning else "") + ")")
     if is_slice:
         L.append("- **slice runs**: a narrow periodic slice of the column (see the run table), for quick looks; "
                  "U_mf and the profiles are not the full bed's")
     L.append("")
     status = []
+    progress = {r.name: r.progress() for r in found["incomplete"]}
     for name in expected_names(prefix):
-        status.append(f"{name}: {'done' if name in present else ('incomplete (no summary.json yet)' if name in incomplete else 'not run')}")
+        state = ("done" if name in present else
+                 f"incomplete (no summary.json yet; {progress[name]})" if name in incomplete else "not run")
+        status.append(f"{name}: {state}")
     extra = sorted((present | incomplete) - set(expected_names(prefix)))
     L.append("Runs: " + "; ".join(status) + (f"; also: {', '.join(extra)}" if extra else "") + ".")
     for name, why in found["unreadable"]:

@@ -100,6 +100,11 @@ class Run:
     def observer_deck(self, name):
         return next((o for o in self.deck.get("observers", []) if o.get("name", o.get("model")) == name), None)
 
+    def progress(self):
+        """'t = X of Y s' from the last progress line of log.txt (a run still going), or ''."""
+        lines = re.findall(r"main: t = ([0-9.]+) / ([0-9.]+) s", self.log)
+        return f"main phase at t = {float(lines[-1][0]):.3g} of {float(lines[-1][1]):g} s" if lines else "not in the main phase yet"
+
     @property
     def restarted(self):
         return "restarted from the checkpoint" in self.log
@@ -235,17 +240,14 @@ def discover(runs_dir, prefix=""):
         if not run.finished:
             found["incomplete"].append(run)
             continue
-        if run.kind == "umf":
-            key = (run.ar, run.form)
-            if key in found["umf"]:
-                found["unreadable"].append((path.name, f"a second umf run of AR {run.ar}, form {run.form} "
-                                                       f"(using {found['umf'][key].name})"))
-                continue
-            found["umf"][key] = run
-        else:
-            if run.ar in found["bubbling"]:
-                found["unreadable"].append((path.name, f"a second bubbling run of AR {run.ar} "
-                                                       f"(using {found['bubbling'][run.ar].name})"))
-                continue
-            found["bubbling"][run.ar] = run
+        table, key = (found["umf"], (run.ar, run.form)) if run.kind == "umf" else (found["bubbling"], run.ar)
+        canonical = (f"{prefix}umf-ar{run.ar}-{run.form}" if run.kind == "umf" else f"{prefix}bubbling-ar{run.ar}")
+        if key in table:  # two runs of the same case: the one with the canonical name wins
+            keep, drop = (run, table[key]) if run.name == canonical else (table[key], run)
+            found["unreadable"].append((drop.name, f"a second {run.kind} run of AR {run.ar}"
+                                                   f"{', form ' + run.form if run.kind == 'umf' else ''} "
+                                                   f"(using {keep.name})"))
+            table[key] = keep
+            continue
+        table[key] = run
     return found
