@@ -75,6 +75,26 @@ def run_row(run):
             f"{'; '.join(notes) or 'full'} |")
 
 
+def effects(runs):
+    """What the shortening does to the figures, for the kinds of shortening present."""
+    out = []
+    narrow = [r.name for r in runs if "x" in r.periodic or r.count != 35000]
+    if narrow:
+        out.append("- Narrow or reduced beds (" + ", ".join(f"`{n}`" for n in narrow) + "): the settled bed is "
+                   "lower than the paper's ~0.3 m, so the pressure drop of Fig. 7a is smaller in proportion and "
+                   "U_mf (set by the voidage and the drag, not by the height) stays comparable; with x periodic "
+                   "there are no side walls, so Figs. 9-12 have no wall down-flow and no core-annulus structure, "
+                   "and the bubbles are as wide as the slice; fewer sampling cells make MI noisier.")
+    short = [r for r in runs if r.kind == "bubbling" and (r.simulated_s() or 0) < 10.0 - 1e-6]
+    if short:
+        out.append("- Short bubbling runs (" + ", ".join(f"`{r.name}` {r.simulated_s():.3g} s" for r in short)
+                   + " of the paper's 10 s and more): the time averages of Figs. 9-12 and Table 4 cover fewer "
+                   "bubbles (noisier, possibly asymmetric profiles); the paper's MI reaches its plateau only after "
+                   "~10 s, so a mean MI over t >= average_from of a shorter run is a mean of the rising part and "
+                   "lies below the equilibrium value; the D time means are less converged.")
+    return out + ([""] if out else [])
+
+
 def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     report_dir, runs_dir = Path(report_dir), Path(runs_dir)
     report_dir.mkdir(parents=True, exist_ok=True)
@@ -112,11 +132,16 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     L.append("Runs: " + "; ".join(status) + (f"; also: {', '.join(extra)}" if extra else "") + ".")
     for name, why in found["unreadable"]:
         L.append(f"- `{name}` not used: {why}")
-    shortened = [f"`{r.name}`: {'; '.join(r.shortened())}" for r in all_runs if r.shortened()]
+    groups = {}
+    for r in all_runs:
+        if r.shortened():
+            groups.setdefault("; ".join(r.shortened()), []).append(f"`{r.name}`")
+    shortened = [f"{', '.join(names)}: {notes}" for notes, names in groups.items()]
     L.append("")
     L.append("Shortened against the paper (35,000 particles, 0.252 m wide with side walls, >= 10 s bubbling): "
              + ("; ".join(shortened) if shortened else "nothing") + ".")
     L.append("")
+    L += effects(all_runs)
 
     umf_lines, umf_table = umf_section.section(found["umf"], form, report_dir)
     L += umf_lines
