@@ -8,7 +8,8 @@ Usage: test_paper_report.py SOURCE_DIR WORK_DIR
 The runs: U_mf ramps of AR 2.0 with both drag readings and of AR 0.5 with one, bubbling runs of AR 2.0
 and 0.5, and a ramp without summary.json (a run still going). Checks: report.md and results.json are
 written; results.json has the AR keys and their fields; missing runs are null and say "not run"; and
-the Ergun U_mf of AR 2.0 equals the one computed here by hand: the settled bed's voidage from the
+the wall time of a run continued
+with --restart sums its processes; the Ergun U_mf of AR 2.0 equals the one computed here by hand: the settled bed's voidage from the
 synthetic snapshot, eps = 1 - N V_p / (A H), H = 2 <z>, the sphericity of the prolate spheroid
 a = b = 1.58, c = 3.16 mm from its closed-form surface S = 2 pi a^2 (1 + c asin(e) / (a e)),
 e^2 = 1 - a^2 / c^2, and the positive root of Ergun's quadratic at incipient fluidization.
@@ -35,7 +36,7 @@ LOWER, UPPER = [0.0, 0.0, 0.0], [0.024, 0.012, 0.3]
 CELLS = [4, 2, 50]
 N = 300
 RHO_P, RHO_G, MU, G = 1450.0, 1.205, 1.8e-5, 9.81
-BED_HEIGHT = {"0.5": 0.075, "2.0": 0.071}
+BED_HEIGHT = {"0.5": 0.058, "2.0": 0.057}  # settled voidage about 0.4
 WINDOWS = [0.02, 0.05, 0.1, 0.2, 0.5]
 
 
@@ -122,12 +123,21 @@ def summary(kind, extra_observers, main_phase_s=1.5):
             "observers": extra_observers}
 
 
-def write_run(root, name, ar, form, kind, finished=True):
+RESTARTED_LOG = """[    0.0 s] sqdem 0.1.0: case 'x' from deck.yaml
+[  500.0 s] signal 15: checkpoint checkpoints/checkpoint_0000001200.h5; continue with: sqdem run DECK --out D --restart
+[    0.0 s] sqdem 0.1.0: case 'x' from deck.yaml
+[    0.5 s] restarted from the checkpoint at t = 0.5 s, step 1200
+[   99.0 s] done in 99 s
+"""
+
+
+def write_run(root, name, ar, form, kind, finished=True, restarted=False):
     rng = np.random.default_rng(abs(hash(name)) % 2**32)
     run = root / name
     run.mkdir(parents=True)
     (run / "deck.resolved.yaml").write_text("# synthetic\n" + yaml.safe_dump(deck(ar, form, kind)))
-    (run / "log.txt").write_text("[    0.0 s] sqdem 0.1.0: case 'x' from deck.yaml\n[   99.0 s] done in 99 s\n")
+    (run / "log.txt").write_text(RESTARTED_LOG if restarted else
+                                 "[    0.0 s] sqdem 0.1.0: case 'x' from deck.yaml\n[   99.0 s] done in 99 s\n")
     times = [0.0, 0.5, 1.0] if kind == "umf" else [0.0, 0.25, 0.5, 0.75, 1.0]
     for k, t in enumerate(times):
         snapshot(run, 1000 + 100 * k, t, positions(ar, t, rng), ar, rng)
@@ -218,7 +228,7 @@ def main(source, work):
     write_run(runs, "umf-ar0.5-paper", "0.5", "paper", "umf")
     write_run(runs, "umf-ar1.5-paper", "2.0", "paper", "umf", finished=False)  # still running
     write_run(runs, "bubbling-ar2.0", "2.0", "paper", "bubbling")
-    write_run(runs, "bubbling-ar0.5", "0.5", "paper", "bubbling")
+    write_run(runs, "bubbling-ar0.5", "0.5", "paper", "bubbling", restarted=True)
     res = subprocess.run([sys.executable, str(source / "tools" / "paper_report.py"), str(report), str(runs),
                           "--commit", "abc1234"], capture_output=True, text=True)
     failures = []
@@ -246,7 +256,9 @@ def main(source, work):
               (results["2.0"]["umf_by_form"]["di-felice-1994"], 1.08, "umf of AR 2.0, di-felice-1994"),
               (results["2.0"]["mean_mixing_index"], 0.9, "mean MI (medium cells) of AR 2.0"),
               (results["2.0"]["particles"], N, "particles of bubbling-ar2.0"),
-              (results["2.0"]["simulated_s"], 1.0, "simulated_s of bubbling-ar2.0")]
+              (results["2.0"]["simulated_s"], 1.0, "simulated_s of bubbling-ar2.0"),
+              # continued once: 500 s before the restart (log.txt) + summary.json's 100 s
+              (results["0.5"]["wall_s"], 600.0, "wall_s of the restarted bubbling-ar0.5")]
     for got, want, what in checks:
         if got is None or abs(got - want) > 1e-9 * abs(want):
             failures.append(f"{what}: {got}, expected {want}")
@@ -258,7 +270,7 @@ def main(source, work):
     for ar in ("0.75", "1.5"):
         if any(results[ar][k] is not None for k in ("umf_m_s", "mean_mixing_index", "dispersion_m2_s", "particles")):
             failures.append(f"AR {ar} has no finished run but results.json has values: {results[ar]}")
-    for text in ("not run", "incomplete (no summary.json yet", "Table 4", "abc1234"):
+    for text in ("not run", "incomplete (no summary.json yet", "Table 4", "abc1234", "continued with --restart"):
         if text not in md:
             failures.append(f"report.md lacks {text!r}")
     for png in ("fig7a_pressure_drop.png", "fig7b_umf.png", "fig8_ar2.0.png", "fig9_ar2.0.png", "fig10_voidage.png",
