@@ -188,6 +188,9 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
             "particles": run.particles() if run else None,
             "wall_s": run.wall_s() if run else None,
             "voidage_form": run.form if run else None,
+            # simulated_s, particles, wall_s above are the bubbling run's; the ramps' here.
+            "umf_runs": {f: {"run": r.name, "simulated_s": r.simulated_s(), "particles": r.particles(),
+                             "wall_s": r.wall_s()} for f, r in row.get("runs", {}).items()},
         }
     (report_dir / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     (report_dir / "report.md").write_text("\n".join(L) + "\n")
