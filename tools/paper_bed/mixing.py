@@ -103,10 +103,10 @@ def fig14(run, report_dir, panels=6):
     datas = [load_snapshot(p) for _, _, p in chosen]
     top = max(snapshot_top(d, run.upper[2]) for d in datas)
     fig, axes = plt.subplots(1, len(chosen), figsize=(2.0 * len(chosen) + 1, 6), squeeze=False)
-    for ax, data in zip(axes[0], datas):
+    for k, (ax, data) in enumerate(zip(axes[0], datas)):
         draw_labelled(ax, run, data, labels, top)
         ax.set_title(f"t = {data['time']:.3g} s", fontsize=9)
-        ax.tick_params(labelsize=7)
+        ax.tick_params(labelsize=7, labelleft=k == 0)
     axes[0][0].set_ylabel("z [m]")
     fig.suptitle(f"Fig. 14, AR {run.ar}: mixing of the two colours (yellow: upper half of the settled bed)",
                  fontsize=10)
