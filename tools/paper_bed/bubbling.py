@@ -7,6 +7,7 @@ import numpy as np
 
 from . import physics
 from .dispersion import fig16, fig_dispersion_window, window_study, window_sentence
+from .figures import guarded
 from .fields import HEIGHTS, fig8, fig9, fig10_12, profile, sorted_ars
 from .mixing import fig13, fig14, fig15, mean_mixing_index
 from .runs import ASPECT_RATIOS, PAPER_DISPERSION, PAPER_UMF, number
@@ -23,19 +24,6 @@ def pressure_check(run):
 
 def f(v, fmt="{:.3g}"):
     return "-" if v is None else fmt.format(v)
-
-
-def guarded(L, what, fn, *args):
-    """Run one figure; a failure becomes a line in the report (and a traceback on stderr), not a crash."""
-    import sys
-    import traceback
-    try:
-        return fn(*args)
-    except Exception as e:
-        traceback.print_exc(file=sys.stderr)
-        L.append(f"*{what} could not be drawn: {type(e).__name__}: {e}*")
-        L.append("")
-        return None
 
 
 def section(bubbling, report_dir, window_override=None, slice_run=False, measured_umf=None):

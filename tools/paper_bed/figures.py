@@ -1,5 +1,8 @@
 """Drawing helpers shared by the report's figures: particles as their exact projected ellipses
 (tools/plot_snapshot.py), colour bars, saving."""
+import sys
+import traceback
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -54,3 +57,14 @@ def save(fig, path, dpi=110):
     fig.savefig(path, dpi=dpi, bbox_inches="tight")
     plt.close(fig)
     return path.name
+
+
+def guarded(L, what, fn, *args):
+    """Run one figure; a failure becomes a line in the report (and a traceback on stderr), not a crash."""
+    try:
+        return fn(*args)
+    except Exception as e:
+        traceback.print_exc(file=sys.stderr)
+        L.append(f"*{what} could not be drawn: {type(e).__name__}: {e}*")
+        L.append("")
+        return None

@@ -2,6 +2,8 @@
 import json
 import os
 import subprocess
+import sys
+import traceback
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -143,11 +145,19 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     L.append("")
     L += effects(all_runs)
 
-    umf_lines, umf_table = umf_section.section(found["umf"], form, report_dir)
+    try:
+        umf_lines, umf_table = umf_section.section(found["umf"], form, report_dir)
+    except Exception as e:  # a bug or a run this tool cannot read must not cost the rest of the report
+        traceback.print_exc(file=sys.stderr)
+        umf_lines, umf_table = [f"*The U_mf section failed: {type(e).__name__}: {e}*", ""], {}
     L += umf_lines
-    bub_lines, bub_results, chosen = bubbling_section.section(
-        found["bubbling"], report_dir, window, is_slice,
-        {(ar, f): v for ar, row in umf_table.items() for f, v in row["measured"].items() if v is not None})
+    try:
+        bub_lines, bub_results, chosen = bubbling_section.section(
+            found["bubbling"], report_dir, window, is_slice,
+            {(ar, f): v for ar, row in umf_table.items() for f, v in row["measured"].items() if v is not None})
+    except Exception as e:
+        traceback.print_exc(file=sys.stderr)
+        bub_lines, bub_results, chosen = [f"*The bubbling section failed: {type(e).__name__}: {e}*", ""], {}, None
     L += bub_lines
 
     L.append("## 3. Runs")

@@ -209,7 +209,10 @@ def settled_bed(run):
     snaps = run.snapshots()
     if not snaps:
         return None
-    data = load_snapshot(snaps[0][2])
+    try:
+        data = load_snapshot(snaps[0][2])
+    except (OSError, KeyError):
+        return None
     n = len(data["position"])
     if n == 0:
         return None

@@ -2,7 +2,7 @@
 import numpy as np
 
 from . import physics
-from .figures import FORM_STYLE, ar_colour, plt, save
+from .figures import FORM_STYLE, ar_colour, guarded, plt, save
 from .runs import ASPECT_RATIOS, FORMS, PAPER_UMF, number, read_csv, settled_bed
 
 
@@ -147,10 +147,11 @@ def section(umf_runs, default_form, report_dir):
              "the fluidized plateau (summary.json `observers.umf.umf_m_s`). Both readings of eq. 14 "
              "(`coupling.drag.voidage_form`) are run from the same settled bed.")
     L.append("")
-    L.append(f"![Fig. 7a]({fig7a(umf_runs, report_dir)})")
-    L.append("")
-    L.append(f"![Fig. 7b]({fig7b(table, report_dir)})")
-    L.append("")
+    for what, fn, arg in (("Fig. 7a", fig7a, umf_runs), ("Fig. 7b", fig7b, table)):
+        name = guarded(L, what, fn, arg, report_dir)
+        if name:
+            L.append(f"![{what}]({name})")
+            L.append("")
     L.append("| AR | paper U_mf [m/s] | `paper` form [m/s] (vs paper) | `di-felice-1994` form [m/s] (vs paper) "
              "| settled bed H [m] | bed voidage eps | sphericity phi | d_v [mm] | Ergun [m/s] | Wen-Yu [m/s] "
              "| default form / Ergun |")
