@@ -97,8 +97,11 @@ def fig16(bubbling, report_dir, window):
         if name is None or not (run.path / "monitors" / f"{name}.csv").exists():
             continue
         d = read_csv(run.path / "monitors" / f"{name}.csv")
-        for ax, axis in zip(axes, "xyz"):
+        for k, (ax, axis) in enumerate(zip(axes, "xyz")):
             ax.plot(d["time"], d[f"D_{axis}"], lw=0.9, color=ar_colour(ar), label=f"AR {ar}")
+            if ar in PAPER_DISPERSION:
+                ax.axhline(PAPER_DISPERSION[ar][k], color=ar_colour(ar), ls=":", lw=0.9,
+                           label=f"AR {ar}, paper's Table 4")
     for ax, axis, letter in zip(axes, "xyz", "abc"):
         ax.set_ylabel(f"D_{axis} [m^2/s]")
         ax.grid(alpha=0.3)
