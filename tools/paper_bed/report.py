@@ -71,8 +71,10 @@ def run_row(run):
     rate = number(d.get("main_particle_steps_per_s"))
     iters = number(c.get("mean_pressure_iterations"))
     sim = run.simulated_s()
+    settle = number(d.get("settle_time_s"))
     return (f"| `{run.name}` | {run.particles() if run.particles() is not None else '-'} | "
-            f"{'-' if sim is None else f'{sim:.3f}'} | {'-' if wall is None else f'{wall:.0f}'} | "
+            f"{'-' if sim is None else f'{sim:.3f}'} | {'-' if settle is None else f'{settle:.3f}'} | "
+            f"{'-' if wall is None else f'{wall:.0f}'} | "
             f"{'-' if rate is None else f'{rate:.3g}'} | {split} | {'-' if iters is None else f'{iters:.1f}'} | "
             f"{'; '.join(notes) or 'full'} |")
 
@@ -162,17 +164,20 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
 
     L.append("## 3. Runs")
     L.append("")
-    L.append("| run | particles | simulated main phase [s] | wall [s] | particle-steps/s (main phase) "
-             "| DEM / coupling / gas [%] | mean pressure iterations | continued / shortened |")
-    L.append("|---|---|---|---|---|---|---|---|")
+    L.append("| run | particles | simulated main phase [s] | settling (simulated, no gas) [s] | wall [s] "
+             "| particle-steps/s (main phase) | DEM / coupling / gas [%] | mean pressure iterations "
+             "| continued / shortened |")
+    L.append("|---|---|---|---|---|---|---|---|---|")
     by_name = {r.name: r for r in all_runs}
     for name in expected_names(prefix) + extra:
         if name in by_name:
             L.append(run_row(by_name[name]))
         else:
-            L.append(f"| `{name}` | {'incomplete' if name in incomplete else 'not run'} | | | | | | |")
+            L.append(f"| `{name}` | {'incomplete' if name in incomplete else 'not run'} | | | | | | | |")
     L.append("")
-    L.append("Wall: summary.json `wall_time_s` (the sum over log.txt's processes for a continued run). "
+    L.append("Settling: `dem.settle_time_s` (0 for a run that starts from another run's settled bed, "
+             "`dem.initial_state`). Wall: summary.json `wall_time_s` (the sum over log.txt's processes for a "
+             "continued run). "
              "Particle-steps/s: `dem.main_particle_steps_per_s` (the gas-coupled main phase, no filling or "
              "settling). Split: `dem.coupling.timers` (DEM sub-steps; DPVM voidage, force mapping and drag; the "
              "gas PISO step with its pressure solves).")
