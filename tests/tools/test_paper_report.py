@@ -20,6 +20,7 @@ import math
 import shutil
 import subprocess
 import sys
+import zlib
 from pathlib import Path
 
 try:
@@ -132,7 +133,7 @@ RESTARTED_LOG = """[    0.0 s] sqdem 0.1.0: case 'x' from deck.yaml
 
 
 def write_run(root, name, ar, form, kind, finished=True, restarted=False):
-    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))  # the same data on every run
     run = root / name
     run.mkdir(parents=True)
     (run / "deck.resolved.yaml").write_text("# synthetic\n" + yaml.safe_dump(deck(ar, form, kind)))
