@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from . import physics
-from .dispersion import fig16, fig_dispersion_window, window_study, window_sentence
+from .dispersion import dispersion_observers, fig16, fig_dispersion_window, window_study, window_sentence
 from .figures import guarded
 from .fields import HEIGHTS, fig8, fig9, fig10_12, profile, sorted_ars
 from .mixing import fig13, fig14, fig15, mean_mixing_index
@@ -24,6 +24,12 @@ def pressure_check(run):
 
 def f(v, fmt="{:.3g}"):
     return "-" if v is None else fmt.format(v)
+
+
+def mean_of(values, fmt):
+    """The mean of the finite values, formatted; '-' when there are none (no particle visited the cells)."""
+    v = values[np.isfinite(values)]
+    return format(float(v.mean()), fmt) if len(v) else "-"
 
 
 def section(bubbling, report_dir, window_override=None, slice_run=False, measured_umf=None):
@@ -124,8 +130,9 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
                 centre = np.abs(x - (bubbling[ar].lower[0] + w / 2)) <= w / 6
                 walls = np.zeros_like(centre)
                 walls[:2] = walls[-2:] = True
-                rows.append(f"H = {h:g} m: voidage centre third {np.nanmean(eps[centre]):.3f} / two wall columns "
-                            f"{np.nanmean(eps[walls]):.3f}, U_sz {np.nanmean(usz[centre]):+.3f} / {np.nanmean(usz[walls]):+.3f} m/s")
+                rows.append(f"H = {h:g} m: voidage centre third {mean_of(eps[centre], '.3f')} / two wall columns "
+                            f"{mean_of(eps[walls], '.3f')}, U_sz {mean_of(usz[centre], '+.3f')} / "
+                            f"{mean_of(usz[walls], '+.3f')} m/s")
         if rows:
             L.append(f"- AR {ar}: " + "; ".join(rows))
     L.append("")
@@ -177,12 +184,14 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
         if name:
             L.append(f"![D against the window]({name})")
             L.append("")
-        allw = sorted({w for per in study.values() for w in per})
+        # Every window a deck names, also those without results (a run shorter than the window).
+        allw = sorted({w for run in bubbling.values() for w, _ in dispersion_observers(run)}
+                      | {w for per in study.values() for w in per})
         L.append("| AR | " + " | ".join(f"dt = {w:g} s: D_x / D_y / D_z [m^2/s]" for w in allw)
                  + " | d ln D_z / d ln dt between windows |")
         L.append("|---|" + "---|" * len(allw) + "---|")
         for ar, per in study.items():
-            cells = [" / ".join(f"{per[w][a]:.3g}" for a in "xyz") if w in per else "not run" for w in allw]
+            cells = [" / ".join(f"{per[w][a]:.3g}" for a in "xyz") if w in per else "no data" for w in allw]
             sl = ", ".join(f"{v:.2f} (to {w:g} s)" for w, v in slopes.get(ar, []))
             L.append(f"| {ar} | " + " | ".join(cells) + f" | {sl or '-'} |")
         L.append("")

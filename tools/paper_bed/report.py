@@ -122,6 +122,10 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     L.append(f"- runs: `{runs_dir}`{f', prefix `{prefix}`' if prefix else ''}")
     L.append(f"- default drag reading of the paper-bed decks: `voidage_form: {form}` (from {form_source}"
              + (f"; {form_warning}" if form_warning else "") + ")")
+    other = [f"`{r.name}` ({r.form})" for r in found["bubbling"].values() if r.form != form]
+    if other:
+        L.append(f"- bubbling runs with another drag reading than the default: {', '.join(other)}; results.json's "
+                 "`umf_m_s` is the default reading's, `voidage_form` the bubbling run's")
     if is_slice:
         L.append("- **slice runs**: a narrow periodic slice of the column (see the run table), for quick looks; "
                  "U_mf and the profiles are not the full bed's")
