@@ -26,7 +26,7 @@ from pathlib import Path
 try:
     import h5py
     import numpy as np
-    import yaml  # noqa: F401
+    import yaml
     import matplotlib  # noqa: F401
 except ImportError as e:
     print(f"skipped: {e}")
@@ -253,7 +253,13 @@ def main(source, work):
         failures.append(f"Ergun U_mf of AR 2.0: {got}, by hand {expected} (eps {eps}, phi {phi})")
     if abs((results["2.0"].get("settled_bed_voidage") or 0) - eps) > 1e-9:
         failures.append(f"bed voidage {results['2.0'].get('settled_bed_voidage')}, by hand {eps}")
-    checks = [(results["2.0"]["umf_m_s"], 0.9, "umf_m_s of AR 2.0 (default form paper)"),
+    # umf_m_s is the reading of the checkout's decks (cases/paper-bed/umf.yaml), whichever the lead chose.
+    deck_file = source / "cases" / "paper-bed" / "umf.yaml"
+    default = (yaml.safe_load(deck_file.read_text())["coupling"]["drag"].get("voidage_form", "paper")
+               if deck_file.exists() else "paper")
+    synthetic_umf = {"paper": 0.9, "di-felice-1994": 1.08}
+    checks = [(results["2.0"]["umf_m_s"], synthetic_umf.get(default), f"umf_m_s of AR 2.0 (default form {default})"),
+              (results["2.0"]["umf_by_form"]["paper"], 0.9, "umf of AR 2.0, paper"),
               (results["2.0"]["umf_by_form"]["di-felice-1994"], 1.08, "umf of AR 2.0, di-felice-1994"),
               (results["2.0"]["mean_mixing_index"], 0.9, "mean MI (medium cells) of AR 2.0"),
               (results["2.0"]["particles"], N, "particles of bubbling-ar2.0"),
@@ -261,7 +267,7 @@ def main(source, work):
               # continued once: 500 s before the restart (log.txt) + summary.json's 100 s
               (results["0.5"]["wall_s"], 600.0, "wall_s of the restarted bubbling-ar0.5")]
     for got, want, what in checks:
-        if got is None or abs(got - want) > 1e-9 * abs(want):
+        if got is None or want is None or abs(got - want) > 1e-9 * abs(want):
             failures.append(f"{what}: {got}, expected {want}")
     if results["2.0"]["voidage_form"] != "paper":
         failures.append(f"voidage_form {results['2.0']['voidage_form']!r}")
