@@ -15,7 +15,7 @@ from .runs import ASPECT_RATIOS, PAPER_DISPERSION, PAPER_UMF, number
 
 def pressure_check(run):
     """(mean drop, std, weight per area N V_p (rho_p - rho_g) g / A, average_from) of the bed drop."""
-    s = run.observer("pressure")
+    s = run.of("pressure-probes")
     drop = (s.get("drops") or {}).get("bed") or {}
     n = run.particles()
     weight = n * run.particle_volume() * (run.rho_p - run.rho_g) * physics.G / run.area if n else None
@@ -101,8 +101,9 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
             L.append(f"![Fig. 9 AR {ar}]({name})")
             L.append("")
         else:
-            L.append(f"Fig. 9, AR {ar}: no time-averaged fields (the time_average observer writes them at the end "
-                     f"of a run that sampled after its start, {f(number(run.observer_deck('time_average') and run.observer_deck('time_average').get('start')), '{:g}')} s).")
+            deck = run.observer_deck(run.name_of("time-average")) or {}
+            L.append(f"Fig. 9, AR {ar}: no time-averaged fields (the time-average observer writes them at the end "
+                     f"of a run that sampled after its start, {f(number(deck.get('start')), '{:g}')} s).")
             L.append("")
     L.append("Fig. 9 reads `monitors/time_average_midplane.csv` (time_average observer): voidage as the mean of the "
              "cell values, the solid velocity per cell as sum V_p v_p / sum V_p over the particles whose centre was "
@@ -159,7 +160,7 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
         L.append("|---|---|---|---|---|")
         for ar in sorted_ars(bubbling):
             mean, label = mean_mixing_index(bubbling[ar])
-            s = bubbling[ar].observer("lacey")
+            s = bubbling[ar].of("lacey")
             by = s.get("mean_mixing_index_by_cell_size") or {}
             n = (s.get("samples_averaged_by_cell_size") or {}).get(label)
             L.append(f"| {ar} | {f(mean, '{:.3f}')} | {f(number(s.get('average_from_s')), '{:g}')} | {n if n is not None else '-'} "

@@ -16,7 +16,7 @@ def sorted_ars(runs):
 
 def midplane(run):
     """Time-averaged fields of the y mid-plane on the (nz, nx) cell grid, or None."""
-    name = run.observer("time_average").get("name", "time_average")
+    name = run.name_of("time-average")
     path = run.path / "monitors" / f"{name}_midplane.csv"
     if not path.exists():
         return None
@@ -34,7 +34,7 @@ def midplane(run):
 def profile(run, height):
     """(x, voidage, U_sz, U_sx, plane) across the width on the cell plane holding `height`: voidage and U_sz
     from the time_average profile CSV (y-averaged), U_sx from the mid-plane CSV's row on that plane."""
-    entries = run.observer("time_average").get("profiles") or []
+    entries = run.of("time-average").get("profiles") or []
     entry = next((e for e in entries if number(e.get("height_m")) is not None
                   and abs(e["height_m"] - height) < 1e-9 and e.get("file")), None)
     if entry is None or not (run.path / entry["file"]).exists():
@@ -76,7 +76,7 @@ def fig9(run, report_dir):
         ax.set_title(label, fontsize=9)
         colour_bar(fig, ax, mesh, label.split(" ", 1)[1])
     axes[0].set_ylabel("z [m]")
-    ta = run.observer("time_average")
+    ta = run.of("time-average")
     fig.suptitle(f"Fig. 9, AR {run.ar}: time-averaged fields in the central slice (y-average of the middle "
                  f"rows), t = {ta.get('first_sample_s', float('nan')):.3g}-{ta.get('last_sample_s', float('nan')):.3g} s, "
                  f"{ta.get('samples', '?')} samples; white: no particle visited", fontsize=9)

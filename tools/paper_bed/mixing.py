@@ -14,8 +14,8 @@ def sorted_ars(runs):
 
 def lacey(run):
     """(csv columns, summary) of the lacey observer, or (None, {})."""
-    path = run.path / "monitors" / "lacey.csv"
-    return (read_csv(path) if path.exists() else None), run.observer("lacey")
+    path = run.path / "monitors" / f"{run.name_of('lacey')}.csv"
+    return (read_csv(path) if path.exists() else None), run.of("lacey")
 
 
 def cell_labels(d):
@@ -47,7 +47,7 @@ def height_labels(run):
     if not snaps:
         return None, None
     first = load_snapshot(snaps[0][2])
-    split = number(run.observer("lacey").get("label_split_m"))
+    split = number(run.of("lacey").get("label_split_m"))
     if split is None:
         split = float(np.median(first["position"][:, 2]))
     return dict(zip(first["id"].tolist(), (first["position"][:, 2] > split).tolist())), split

@@ -97,6 +97,18 @@ class Run:
     def observer(self, name):
         return ((self.summary or {}).get("observers") or {}).get(name) or {}
 
+    DEFAULT_NAMES = {"umf-ramp": "umf", "lacey": "lacey", "time-average": "time_average",
+                     "pressure-probes": "pressure", "bed-height": "bed_height"}
+
+    def name_of(self, model):
+        """Name of the deck's (first) observer of this model, else the name the paper-bed decks use."""
+        o = next((o for o in self.deck.get("observers", []) if o.get("model") == model), None)
+        return str(o.get("name", self.DEFAULT_NAMES.get(model, model))) if o else self.DEFAULT_NAMES.get(model, model)
+
+    def of(self, model):
+        """summary.json's results of the deck's observer of this model ({} when absent)."""
+        return self.observer(self.name_of(model))
+
     def observer_deck(self, name):
         return next((o for o in self.deck.get("observers", []) if o.get("name", o.get("model")) == name), None)
 

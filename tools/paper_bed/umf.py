@@ -8,7 +8,7 @@ from .runs import ASPECT_RATIOS, FORMS, PAPER_UMF, number, read_csv, settled_bed
 
 def step_means(run):
     """(U, mean dp, std dp) per velocity step: summary observers.umf.steps, else monitors/umf_steps.csv."""
-    steps = run.observer("umf").get("steps") or []
+    steps = run.of("umf-ramp").get("steps") or []
     if steps:
         u = [number(s.get("u_m_s")) for s in steps]
         m = [number(s.get("mean_dp_pa")) for s in steps]
@@ -16,7 +16,7 @@ def step_means(run):
         keep = [k for k in range(len(u)) if u[k] is not None and m[k] is not None]
         return (np.array([u[k] for k in keep]), np.array([m[k] for k in keep]),
                 np.array([sd[k] if sd[k] is not None else 0.0 for k in keep]))
-    path = run.path / "monitors" / "umf_steps.csv"
+    path = run.path / "monitors" / f"{run.name_of('umf-ramp')}_steps.csv"
     if path.exists():
         d = read_csv(path)
         return d.get("U", np.array([])), d.get("mean_dp", np.array([])), d.get("std_dp", np.array([]))
@@ -34,9 +34,9 @@ def analyse(runs, default_form):
             if run is None:
                 continue
             row["runs"][form] = run
-            row["measured"][form] = number(run.observer("umf").get("umf_m_s"))
+            row["measured"][form] = number(run.of("umf-ramp").get("umf_m_s"))
             if row["measured"][form] is None:
-                row["reason"][form] = run.observer("umf").get("reason", "no U_mf in summary.json")
+                row["reason"][form] = run.of("umf-ramp").get("reason", "no U_mf in summary.json")
         # The bed of the default form's run (both forms normally start from the same settled bed).
         source = row["runs"].get(default_form) or next(iter(row["runs"].values()), None)
         if source is not None:
