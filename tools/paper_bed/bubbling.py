@@ -16,7 +16,8 @@ from .runs import ASPECT_RATIOS, PAPER_DISPERSION, PAPER_UMF, number
 def pressure_check(run):
     """(mean drop, std, weight per area N V_p (rho_p - rho_g) g / A, average_from) of the bed drop."""
     s = run.of("pressure-probes")
-    drop = (s.get("drops") or {}).get("bed") or {}
+    drops = s.get("drops") or {}
+    drop = drops.get("bed") or next(iter(drops.values()), None) or {}  # the paper-bed decks name it 'bed'
     n = run.particles()
     weight = n * run.particle_volume() * (run.rho_p - run.rho_g) * physics.G / run.area if n else None
     return number(drop.get("mean_pa")), number(drop.get("std_pa")), weight, number(s.get("average_from_s"))
