@@ -44,6 +44,11 @@ def analyse(runs, default_form):
             row["phi"] = physics.sphericity(a, b, c)
             row["d_v"] = physics.volume_equivalent_diameter(a, b, c)
             row["wen_yu"] = physics.wen_yu_umf(row["d_v"], source.rho_p, source.rho_g, source.mu)
+            row["eps_by_form"] = {}
+            for form, run in row["runs"].items():
+                b = settled_bed(run)
+                if b is not None:
+                    row["eps_by_form"][form] = b[0]
             bed = settled_bed(source)
             if bed is not None:
                 row["eps"], row["H"], row["N"] = bed
@@ -144,9 +149,17 @@ def section(umf_runs, default_form, report_dir):
     L.append("Rhodes' method: the inlet superficial velocity rises in steps, the umf-ramp observer averages the "
              "pressure drop between a probe just above the distributor and one above the bed surface over the "
              "second half of every step, and U_mf is where the least-squares line of the packed-bed steps meets "
-             "the fluidized plateau (summary.json `observers.umf.umf_m_s`). Both readings of eq. 14 "
-             "(`coupling.drag.voidage_form`) are run from the same settled bed.")
+             "the fluidized plateau (summary.json `observers.umf.umf_m_s`), for both readings of eq. 14 "
+             "(`coupling.drag.voidage_form`).")
     L.append("")
+    both = {ar: r["eps_by_form"] for ar, r in table.items() if len(r.get("eps_by_form", {})) > 1}
+    if both:
+        same = [ar for ar, e in both.items() if max(e.values()) - min(e.values()) < 1e-9]
+        differ = [f"AR {ar}: " + ", ".join(f"{k} {v:.4f}" for k, v in e.items()) for ar, e in both.items() if ar not in same]
+        L.append("Settled beds of the two readings: " + (f"identical for AR {', '.join(same)}" if same else "")
+                 + ("; " if same and differ else "") + (f"different voidage ({'; '.join(differ)})" if differ else "")
+                 + ". The Ergun column uses the default reading's bed.")
+        L.append("")
     for what, fn, arg in (("Fig. 7a", fig7a, umf_runs), ("Fig. 7b", fig7b, table)):
         name = guarded(L, what, fn, arg, report_dir)
         if name:
