@@ -5,6 +5,8 @@ import math
 
 import numpy as np
 
+import plot_pressure_drop  # tools/ is on sys.path (tools/paper_report.py)
+
 from . import physics
 from .dispersion import dispersion_observers, fig16, fig_dispersion_window, window_study, window_sentence
 from .figures import guarded
@@ -70,15 +72,26 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
     # Bed pressure drop against the weight.
     L.append("### Pressure drop of the bubbling bed against its weight")
     L.append("")
-    L.append("| AR | mean drop p(bottom) - p(top) [Pa] | std [Pa] | averaged from [s] | weight / area N m g (1 - rho_g/rho_p) / A [Pa] | drop / weight |")
-    L.append("|---|---|---|---|---|---|")
+    L.append("| AR | mean drop p(bottom) - p(top) [Pa] | std [Pa] | averaged from [s] "
+             "| weight / area N m g (1 - rho_g/rho_p) / A [Pa] | drop / weight | weight above the lower probe [Pa] "
+             "| drop / that weight |")
+    L.append("|---|---|---|---|---|---|---|---|")
     for ar in sorted_ars(bubbling):
-        mean, std, weight, t0 = pressure_check(bubbling[ar])
+        run = bubbling[ar]
+        mean, std, weight, t0 = pressure_check(run)
+        above = None
+        try:  # tools/plot_pressure_drop.py: the weight of the particles above the lower probe, snapshot mean
+            above = plot_pressure_drop.reference(run.path, run.name_of("pressure-probes"), "bed")[1]
+        except Exception:  # another drop name or no snapshots in the window: the column stays empty
+            pass
         L.append(f"| {ar} | {f(mean, '{:.1f}')} | {f(std, '{:.1f}')} | {f(t0, '{:g}')} | {f(weight, '{:.1f}')} | "
-                 f"{f(mean / weight if mean is not None and weight else None, '{:.3f}')} |")
+                 f"{f(mean / weight if mean is not None and weight else None, '{:.3f}')} | {f(above, '{:.1f}')} | "
+                 f"{f(mean / above if mean is not None and above else None, '{:.3f}')} |")
     L.append("")
     L.append("The lower probe sits in the first cell above the distributor (half a cell up), so the particles "
-             "below it are not carried by the measured drop; a fluidized bed gives a ratio a little below 1.")
+             "below it are not carried by the measured drop; a fluidized bed gives a ratio to the whole weight a "
+             "little below 1, and close to 1 against the weight above the probe (the particle snapshots of the "
+             "averaging window, `tools/plot_pressure_drop.py`).")
     L.append("")
 
     # Fig. 8 / 9 per AR.
