@@ -35,6 +35,18 @@ def mean_of(values, fmt):
     return format(float(v.mean()), fmt) if len(v) else "-"
 
 
+def sphericity_trend(values, what, lower):
+    """Generated comparison of the high-sphericity ARs (0.75, 1.5) with the low ones (0.5, 2.0)."""
+    high = [values[a] for a in ("0.75", "1.5") if values.get(a) is not None]
+    low = [values[a] for a in ("0.5", "2.0") if values.get(a) is not None]
+    if not high or not low:
+        return f"Not comparable yet: {what} needs at least one of AR 0.75, 1.5 and one of AR 0.5, 2.0."
+    h, lo = float(np.mean(high)), float(np.mean(low))
+    agrees = (h < lo) if lower else (h > lo)
+    return (f"Here {what} averages {h:.4g} at AR 0.75/1.5 against {lo:.4g} at AR 0.5/2.0 (the ARs present): "
+            f"{'as' if agrees else 'unlike'} the paper.")
+
+
 def section(bubbling, report_dir, window_override=None, slice_run=False, measured_umf=None):
     """Markdown lines, per-AR results and the dispersion window used. measured_umf: {ar: U_mf of the ramp
     with the bubbling run's drag reading}."""
@@ -182,7 +194,8 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
         L.append("")
         if fit:
             L.append(f"Fit of the mean MI against AR (Fig. 15b), degree {fit[0]} (min(2, ARs - 1)): MI = {fit[2]}. "
-                     "The paper finds the lower mean MI at the higher sphericity (AR 0.75 and 1.5).")
+                     "The paper finds the lower mean MI at the higher sphericity (AR 0.75 and 1.5). "
+                     + sphericity_trend({ar: v for ar, v in means.items()}, "mean MI", lower=True))
             L.append("")
     L.append("Labels as the lacey observer's `by: height`: particles above the median centre height of the first "
              "sample are one component (yellow), the rest the other (blue). MI = (sigma0^2 - S^2) / (sigma0^2 - "
@@ -240,5 +253,8 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
             if m is not None:
                 order = "D_z > D_x > D_y" if m["z"] > m["x"] > m["y"] else "not D_z > D_x > D_y"
                 L.append(f"- AR {ar}: {order} (the paper's order in a pseudo-2D bed); D_z / D_x = {m['z'] / m['x']:.1f}.")
+        L.append("")
+        L.append("The paper finds the larger dispersion at the higher sphericity (AR 0.75 and 1.5). " + sphericity_trend(
+            {ar: study[ar][window]["z"] for ar in study if window in study.get(ar, {})}, "D_z", lower=False))
         L.append("")
     return L, results, window

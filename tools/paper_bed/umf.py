@@ -192,6 +192,14 @@ def section(umf_runs, default_form, report_dir):
     text, _ = verdict(table)
     L.append(text)
     L.append("")
+    for form in FORMS:
+        pts = [(a, r["measured"][form]) for a, r in table.items() if r["measured"].get(form) is not None]
+        if len(pts) > 1:
+            rising = all(b[1] > a[1] for a, b in zip(pts, pts[1:]))
+            L.append(f"- `{form}`: U_mf {'rises' if rising else 'does not rise monotonically'} with AR over AR "
+                     f"{', '.join(a for a, _ in pts)} ({', '.join(f'{u:.3f}' for _, u in pts)} m/s); the paper's "
+                     "rises (0.6, 0.825, 0.95, 0.975 m/s).")
+    L.append("")
     L.append("Settled bed: the first particle snapshot of the ramp (main-phase t = 0, before the gas), "
              "H = 2 <z> of the particle centres above the floor (a uniformly packed column), "
              "eps = 1 - N V_p / (A H), A the run's x-y cross-section. Sphericity: the volume-equivalent sphere's "
