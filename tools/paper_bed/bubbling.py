@@ -242,7 +242,7 @@ def section(bubbling, report_dir, window_override=None, slice_run=False, measure
             ours, paper = [], []
             for ar in ASPECT_RATIOS:
                 m = study.get(ar, {}).get(window)
-                ours.append(("no data" if ar in bubbling else "not run") if m is None else f"{m[axis] / scale:.4f}")
+                ours.append(("no data" if ar in bubbling else "not run") if m is None else f"{m[axis] / scale:.4g}")
                 paper.append(f"{PAPER_DISPERSION[ar][k] / scale:.4f}")
             L.append(f"| D_{axis} (10^{int(round(math.log10(scale)))} m^2/s), this code | " + " | ".join(ours) + " |")
             L.append(f"| D_{axis} (10^{int(round(math.log10(scale)))} m^2/s), paper | " + " | ".join(paper) + " |")
