@@ -4,6 +4,7 @@ import sys
 import traceback
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -38,6 +39,7 @@ def draw_particles(ax, data, facecolors, lower, upper, z_top=None):
     ax.set_ylim(lower[2], z_top if z_top is not None else upper[2])
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
+    ax.xaxis.set_major_locator(matplotlib.ticker.MaxNLocator(3))  # narrow panels: few x labels
 
 
 def snapshot_top(data, upper_z, margin=0.05):

@@ -67,6 +67,8 @@ def run_row(run):
     if run.restarted:
         segments = run.wall_time_segments()
         notes.append(f"continued with --restart ({len(segments)} processes; the rate and the split are the last one's)")
+    if run.initial_state():
+        notes.append(f"started from the settled bed of `{run.initial_state()}`")
     notes += run.shortened()
     rate = number(d.get("main_particle_steps_per_s"))
     iters = number(c.get("mean_pressure_iterations"))
@@ -179,8 +181,8 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
         else:
             L.append(f"| `{name}` | {'incomplete' if name in incomplete else 'not run'} | | | | | | | |")
     L.append("")
-    L.append("Settling: `dem.settle_time_s` (0 for a run that starts from another run's settled bed, "
-             "`dem.initial_state`). Wall: summary.json `wall_time_s` (the sum over log.txt's processes for a "
+    L.append("Settling: `dem.settle_time_s`, the simulated time the bed took to come to rest without gas (for a "
+             "run started from another run's settled bed, `dem.initial_state`, that run's; not simulated again). Wall: summary.json `wall_time_s` (the sum over log.txt's processes for a "
              "continued run). "
              "Particle-steps/s: `dem.main_particle_steps_per_s` (the gas-coupled main phase, no filling or "
              "settling). Split: `dem.coupling.timers` (DEM sub-steps; DPVM voidage, force mapping and drag; the "

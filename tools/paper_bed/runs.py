@@ -117,6 +117,11 @@ class Run:
         lines = re.findall(r"main: t = ([0-9.]+) / ([0-9.]+) s", self.log)
         return f"main phase at t = {float(lines[-1][0]):.3g} of {float(lines[-1][1]):g} s" if lines else "not in the main phase yet"
 
+    def initial_state(self):
+        """The run whose settled bed this one started from (log.txt 'settled bed from DIR:'), or None."""
+        m = re.search(r"settled bed from (\S+?):", self.log)
+        return Path(m.group(1)).name if m else None
+
     @property
     def restarted(self):
         return "restarted from the checkpoint" in self.log
