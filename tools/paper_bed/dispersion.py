@@ -103,6 +103,7 @@ def fig16(bubbling, report_dir, window):
                 ax.axhline(PAPER_DISPERSION[ar][k], color=ar_colour(ar), ls=":", lw=0.9,
                            label=f"AR {ar}, paper's Table 4")
     for ax, axis, letter in zip(axes, "xyz", "abc"):
+        ax.set_yscale("log")  # this code's and the paper's values can be orders of magnitude apart
         ax.set_ylabel(f"D_{axis} [m^2/s]")
         ax.grid(alpha=0.3)
         ax.set_title(f"({letter}) D_{axis}", fontsize=9)
