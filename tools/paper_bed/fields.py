@@ -90,11 +90,19 @@ def fig10_12(bubbling, report_dir):
     for number_, column, ylabel, tag in specs:
         fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
         for ax, h, letter in zip(axes, HEIGHTS, "ab"):
+            drawn = False
             for ar in sorted_ars(bubbling):
                 p = profile(bubbling[ar], h)
                 if p is None:
                     continue
                 ax.plot(p[0], p[column], "o-", color=ar_colour(ar), markersize=3, label=f"AR {ar}")
+                drawn = drawn or bool(np.isfinite(p[column]).any())
+            runs = list(bubbling.values())
+            if runs:
+                ax.set_xlim(min(r.lower[0] for r in runs), max(r.upper[0] for r in runs))
+            if not drawn:
+                ax.text(0.5, 0.5, "no particle at this height\nin the averaging window", ha="center", va="center",
+                        transform=ax.transAxes, color="0.4")
             if tag != "voidage":
                 ax.axhline(0, color="grey", lw=0.6)
             ax.set_xlabel("x [m]")
