@@ -9,3 +9,8 @@ add_subdirectory(test_plugins)
 add_test(NAME cli_plugins COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/plugin_loading_test.sh" $<TARGET_FILE:sqdem>
   "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/plugins-work" "${SQDEM_TEST_PLUGIN_DIR}")
 set_tests_properties(cli_plugins PROPERTIES LABELS "cli")
+
+# The paper bed's observers refused with nonsense parameters (issue #18).
+add_test(NAME cli_paper_bed_refusals COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/paper_bed_refusals.sh" $<TARGET_FILE:sqdem>
+  "${PROJECT_SOURCE_DIR}")
+set_tests_properties(cli_paper_bed_refusals PROPERTIES LABELS "cli")
