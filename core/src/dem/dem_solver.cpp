@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -499,13 +500,7 @@ void DemSolver::compute_forces() {
   }
 
   // Wall contacts (spheres: inside the gather below).
-  if (num_walls > 0) {
-    // walls() may have changed them (an orifice opening): refresh, but never reallocate in the step.
-    if (static_cast<int>(m.walls.extent(0)) != num_walls) m.walls = Kokkos::View<Wall*>("walls", num_walls);
-    auto h_walls = Kokkos::create_mirror_view(m.walls);
-    for (int w = 0; w < num_walls; ++w) h_walls(w) = walls_[static_cast<std::size_t>(w)];
-    Kokkos::deep_copy(m.walls, h_walls);
-  }
+  upload_walls();
   if (!spheres && num_walls > 0) {
     if (m.wall_geometry.extent(0) != n * static_cast<std::size_t>(num_walls))
       m.wall_geometry = Kokkos::View<contact::ContactGeometry*>("wall_geometry", n * num_walls);
@@ -669,29 +664,200 @@ void DemSolver::compute_forces() {
   timers_.forces += seconds_since(t0);
 }
 
+namespace {
+
+// What the step kernel below found wrong with a particle (the first by index).
+struct StepFlags {
+  int count = 0, first = -1, kind = 0, wall = -1;  // kind: 1 through a wall, 2 absurd coordinate
+  KOKKOS_INLINE_FUNCTION void flag(int i, int k, int w) {
+    if (first < 0 || i < first) first = i, kind = k, wall = w;
+    ++count;
+  }
+};
+
+// After the drift: a centre that went through the solid part of a wall in
+// this step (contacts should have stopped it long before), and the periodic
+// wrap. The wrap takes floor((x - lower) / L) periods at once: a loop of
+// single periods never ends once x is so large that x - L == x. A
+// coordinate farther than kAbsurdPeriods box lengths from the box, or not
+// finite, is left as it is and flagged; the host reports it.
+struct GuardAndWrap {
+  using value_type = StepFlags;
+  static constexpr double kAbsurdPeriods = 1e6;
+  Kokkos::View<Vec3*> pos, vel;
+  Kokkos::View<int* [3]> image;
+  Kokkos::View<Wall*> walls;
+  int num_walls = 0;
+  Box box;
+  Vec3 length;
+  double dt = 0.0, time = 0.0;
+
+  KOKKOS_INLINE_FUNCTION void operator()(const int i, StepFlags& f) const {
+    Vec3 x = pos(i);
+    const Vec3 before = x - dt * vel(i);  // the drift was x += dt v
+    for (int w = 0; w < num_walls; ++w) {
+      const Wall& wall = walls(w);
+      const double d0 = dot(before - wall.point, wall.normal), d1 = dot(x - wall.point, wall.normal);
+      if (d0 >= 0.0 && d1 < 0.0 && wall.covers(before + (d0 / (d0 - d1)) * (x - before), time)) {
+        f.flag(i, 1, w);
+        break;
+      }
+    }
+    for (int d = 0; d < 3; ++d) {
+      const double c = x[d];
+      if (!(c - c == 0.0) || std::fabs(c - box.lower[d]) > kAbsurdPeriods * length[d]) {
+        f.flag(i, 2, d);
+        return;
+      }
+      if (!box.periodic[d] || (c >= box.lower[d] && c < box.upper[d])) continue;
+      const double periods = std::floor((c - box.lower[d]) / length[d]);
+      double wrapped = c - periods * length[d];
+      int shift = static_cast<int>(periods);
+      // Round-off may leave it a hair outside: one more period settles it.
+      if (wrapped >= box.upper[d]) wrapped -= length[d], ++shift;
+      if (wrapped < box.lower[d]) wrapped += length[d], --shift;
+      x[d] = wrapped;
+      image(i, d) += shift;
+    }
+    pos(i) = x;
+  }
+  KOKKOS_INLINE_FUNCTION void init(StepFlags& f) const { f = StepFlags{}; }
+  KOKKOS_INLINE_FUNCTION void join(volatile StepFlags& dst, const volatile StepFlags& src) const {
+    if (src.first >= 0 && (dst.first < 0 || src.first < dst.first))
+      dst.first = src.first, dst.kind = src.kind, dst.wall = src.wall;
+    dst.count += src.count;
+  }
+};
+
+}  // namespace
+
+BlowUpError::BlowUpError(const std::string& what, std::vector<std::int64_t> ids, long step)
+    : std::runtime_error(what), ids_(std::move(ids)), step_(step) {}
+
+DemSolver::Overlap DemSolver::max_overlap() const {
+  const Impl& m = *impl_;
+  Overlap out;
+  const std::size_t n = state_.size();
+  if (n == 0) return out;
+  // Volume-equivalent diameter per particle (the size an overlap is measured against).
+  Kokkos::View<double*> shape_dv("shape_dv", shapes_.properties.size());
+  {
+    auto h = Kokkos::create_mirror_view(shape_dv);
+    for (std::size_t k = 0; k < shapes_.properties.size(); ++k) h(k) = shapes_.properties[k].dv;
+    Kokkos::deep_copy(shape_dv, h);
+  }
+  const auto shape = state_.shape;
+  const auto pos = state_.position;
+  const auto radius = m.radius;
+  const auto pairs = m.broad.pairs();
+  const auto geo = m.pair_geometry;
+  const bool spheres = all_spheres_;
+  const contact::PeriodicBox box = periodic_box_of(options_);
+  using MaxLoc = Kokkos::MaxLoc<double, int>;
+  MaxLoc::value_type pair_max;
+  const int num_pairs = m.broad.num_pairs();
+  // Sphere scenes compute their contacts inside the force kernel: the overlap
+  // is recomputed here from the centres; otherwise the narrow phase's result.
+  Kokkos::parallel_reduce(
+      "sqdem::dem::max_pair_overlap", num_pairs,
+      KOKKOS_LAMBDA(const int p, MaxLoc::value_type& best) {
+        const int i = pairs(p).i, j = pairs(p).j;
+        double delta = 0.0;
+        if (spheres) {
+          const Vec3 d =
+              contact::CellListBroadPhase::minimum_image(pos(j) - pos(i), box.length, box.periodic);
+          delta = radius(i) + radius(j) - norm(d);
+        } else if (geo(p).in_contact) {
+          delta = geo(p).overlap;
+        }
+        const double f = delta / std::fmin(shape_dv(shape(i)), shape_dv(shape(j)));
+        if (f > best.val) best.val = f, best.loc = p;
+      },
+      MaxLoc(pair_max));
+  auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.id);
+  if (num_pairs > 0 && pair_max.val > 0.0) {
+    auto h_pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pairs);
+    out.fraction = pair_max.val;
+    out.id_a = ids(h_pairs(pair_max.loc).i);
+    out.id_b = ids(h_pairs(pair_max.loc).j);
+  }
+  // Walls: spheres from the plane distance where the wall is solid.
+  const int num_walls = static_cast<int>(walls_.size());
+  if (num_walls > 0) {
+    const auto walls = m.walls;
+    const auto wall_geo = m.wall_geometry;
+    const double time = time_;
+    MaxLoc::value_type wall_max;
+    Kokkos::parallel_reduce(
+        "sqdem::dem::max_wall_overlap", static_cast<int>(n) * num_walls,
+        KOKKOS_LAMBDA(const int slot, MaxLoc::value_type& best) {
+          const int i = slot / num_walls, w = slot % num_walls;
+          double delta = 0.0;
+          if (spheres) {
+            const double gap = dot(pos(i) - walls(w).point, walls(w).normal);
+            if (walls(w).covers(pos(i) - gap * walls(w).normal, time)) delta = radius(i) - gap;
+          } else if (wall_geo.extent(0) > static_cast<std::size_t>(slot) && wall_geo(slot).in_contact) {
+            delta = wall_geo(slot).overlap;
+          }
+          const double f = delta / shape_dv(shape(i));
+          if (f > best.val) best.val = f, best.loc = slot;
+        },
+        MaxLoc(wall_max));
+    if (wall_max.val > out.fraction) {
+      out.fraction = wall_max.val;
+      out.id_a = ids(wall_max.loc / num_walls);
+      out.id_b = -1;
+      out.wall = wall_max.loc % num_walls;
+    }
+  }
+  return out;
+}
+
+void DemSolver::upload_walls() {
+  Impl& m = *impl_;
+  const int num_walls = static_cast<int>(walls_.size());
+  if (num_walls == 0) return;
+  // walls() may have changed them (an orifice opening): refresh, but never reallocate in the step.
+  if (static_cast<int>(m.walls.extent(0)) != num_walls) m.walls = Kokkos::View<Wall*>("walls", num_walls);
+  auto h_walls = Kokkos::create_mirror_view(m.walls);
+  for (int w = 0; w < num_walls; ++w) h_walls(w) = walls_[static_cast<std::size_t>(w)];
+  Kokkos::deep_copy(m.walls, h_walls);
+}
+
 void DemSolver::step() {
   auto t0 = Clock::now();
   first_half_kick_and_drift(state_, options_.dt, options_.gravity);
-  // Periodic wrap with image counters, so displacements can be unwrapped.
-  const Box box = options_.box;
-  const Vec3 L = box.length();
-  if (box.periodic[0] || box.periodic[1] || box.periodic[2]) {
-    const auto pos = state_.position;
-    const auto image = state_.image;
-    Kokkos::parallel_for(
-        "sqdem::dem::wrap", state_.size(), KOKKOS_LAMBDA(const int i) {
-          for (int d = 0; d < 3; ++d) {
-            if (!box.periodic[d]) continue;
-            while (pos(i)[d] < box.lower[d]) {
-              pos(i)[d] += L[d];
-              image(i, d) -= 1;
-            }
-            while (pos(i)[d] >= box.upper[d]) {
-              pos(i)[d] -= L[d];
-              image(i, d) += 1;
-            }
-          }
-        });
+  upload_walls();
+  GuardAndWrap guard;
+  guard.pos = state_.position;
+  guard.vel = state_.velocity;
+  guard.image = state_.image;
+  guard.walls = impl_->walls;
+  guard.num_walls = static_cast<int>(walls_.size());
+  guard.box = options_.box;
+  guard.length = options_.box.length();
+  guard.dt = options_.dt;
+  guard.time = time_ + options_.dt;
+  StepFlags flags;
+  Kokkos::parallel_reduce("sqdem::dem::guard_and_wrap",
+                          Kokkos::RangePolicy<>(0, static_cast<int>(state_.size())), guard, flags);
+  if (flags.count > 0) {
+    // Reported before time and step advance: a checkpoint of this state is
+    // not written (it is not one a run could continue from).
+    std::int64_t id = -1;
+    Kokkos::deep_copy(id, Kokkos::subview(state_.id, static_cast<std::size_t>(flags.first)));
+    auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(),
+                                                 Kokkos::subview(state_.position, flags.first));
+    std::ostringstream msg;
+    msg << flags.count << " particle(s) at t = " << time_ + options_.dt << " s; first: id " << id
+        << ", centre (" << x().x << ", " << x().y << ", " << x().z << ") m: ";
+    if (flags.kind == 1)
+      msg << "its centre went through wall " << flags.wall << " in one step";
+    else
+      msg << "its "
+          << "xyz"[flags.wall] << " coordinate is not finite or more than " << GuardAndWrap::kAbsurdPeriods
+          << " box lengths from the box";
+    throw BlowUpError(msg.str(), {id}, steps_ + 1);
   }
   time_ += options_.dt;
   ++steps_;
@@ -898,12 +1064,14 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
       m.turn_extent = Kokkos::View<Vec3*>("turn_extent", state_.size());
     }
     m.broad.record_orientations(ref_q);
-    if (const io::ExtraArray* t = c.find_extra("dem_trim_schedule")) {
-      const auto& v = t->as_doubles();
-      m.last_build_step = static_cast<long>(v.at(0));
-      m.list_lifetime = static_cast<long>(v.at(1));
-      m.drop_fraction = v.at(2);
-    }
+  }
+  // Restored in sphere scenes too (they never trim, but the next checkpoint
+  // carries it, and must be the uninterrupted run's).
+  if (const io::ExtraArray* t = c.find_extra("dem_trim_schedule")) {
+    const auto& v = t->as_doubles();
+    m.last_build_step = static_cast<long>(v.at(0));
+    m.list_lifetime = static_cast<long>(v.at(1));
+    m.drop_fraction = v.at(2);
   }
   const auto& counts = need(c, "dem_rebuilds").as_integers();
   rebuilds_ = counts.at(0);

@@ -9,6 +9,8 @@
 // Contact history (tangential springs and the narrow phase's warm start)
 // is keyed by particle-id pairs, so it survives rebuilds and deletions.
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "sqdem/contact/contact_geometry.hpp"
@@ -47,6 +49,20 @@ struct DemOptions {
 // scatter; integration: both half kicks, the drift and the wrap.
 struct DemTimers {
   double broad = 0.0, narrow = 0.0, forces = 0.0, integration = 0.0;
+};
+
+// A step produced a state no physics can: a centre went through the solid
+// part of a wall, or a coordinate is not finite or absurdly far from the box
+// (the kernel flags it, step() throws this with the first particle's id).
+class BlowUpError : public std::runtime_error {
+ public:
+  BlowUpError(const std::string& what, std::vector<std::int64_t> ids, long step);
+  const std::vector<std::int64_t>& particle_ids() const { return ids_; }
+  long step() const { return step_; }
+
+ private:
+  std::vector<std::int64_t> ids_;
+  long step_;
 };
 
 class DemSolver {
@@ -94,6 +110,16 @@ class DemSolver {
   // Total linear momentum of the particles [kg m/s].
   Vec3 momentum() const;
   long deleted() const { return deleted_; }
+  // The largest overlap of the current contacts as a fraction of the
+  // smaller volume-equivalent diameter, with the particles' ids (id_b = -1
+  // and `wall` set for a wall contact). A pass over the candidate pairs
+  // and wall slots: for the blow-up guard, not for every step.
+  struct Overlap {
+    double fraction = 0.0;
+    std::int64_t id_a = -1, id_b = -1;
+    int wall = -1;
+  };
+  Overlap max_overlap() const;
   const DemTimers& timers() const { return timers_; }
   // Host copy for observers and output.
   ParticleFrameData frame() const;
@@ -117,6 +143,7 @@ class DemSolver {
  private:
   struct Impl;
   void compute_forces();
+  void upload_walls();                     // the device copy of walls_ (an orifice may have opened)
   void rebuild_neighbours(bool may_sort);  // may_sort: not at construction (restarts restore on its order)
   std::vector<std::int64_t> gap_travel_words() const;
   void restore_gap_travel(const io::CheckpointData& checkpoint);
