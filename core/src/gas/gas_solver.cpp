@@ -752,6 +752,9 @@ std::vector<io::ExtraArray> GasSolver::checkpoint_state() const {
   add("p", m.p);
   out.push_back(io::ExtraArray::doubles(
       "gas_clock", {4}, {m.t, static_cast<double>(m.steps), m.dt_prev, m.have_E_older ? 1.0 : 0.0}));
+  std::vector<double> reuse = m.psolver->reuse_state();
+  const std::size_t n = reuse.size();
+  out.push_back(io::ExtraArray::doubles("gas_pressure_reuse", {n}, std::move(reuse)));
   return out;
 }
 
@@ -779,6 +782,10 @@ void GasSolver::restore_state(const io::CheckpointData& c) {
   m.steps = static_cast<long>(clock[1]);
   m.dt_prev = clock[2];
   m.have_E_older = clock[3] != 0.0;
+  // The multigrid hierarchy the checkpointed run would have used next.
+  const io::ExtraArray* reuse = c.find_extra("gas_pressure_reuse");
+  if (!reuse) throw std::runtime_error("checkpoint has no gas state 'gas_pressure_reuse'");
+  m.psolver->restore_reuse_state(reuse->as_doubles());
 }
 
 void GasSolver::request_hierarchy_rebuild() { impl_->psolver->request_rebuild(); }

@@ -183,6 +183,10 @@ struct PressureSolver::Impl {
   bool coefficients_changed_since_build = true;
   bool rebuild_requested = true;
   int baseline_iterations = -1;
+  // The face coefficients the hierarchy was built from and last refreshed
+  // with (empty: no refresh since the build): with the flags above they
+  // decide every later solve, so a checkpoint keeps them (reuse_state()).
+  std::vector<double> face_k_at_build, face_k_at_refresh;
 
   Impl(const StructuredGrid& g, const BoundaryConditions& bc, const PressureSolverOptions& o)
       : grid(g), bcs(bc), options(o) {}
@@ -315,11 +319,58 @@ void PressureSolver::Impl::build_hierarchy() {
   coefficients_changed_since_build = false;
   rebuild_requested = false;
   baseline_iterations = -1;
+  face_k_at_build = face_k;
+  face_k_at_refresh.clear();
 }
 
 void PressureSolver::Impl::refresh_hierarchy() {
   MueLu::ReuseTpetraPreconditioner<SC, LO, GO, NO>(matrix, *hierarchy);
   coefficients_changed_since_build = false;
+  face_k_at_refresh = face_k;
+}
+
+// [has hierarchy, rebuild requested, baseline iterations, refreshed since
+// the build, face coefficients at the build..., at the refresh...]
+std::vector<double> PressureSolver::reuse_state() const {
+  const Impl& m = *impl_;
+  const bool has = static_cast<bool>(m.hierarchy);
+  std::vector<double> out{has ? 1.0 : 0.0, m.rebuild_requested ? 1.0 : 0.0,
+                          static_cast<double>(m.baseline_iterations),
+                          m.face_k_at_refresh.empty() ? 0.0 : 1.0};
+  if (!has) return out;
+  out.insert(out.end(), m.face_k_at_build.begin(), m.face_k_at_build.end());
+  out.insert(out.end(), m.face_k_at_refresh.begin(), m.face_k_at_refresh.end());
+  return out;
+}
+
+void PressureSolver::restore_reuse_state(const std::vector<double>& state) {
+  Impl& m = *impl_;
+  const std::size_t faces = m.face_k.size();
+  const bool has = !state.empty() && state[0] != 0.0;
+  const bool refreshed = state.size() >= 4 && state[3] != 0.0;
+  const std::size_t expected = has ? 4 + faces * (refreshed ? 2 : 1) : 4;
+  if (state.size() != expected)
+    throw std::runtime_error("checkpoint pressure-solver state has " + std::to_string(state.size()) +
+                             " values; this grid and rank count need " + std::to_string(expected));
+  if (has && m.options.preconditioner == PreconditionerType::muelu) {
+    // The same hierarchy as the checkpointed run's: built from the same
+    // matrix (and refreshed with the same one), by the same deterministic setup.
+    const std::vector<double> current = m.face_k;
+    m.face_k.assign(state.begin() + 4, state.begin() + 4 + static_cast<std::ptrdiff_t>(faces));
+    m.refresh_values();
+    m.build_hierarchy();
+    if (refreshed) {
+      m.face_k.assign(state.begin() + 4 + static_cast<std::ptrdiff_t>(faces), state.end());
+      m.refresh_values();
+      m.refresh_hierarchy();
+    }
+    m.face_k = current;
+    m.refresh_values();
+  } else {
+    m.hierarchy = Teuchos::null;
+  }
+  m.rebuild_requested = state[1] != 0.0;
+  m.baseline_iterations = static_cast<int>(state[2]);
 }
 
 std::pair<int, double> PressureSolver::Impl::krylov(double norm_b) {

@@ -187,6 +187,16 @@ class PressureSolver {
   // Rebuild the multigrid hierarchy at the next solve.
   void request_rebuild();
 
+  // What decides how later solves reuse the multigrid hierarchy: whether
+  // one exists, a pending rebuild, the baseline iteration count and the
+  // face coefficients it was built (and last refreshed) from. A checkpoint
+  // keeps it; restore_reuse_state() sets up the same hierarchy again, so a
+  // restarted run solves with the same preconditioner and continues bit for
+  // bit (the setup is deterministic for the same matrix). Throws
+  // std::runtime_error when the sizes do not fit this grid.
+  std::vector<double> reuse_state() const;
+  void restore_reuse_state(const std::vector<double>& state);
+
   // Solves for the owned cells. `solution` is read as the initial guess and
   // overwritten with the result. Throws SolverError when the tolerance is not
   // reached within max_iterations. The std::vector overload resizes
