@@ -192,7 +192,15 @@ std::string file_name(const char* stem, long step) {
 std::atomic<int> g_requested_signal{0};
 static_assert(std::atomic<int>::is_always_lock_free, "signal flag must be lock-free");
 
-void on_signal(int signal_number) { g_requested_signal.store(signal_number); }
+// The first SIGINT or SIGTERM asks for a checkpoint; a second one (of either
+// kind) while that request is pending ends the process at once with the
+// signal's default action, so a run stuck anywhere can still be stopped.
+void on_signal(int signal_number) {
+  int none = 0;
+  if (g_requested_signal.compare_exchange_strong(none, signal_number)) return;
+  std::signal(signal_number, SIG_DFL);  // both async-signal-safe
+  std::raise(signal_number);
+}
 
 }  // namespace
 
@@ -244,6 +252,10 @@ void write_checkpoint(const fs::path& path, const CheckpointData& data) {
       detail::write_attribute(f, "step", static_cast<std::int64_t>(data.step));
       const std::vector<std::uint8_t> rng(data.rng_state.begin(), data.rng_state.end());
       detail::write_array(f, "rng_state", {rng.size()}, rng.data());
+      if (!data.deck.empty()) {
+        const std::vector<std::uint8_t> deck(data.deck.begin(), data.deck.end());
+        detail::write_array(f, "deck", {deck.size()}, deck.data());
+      }
       write_particles(f, data.particles);
       write_extras(f, data.extras);
       if (!file.close()) detail::fail("cannot finish HDF5 file " + temporary.string());
@@ -272,6 +284,10 @@ CheckpointData read_checkpoint(const fs::path& path) {
     data.step = static_cast<long>(detail::read_int_attribute(f, "step"));
     const std::vector<std::uint8_t> rng = detail::read_array<std::uint8_t>(f, "rng_state", {-1});
     data.rng_state.assign(rng.begin(), rng.end());
+    if (H5Lexists(f, "deck", H5P_DEFAULT) > 0) {  // checkpoints before the deck was kept have none
+      const std::vector<std::uint8_t> deck = detail::read_array<std::uint8_t>(f, "deck", {-1});
+      data.deck.assign(deck.begin(), deck.end());
+    }
     data.particles = read_particles(f);
     data.extras = read_extras(f);
     return data;
@@ -298,12 +314,28 @@ std::optional<fs::path> latest_checkpoint(const fs::path& run_dir) {
   return best;
 }
 
+std::vector<fs::path> checkpoints_newest_first(const fs::path& run_dir) {
+  std::vector<fs::path> out;
+  const fs::path dir = run_dir / "checkpoints";
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const fs::directory_entry& f : fs::directory_iterator(dir, ec)) {
+    const std::string name = f.path().filename().string();
+    if (f.is_regular_file() && name.rfind("checkpoint_", 0) == 0 && f.path().extension() == ".h5")
+      out.push_back(f.path());
+  }
+  // Zero-padded steps: name order is step order.
+  std::sort(out.begin(), out.end(), [](const fs::path& a, const fs::path& b) {
+    return a.filename().string() > b.filename().string();
+  });
+  return out;
+}
+
 void install_checkpoint_signal_handlers() {
   struct sigaction action {};
   action.sa_handler = on_signal;
   sigemptyset(&action.sa_mask);
-  // SA_RESETHAND: the next signal of the same kind takes the default action.
-  action.sa_flags = SA_RESETHAND | SA_RESTART;
+  action.sa_flags = SA_RESTART;
   for (int s : {SIGINT, SIGTERM})
     if (sigaction(s, &action, nullptr) != 0)
       throw std::runtime_error("cannot install the handler for signal " + std::to_string(s));

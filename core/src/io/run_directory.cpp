@@ -1,7 +1,10 @@
 #include "sqdem/io/run_directory.hpp"
 
+#include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iomanip>
@@ -74,7 +77,20 @@ void RunDirectory::write_file(const std::string& relative, const std::string& co
   fs::rename(temporary, target);
 }
 
+bool is_plain_name(const std::string& name) {
+  if (name.empty() || name.size() > 128 || name[0] == '.' || name[0] == '-') return false;
+  for (const char c : name)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) return false;
+  return true;
+}
+
 fs::path RunDirectory::monitor_path(const std::string& name) const {
+  // The last line of defence: the deck reader already refuses such names
+  // with their location (sim/dem_scene.cpp).
+  if (!is_plain_name(name))
+    throw std::runtime_error("monitor name '" + name +
+                             "' is not a plain file name (letters, digits, '_', '-', '.'; not starting with "
+                             "'.' or '-'): it would be written outside monitors/");
   return dir_ / "monitors" / (name + ".csv");
 }
 
@@ -82,45 +98,67 @@ void RunDirectory::write_summary(const YAML::Node& summary) const {
   write_file("summary.json", to_json(summary) + "\n");
 }
 
+namespace {
+[[noreturn]] void write_failed(const fs::path& file) {
+  throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(errno) +
+                           " (the disk may be full); the run stops here");
+}
+}  // namespace
+
+// Rows go to the file under its final name and are flushed one by one, so
+// the CSV can be read while the run goes and a killed run keeps every row
+// it produced (DESIGN.md "A run directory").
 CsvWriter::CsvWriter(const fs::path& file, const std::vector<std::string>& columns,
                      const std::vector<std::string>& units, bool append, double keep_until)
-    : file_(file), temporary_(file.string() + ".tmp"), out_(temporary_) {
-  if (!out_) throw std::runtime_error("cannot write " + temporary_.string());
+    : file_(file), temporary_(file.string() + ".tmp") {
   std::error_code ec;
   if (append && fs::exists(file, ec)) {
     // Header, unit row and the rows up to keep_until (first column); a
-    // restart from an earlier checkpoint writes the later ones again.
-    std::ifstream previous(file);
-    std::string line;
-    for (int k = 0; std::getline(previous, line); ++k) {
-      if (k >= 2 && !line.empty() && line[0] != '#') {
-        char* end = nullptr;
-        const double t = std::strtod(line.c_str(), &end);
-        if (end != line.c_str() && t > keep_until) break;
+    // restart from an earlier checkpoint writes the later ones again. The
+    // kept rows are copied to a temporary file renamed over the old one, so
+    // a kill during the copy loses nothing. A last row cut off by a kill
+    // (no newline) is dropped.
+    {
+      std::ifstream previous(file);
+      std::ofstream kept(temporary_, std::ios::trunc);
+      std::string line;
+      for (int k = 0; std::getline(previous, line); ++k) {
+        if (previous.eof()) break;  // no newline: a partial row
+        if (k >= 2 && !line.empty() && line[0] != '#') {
+          char* end = nullptr;
+          const double t = std::strtod(line.c_str(), &end);
+          if (end != line.c_str() && t > keep_until) break;
+        }
+        kept << line << "\n";
       }
-      out_ << line << "\n";
+      kept.flush();
+      if (!kept) write_failed(temporary_);
     }
+    fs::rename(temporary_, file_, ec);
+    if (ec) throw std::runtime_error("cannot replace " + file_.string() + ": " + ec.message());
+    out_.open(file_, std::ios::app);
+    if (!out_) write_failed(file_);
     return;
   }
+  out_.open(file_, std::ios::trunc);
+  if (!out_) write_failed(file_);
   for (std::size_t i = 0; i < columns.size(); ++i) out_ << (i ? "," : "") << columns[i];
   out_ << "\n#";
   for (std::size_t i = 0; i < units.size(); ++i) out_ << (i ? "," : "") << units[i];
-  out_ << "\n";
+  out_ << "\n" << std::flush;
+  if (!out_) write_failed(file_);
 }
 
 CsvWriter::CsvWriter(const fs::path& file, const std::vector<std::string>& columns,
                      const std::vector<std::string>& units, bool append)
     : CsvWriter(file, columns, units, append, std::numeric_limits<double>::infinity()) {}
 
-CsvWriter::~CsvWriter() {
-  out_.close();
-  std::error_code ec;
-  fs::rename(temporary_, file_, ec);
-}
+CsvWriter::~CsvWriter() = default;
 
 void CsvWriter::row(const std::vector<std::string>& cells) {
   for (std::size_t i = 0; i < cells.size(); ++i) out_ << (i ? "," : "") << cells[i];
-  out_ << "\n";
+  out_ << "\n" << std::flush;
+  if (!out_) write_failed(file_);
 }
 
 std::string CsvWriter::number(double v) {

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -251,18 +252,36 @@ TEST(Checkpoint, SignalsOnlyRequestACheckpoint) {
   ASSERT_EQ(std::raise(SIGTERM), 0);
   EXPECT_TRUE(sqdem::io::checkpoint_requested());
   EXPECT_EQ(sqdem::io::checkpoint_signal(), SIGTERM);
-  struct sigaction now {};
-  sigaction(SIGTERM, nullptr, &now);
-  EXPECT_EQ(now.sa_handler, SIG_DFL) << "a second SIGTERM must end the process";
 
   sqdem::io::clear_checkpoint_request();
   EXPECT_FALSE(sqdem::io::checkpoint_requested());
-  sqdem::io::install_checkpoint_signal_handlers();
   ASSERT_EQ(std::raise(SIGINT), 0);
   EXPECT_EQ(sqdem::io::checkpoint_signal(), SIGINT);
   sqdem::io::clear_checkpoint_request();
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
+}
+
+// A second signal of either kind while the first request is pending ends
+// the process at once by that signal (a run stuck before its next check).
+TEST(Checkpoint, SecondSignalEndsTheProcessAtOnce) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        sqdem::io::install_checkpoint_signal_handlers();
+        std::raise(SIGTERM);
+        std::raise(SIGINT);
+        std::exit(0);  // not reached
+      },
+      testing::KilledBySignal(SIGINT), "");
+  EXPECT_EXIT(
+      {
+        sqdem::io::install_checkpoint_signal_handlers();
+        std::raise(SIGINT);
+        std::raise(SIGINT);
+        std::exit(0);
+      },
+      testing::KilledBySignal(SIGINT), "");
 }
 
 }  // namespace

@@ -51,6 +51,9 @@ struct CheckpointData {
   long step = 0;
   std::string rng_state;  // opaque bytes, e.g. `std::ostringstream() << std::mt19937_64`
   std::vector<ExtraArray> extras;
+  // The resolved deck the run was started from (/deck, uint8 bytes; empty in
+  // older checkpoints): a restart refuses a deck that changes the physics.
+  std::string deck;
 
   // The extra array called `name`, or nullptr.
   const ExtraArray* find_extra(const std::string& name) const;
@@ -69,11 +72,14 @@ std::filesystem::path checkpoint_path(const std::filesystem::path& run_dir, long
 // The checkpoint with the highest step in <run>/checkpoints/, if any.
 std::optional<std::filesystem::path> latest_checkpoint(const std::filesystem::path& run_dir);
 
+// Every checkpoint_<step>.h5 of <run>/checkpoints/, newest first.
+std::vector<std::filesystem::path> checkpoints_newest_first(const std::filesystem::path& run_dir);
+
 // SIGINT/SIGTERM handlers that only record the request (async-signal-safe:
-// one lock-free atomic store), so the loop can write a checkpoint at the
-// end of the current step and exit cleanly. The handler re-arms the
-// default action for that signal, so a second Ctrl-C ends a run that is
-// stuck. Safe to call more than once.
+// one lock-free atomic exchange), so the loop can write a checkpoint at the
+// end of the current step and exit cleanly. A second SIGINT or SIGTERM
+// while a request is pending takes the signal's default action at once,
+// so a run that is stuck still ends. Safe to call more than once.
 void install_checkpoint_signal_handlers();
 // True once SIGINT or SIGTERM arrived after install_checkpoint_signal_handlers().
 bool checkpoint_requested();

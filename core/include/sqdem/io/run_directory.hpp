@@ -1,8 +1,8 @@
 #pragma once
 // A run directory (DESIGN.md "A run directory"): deck.resolved.yaml,
-// log.txt, monitors/<name>.csv, summary.json. Files are written to a
+// log.txt, monitors/<name>.csv, summary.json. Whole files are written to a
 // temporary name and renamed, so an interrupted run never leaves a
-// half-written file in place of a good one.
+// half-written file in place of a good one; monitor CSVs grow row by row.
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
@@ -53,7 +53,10 @@ class RunDirectory {
   Log log_;
 };
 
-// CSV with a header row of column names and a comment row of units.
+// CSV with a header row of column names and a comment row of units. The
+// file has its final name from the start and every row is flushed as it is
+// written, so a killed run keeps its rows; a failed write (a full disk)
+// throws std::runtime_error naming the file.
 class CsvWriter {
  public:
   // With `append`, an existing file's rows up to keep_until in their first
@@ -63,7 +66,7 @@ class CsvWriter {
             const std::vector<std::string>& units, bool append, double keep_until);
   CsvWriter(const std::filesystem::path& file, const std::vector<std::string>& columns,
             const std::vector<std::string>& units, bool append = false);  // keeps every row
-  ~CsvWriter();  // renames the temporary file into place
+  ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
   void row(const std::vector<std::string>& cells);
@@ -73,6 +76,11 @@ class CsvWriter {
   std::filesystem::path file_, temporary_;
   std::ofstream out_;
 };
+
+// A name that may become a file name in the run directory: 1-128 of
+// letters, digits, '_', '-', '.', not starting with '.' or '-' (so no
+// "..", no '/', no absolute path, no hidden file).
+bool is_plain_name(const std::string& name);
 
 // YAML -> JSON text with typed scalars (used for summary.json).
 std::string to_json(const YAML::Node& node, int indent = 2);
