@@ -1,6 +1,9 @@
 #include "sqdem/deck.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <map>
 #include <sstream>
 
 namespace sqdem {
@@ -252,11 +255,14 @@ struct Validator {
     if (node.IsScalar()) {
       name_node = node;
     } else if (node.IsMap()) {
-      name_node = node["model"];
-      if (!name_node.IsDefined()) {
+      // A missing key of a const map is an invalid node: assigning it would
+      // throw yaml-cpp's "invalid node" with no location.
+      const YAML::Node given = node["model"];
+      if (!given.IsDefined()) {
         report(node, path, "missing required key 'model' (which " + spec.category + " model to use)");
         return {};
       }
+      name_node.reset(given);
     } else {
       report(node, path, "expected a " + spec.category + " model ('model: <name>'), got " + describe(node));
       return {};
@@ -290,8 +296,16 @@ struct Validator {
     std::vector<std::string> keys;
     for (const auto& p : schema.params()) keys.push_back(p.key);
     if (input.IsMap()) {
+      std::map<std::string, YAML::Mark> seen;  // yaml-cpp keeps duplicate keys; the first would win
       for (const auto& kv : input) {
         const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("?");
+        const auto [first, fresh] = seen.emplace(key, kv.first.Mark());
+        if (!fresh) {
+          report(kv.first, join(path, key),
+                 "duplicate key '" + key + "' (first given at line " +
+                     std::to_string(first->second.line + 1) + "); each key may appear once");
+          continue;
+        }
         if (schema.find(key) || key == set_aside) continue;
         std::string message = "unknown key '" + key + "'";
         const std::string near = nearest_match(key, keys);
@@ -397,16 +411,87 @@ YAML::Node validate_node(const YAML::Node& input, const Schema& schema, const st
 }
 
 namespace {
-YAML::Node parse(const std::string& text, const std::string& name, bool is_file) {
+
+// Decks are small; these caps refuse a huge or deeply nested file before
+// yaml-cpp parses it (a 100 MB deck of nested lists took a minute and 4 GB
+// before bad_alloc; the parser recurses once per level).
+constexpr std::size_t kMaxDeckBytes = 16u << 20;
+constexpr int kMaxDeckDepth = 64;
+
+// Nesting depth from indentation and flow brackets, outside quotes and
+// comments: an upper bound of the YAML depth, good enough for a limit.
+// Returns the line of the first place deeper than kMaxDeckDepth, or 0.
+int too_deep_at(const std::string& text) {
+  std::vector<std::size_t> indents;  // block levels open on the current line
+  int flow = 0, line = 1;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    // Start of a line: its indentation (and each "- " opens a level).
+    std::size_t col = 0;
+    while (i < text.size() && text[i] == ' ') ++i, ++col;
+    if (i < text.size() && text[i] != '\n' && text[i] != '#' && flow == 0) {
+      while (!indents.empty() && indents.back() >= col) indents.pop_back();
+      indents.push_back(col);
+      while (i + 1 < text.size() && text[i] == '-' && text[i + 1] == ' ') {
+        i += 2, col += 2;
+        while (i < text.size() && text[i] == ' ') ++i, ++col;
+        indents.push_back(col);
+      }
+    }
+    char quote = 0;
+    for (; i < text.size() && text[i] != '\n'; ++i) {
+      const char c = text[i];
+      if (quote) {
+        if (c == quote) quote = 0;
+      } else if (c == '"' || c == '\'') {
+        quote = c;
+      } else if (c == '#' && (i == 0 || text[i - 1] == ' ' || text[i - 1] == '\t')) {
+        while (i < text.size() && text[i] != '\n') ++i;
+        break;
+      } else if (c == '[' || c == '{') {
+        ++flow;
+      } else if ((c == ']' || c == '}') && flow > 0) {
+        --flow;
+      }
+      if (flow + static_cast<int>(indents.size()) > kMaxDeckDepth) return line;
+    }
+    if (flow + static_cast<int>(indents.size()) > kMaxDeckDepth) return line;
+    ++i, ++line;
+  }
+  return 0;
+}
+
+YAML::Node parse(const std::string& source, const std::string& name, bool is_file) {
+  std::string text = source;
+  if (is_file) {
+    std::ifstream in(source, std::ios::binary);
+    if (!in) throw DeckError({{name, 0, 0, "", "cannot open the deck file"}});
+    in.seekg(0, std::ios::end);
+    const auto size = static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg()));
+    if (size > kMaxDeckBytes)
+      throw DeckError({{name, 0, 0, "",
+                        "the deck is " + std::to_string(size) + " bytes; decks are limited to " +
+                            std::to_string(kMaxDeckBytes) + " bytes (is this the right file?)"}});
+    in.seekg(0);
+    text.assign(size, '\0');
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  } else if (text.size() > kMaxDeckBytes) {
+    throw DeckError({{name, 0, 0, "",
+                      "the deck is " + std::to_string(text.size()) + " bytes; decks are limited to " +
+                          std::to_string(kMaxDeckBytes) + " bytes"}});
+  }
+  if (const int line = too_deep_at(text))
+    throw DeckError({{name, line, 1, "",
+                      "nested more than " + std::to_string(kMaxDeckDepth) +
+                          " levels deep; a deck's sections nest a few levels (is this the right file?)"}});
   try {
-    YAML::Node node = is_file ? YAML::LoadFile(text) : YAML::Load(text);
+    YAML::Node node = YAML::Load(text);
     if (node.IsNull()) node = YAML::Node(YAML::NodeType::Map);
     if (!node.IsMap())
       throw DeckError({{name, node.Mark().line + 1, node.Mark().column + 1, "",
                         "a deck is a map of sections at the top level"}});
     return node;
-  } catch (const YAML::BadFile&) {
-    throw DeckError({{name, 0, 0, "", "cannot open the deck file"}});
   } catch (const YAML::ParserException& e) {
     throw DeckError({{name, e.mark.line + 1, e.mark.column + 1, "", "YAML syntax: " + e.msg}});
   }
