@@ -792,9 +792,14 @@ DemSolver::Overlap DemSolver::max_overlap() const {
         "sqdem::dem::max_wall_overlap", static_cast<int>(n) * num_walls,
         KOKKOS_LAMBDA(const int slot, MaxLoc::value_type& best) {
           const int i = slot / num_walls, w = slot % num_walls;
+          // Only particles whose centre is on the free side: one behind the
+          // plane came through an opening (a centre through the solid part
+          // is flagged by the step itself), and the half-space wall model
+          // gives it an overlap that is no sign of a blow-up.
           double delta = 0.0;
-          if (spheres) {
-            const double gap = dot(pos(i) - walls(w).point, walls(w).normal);
+          const double gap = dot(pos(i) - walls(w).point, walls(w).normal);
+          if (gap <= 0.0) {
+          } else if (spheres) {
             if (walls(w).covers(pos(i) - gap * walls(w).normal, time)) delta = radius(i) - gap;
           } else if (wall_geo.extent(0) > static_cast<std::size_t>(slot) && wall_geo(slot).in_contact) {
             delta = wall_geo(slot).overlap;
