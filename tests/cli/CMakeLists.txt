@@ -3,3 +3,8 @@
 add_test(NAME cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh" $<TARGET_FILE:sqdem>
   "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work")
 set_tests_properties(cli PROPERTIES LABELS "cli")
+# Issue 20: blow-ups, hangs, names that would escape the run directory,
+# located messages for broken decks, huge and deeply nested decks.
+add_test(NAME cli_robustness COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/robustness_test.sh" $<TARGET_FILE:sqdem>
+  "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work_robustness")
+set_tests_properties(cli_robustness PROPERTIES LABELS "cli" TIMEOUT 600)

@@ -5,22 +5,28 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "sqdem/coupling/coupling_schema.hpp"
 #include "sqdem/dem/insertion.hpp"
+#include "sqdem/dem/integrator.hpp"
 #include "sqdem/dem/time_step.hpp"
 #include "sqdem/gas/gas_output.hpp"
 #include "sqdem/gas/gas_schema.hpp"
 #include "sqdem/geometry/shape_validation.hpp"
 #include "sqdem/io/checkpoint.hpp"
 #include "sqdem/io/particle_snapshots.hpp"
+#include "sqdem/sim/blow_up_guard.hpp"
 
 namespace sqdem::sim {
 
@@ -115,9 +121,10 @@ Schema dem_schema() {
   s.real("rayleigh_fraction", 0.2, "-", "alpha of eq. 22 for the automatic step").range(0.01, 1.0);
   s.real("end_time", std::nullopt, "s", "duration of the main phase").greater_than(0.0);
   s.reals("gravity", 3, std::vector<double>{0.0, 0.0, -9.81}, "m/s^2", "gravitational acceleration");
-  s.real("skin_fraction", 0.25, "-",
-         "neighbour-list skin as a fraction of the largest volume-equivalent radius d_v / 2 (for spheres their "
-         "radius)")
+  s.real(
+       "skin_fraction", 0.25, "-",
+       "neighbour-list skin as a fraction of the largest volume-equivalent radius d_v / 2 (for spheres their "
+       "radius)")
       .range(0.01, 2.0);
   s.real("delete_below_z", -1e30, "m", "particles whose centre falls below this height are removed");
   s.integer("seed", 12345, "random seed of insertion and orientations");
@@ -127,6 +134,7 @@ Schema dem_schema() {
       .at_least(0);
   s.integer("sort_min_particles", 1024, "scenes with fewer particles are never renumbered").at_least(0);
   s.section("settle", settle_schema(), "settling before the main phase").default_value = "{}";
+  s.section("guard", blow_up_guard_schema(), "the blow-up guard (on by default)").default_value = "{}";
   return s;
 }
 
@@ -563,6 +571,35 @@ bool stop_requested() {
   return flag != 0;
 }
 
+// Stops the run after the checkpoint a signal asked for.
+[[noreturn]] void interrupted(io::Log& log, const io::RunDirectory& run, const std::filesystem::path& path) {
+  log.line("signal " + std::to_string(io::checkpoint_signal()) + ": checkpoint " + path.string() +
+           "; continue with: sqdem run DECK --out " + run.path().string() + " --restart");
+  throw RunInterrupted("interrupted by signal " + std::to_string(io::checkpoint_signal()) +
+                       "; checkpoint written to " + path.string());
+}
+
+// Copies `from` to `to` without the rows whose first column (time) is past
+// `until`, then removes `from` (a restart keeps an observer's earlier rows).
+void keep_rows_until(const std::filesystem::path& from, const std::filesystem::path& to, double until) {
+  {
+    std::ifstream in(from);
+    std::ofstream out(to.string() + ".tmp", std::ios::trunc);
+    std::string line;
+    for (int k = 0; std::getline(in, line); ++k) {
+      if (in.eof()) break;  // a row cut off by a kill
+      char* end = nullptr;
+      const double t = std::strtod(line.c_str(), &end);
+      if (k >= 1 && line[0] != '#' && end != line.c_str() && t > until) break;
+      out << line << "\n";
+    }
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + to.string() + ".tmp");
+  }
+  std::filesystem::rename(to.string() + ".tmp", to);
+  std::filesystem::remove(from);
+}
+
 std::string fixed(double v, int digits) {
   std::ostringstream s;
   s.setf(std::ios::fixed);
@@ -617,6 +654,60 @@ struct CouplingTotals {
   }
 };
 
+namespace {
+
+// The first key path where two resolved decks differ, with both values, or
+// "" when they agree. Keys that do not change the physics of a continued
+// run are left out: the case name and description, output intervals,
+// observers, dem.end_time (a run may be extended) and the blow-up guard.
+std::string first_difference(const YAML::Node& a, const YAML::Node& b, const std::string& path) {
+  static const std::set<std::string> ignored = {"name",       "description",  "output",   "observers",
+                                                "drag_study", "dem.end_time", "dem.guard"};
+  if (ignored.count(path)) return "";
+  auto shown = [](const YAML::Node& n) {
+    if (!n.IsDefined() || n.IsNull()) return std::string("(absent)");
+    YAML::Emitter e;
+    e << YAML::Flow << n;
+    return std::string(e.c_str());
+  };
+  auto child = [&](const std::string& key) { return path.empty() ? key : path + "." + key; };
+  if (a.IsMap() && b.IsMap()) {
+    std::set<std::string> keys;
+    for (const auto& kv : a) keys.insert(kv.first.Scalar());
+    for (const auto& kv : b) keys.insert(kv.first.Scalar());
+    for (const auto& k : keys) {
+      const std::string d = first_difference(a[k], b[k], child(k));
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.IsSequence() && b.IsSequence() && a.size() == b.size()) {
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const std::string d = first_difference(a[i], b[i], child(std::to_string(i)));
+      if (!d.empty()) return d;
+    }
+    return "";
+  }
+  if (a.IsScalar() && b.IsScalar() && a.Scalar() == b.Scalar()) return "";
+  if (!a.IsDefined() && !b.IsDefined()) return "";
+  return path + " is " + shown(a) + " in the checkpoint's deck but " + shown(b) + " now";
+}
+
+// A restart continues the checkpointed run only with the deck it ran; a
+// change of anything physical (a count, a density, a time step) is refused.
+void refuse_other_physics(const io::CheckpointData& checkpoint, const Params& root, const std::string& file) {
+  if (checkpoint.deck.empty()) return;  // written before checkpoints kept their deck
+  YAML::Emitter e;
+  e << root.node();
+  const std::string d = first_difference(YAML::Load(checkpoint.deck), YAML::Load(e.c_str()), "");
+  if (!d.empty())
+    throw std::runtime_error("--restart: " + file + " was written by a run of another deck: " + d +
+                             ". That changes the physics; run the changed deck from the start into another "
+                             "--out (output intervals, observers and dem.end_time may change)");
+}
+
+}  // namespace
+
 struct PreparedDemScene {
   Scene scene;
   std::vector<std::unique_ptr<Observer>> observers;
@@ -626,11 +717,26 @@ struct PreparedDemScene {
 std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry& registry,
                                                     const std::string& restart_from) {
   auto prepared = std::make_shared<PreparedDemScene>();
-  if (!restart_from.empty()) prepared->restart = io::read_checkpoint(restart_from);
+  if (!restart_from.empty()) {
+    prepared->restart = io::read_checkpoint(restart_from);
+    refuse_other_physics(*prepared->restart, root, restart_from);
+  }
   prepared->scene = build_scene(root, registry, prepared->restart ? &*prepared->restart : nullptr);
   const auto observers = root.list("observers");
+  std::map<std::string, std::string> names;  // observer name -> where it was given
   for (const Params& o : observers) {
     prepared->observers.push_back(registry.create<Observer>("observer", o));
+    // Its name becomes monitors/<name>.csv and a summary key.
+    const std::string name = prepared->observers.back()->name();
+    const std::string where = o.has("name") ? o.where("name") : o.where("model");
+    if (!io::is_plain_name(name))
+      throw ParamError(
+          where + ": observer name '" + name +
+          "' must be a plain name (letters, digits, '_', '-', '.'; not starting with '.' or '-'): "
+          "it names its file in monitors/");
+    if (!names.emplace(name, where).second)
+      throw ParamError(where + ": two observers are called '" + name + "' (the other at " + names[name] +
+                       "); give one a different 'name:' so their outputs do not overwrite each other");
     if (prepared->observers.back()->needs_gas() && !prepared->scene.gas)
       throw ParamError(o.where("model") + ": observer '" + o.string("model") +
                        "' samples the gas phase, but the deck has no 'gas' section");
@@ -656,6 +762,21 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
              io::CsvWriter::number(0.5 * scene.rayleigh_time) + " s; contacts may gain energy");
 
   const bool restarting = prepared.restart.has_value();
+  // A checkpoint written while filling or settling carries the fill schedule;
+  // one of the main phase carries main_schedule.
+  const io::ExtraArray* fill_schedule = restarting ? prepared.restart->find_extra("fill_schedule") : nullptr;
+  const io::ExtraArray* main_schedule = restarting ? prepared.restart->find_extra("main_schedule") : nullptr;
+  if (restarting && !fill_schedule && !main_schedule)
+    throw std::runtime_error("the checkpoint has neither a fill nor a main-phase schedule");
+  // One main step: a DEM step, or a coupled step (one gas step and its DEM sub-steps).
+  const double main_dt = scene.gas ? scene.gas->options().dt : dt;
+  const double end_time = dem_p.real("end_time");
+  const long main_steps = static_cast<long>(std::ceil(end_time / main_dt - 1e-9));
+  if (main_schedule && static_cast<long>(main_schedule->as_doubles().at(1)) >= main_steps)
+    throw RunComplete("the checkpoint at step " + std::to_string(solver.steps()) +
+                      " is the end of the main phase (" + dem_p.where("end_time") + " = " +
+                      io::CsvWriter::number(end_time) +
+                      " s): nothing to continue; the run's results are left as they are");
   io::CsvWriter monitor(run.monitor_path("dem"),
                         {"time", "phase", "particles", "kinetic_translational", "kinetic_rotational",
                          "contacts", "wall_contacts", "rms_speed", "momentum_z", "wall_impulse_z"},
@@ -674,8 +795,92 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
                  std::to_string(solver.wall_contacts()), io::CsvWriter::number(rms_speed(solver)),
                  io::CsvWriter::number(solver.momentum().z), io::CsvWriter::number(solver.wall_impulse().z)});
   };
+
+  // Checkpoints: the state at the top of a loop iteration of its phase, with
+  // that phase's schedule, so the restarted run enters the same iteration.
+  const std::string deck_text = [&] {
+    YAML::Emitter e;
+    e << root.node();
+    return std::string(e.c_str());
+  }();
+  std::unique_ptr<coupling::CfdDemCoupler> coupler;
+  auto checkpoint_to = [&](const std::filesystem::path& path, io::ExtraArray schedule) {
+    io::CheckpointData c;
+    c.particles = solver.state();
+    c.time = solver.time();
+    c.step = solver.steps();
+    std::ostringstream rng;
+    rng << scene.rng;
+    c.rng_state = rng.str();
+    c.deck = deck_text;
+    c.extras = solver.history();
+    c.extras.push_back(std::move(schedule));
+    if (coupler)
+      for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
+    io::write_checkpoint(path, c);
+    return path;
+  };
+
+  // The blow-up guard: the DEM step flags centres through walls and absurd
+  // coordinates, the integrator non-finite states, and check_blow_up() speeds
+  // and overlaps beyond the scene's limits. The run stops with the step,
+  // the particles and the likely cause, after a last checkpoint (for a look
+  // at the state, never picked by --restart) and with its monitors on disk.
+  const BlowUpGuardLimits guard = blow_up_guard_limits(root);
+  double max_drag_number = 0.0;  // of the coupled steps so far
+  auto blew_up = [&](const std::string& what, const char* phase, long step) {
+    std::string cause = "dt = " + io::CsvWriter::number(dt) + " s is " + fixed(dt / scene.rayleigh_time, 3) +
+                        " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)";
+    if (dt > 0.5 * scene.rayleigh_time)
+      cause = "the time step: " + cause + ", above the safe 0.5; lower dem.dt (" + dem_p.where("dt") +
+              "), or set it to 0 for rayleigh_fraction x the Rayleigh time";
+    else if (max_drag_number > 1.0)
+      cause = "stiff drag: the drag number dt_g K / m reached " + fixed(max_drag_number, 2) +
+              " (> 1: the explicit drag over a gas step is unstable); lower the gas step (" + cause + ")";
+    else
+      cause = "not the DEM step (" + cause + "); check the velocities, walls and materials of the deck";
+    std::string saved;
+    try {
+      const auto path = run.path() / "checkpoints" / ("blown_up_" + std::to_string(solver.steps()) + ".h5");
+      checkpoint_to(path, io::ExtraArray::doubles("blown_up", {1}, {solver.time()}));
+      saved = "; its state is in " + path.string();
+    } catch (const std::exception& e) {
+      saved = "; its state could not be saved: " + std::string(e.what());
+    }
+    const std::string message = "blow-up in the " + std::string(phase) + " phase at step " +
+                                std::to_string(step) + ": " + what + ". Likely cause: " + cause + saved +
+                                "; monitors/ holds the rows up to here. The guard is set in dem.guard";
+    log.line("ERROR: " + message);
+    throw RunBlewUp(message);
+  };
+  long steps_since_check = 0;
+  // For tests of the signal path at a chosen phase: SQDEM_TEST_SIGNAL_AT_STEP=N
+  // raises SIGINT once the DEM step count reaches N (as a Ctrl-C then would).
+  const char* signal_env = std::getenv("SQDEM_TEST_SIGNAL_AT_STEP");
+  long signal_at_step = signal_env ? std::atol(signal_env) : -1;
+  auto guarded = [&](auto&& step, const char* phase) {
+    if (signal_at_step >= 0 && solver.steps() >= signal_at_step) {
+      signal_at_step = -1;
+      std::raise(SIGINT);
+    }
+    try {
+      step();
+    } catch (const dem::BlowUpError& e) {
+      blew_up(e.what(), phase, e.step());
+    } catch (const dem::IntegratorError& e) {
+      blew_up(e.what(), phase, solver.steps() + 1);
+    }
+    steps_since_check +=
+        scene.gas && std::string(phase) == "main" ? scene.coupling.dem_steps_per_gas_step : 1;
+    if (steps_since_check >= guard.check_every) {
+      steps_since_check = 0;
+      if (auto found = check_blow_up(solver, guard))
+        blew_up(found->what + " at t = " + io::CsvWriter::number(solver.time()) + " s", phase,
+                solver.steps());
+    }
+  };
   auto advance = [&](const char* phase) {
-    solver.step();
+    guarded([&] { solver.step(); }, phase);
     particle_steps += static_cast<long>(solver.state().size());
     if (solver.time() >= next_monitor) {
       write_monitor(phase);
@@ -687,12 +892,35 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const Params settle = dem_p.section("settle");
   double settle_time = 0.0;
   std::size_t pending = 0;
+  double next_check = settle.real("check_interval");
+  double settle_start = INFINITY;
+  if (fill_schedule) {
+    // [next_monitor, next_check, settle_start, then per pour: remaining, next]
+    const auto& v = fill_schedule->as_doubles();
+    if (v.size() != 3 + 2 * scene.pours.size())
+      throw std::runtime_error("the checkpoint's fill schedule does not match the deck's particle groups");
+    next_monitor = v[0];
+    next_check = v[1];
+    settle_start = v[2];
+    for (std::size_t k = 0; k < scene.pours.size(); ++k) {
+      scene.pours[k].remaining = static_cast<std::size_t>(v[3 + 2 * k]);
+      scene.pours[k].next = v[4 + 2 * k];
+    }
+    log.line("restarted in the fill/settle phase from the checkpoint at t = " + fixed(solver.time(), 6) +
+             " s, step " + std::to_string(solver.steps()));
+  }
   for (const auto& p : scene.pours) pending += p.remaining;
-  if (!restarting && (pending > 0 || settle.boolean("enabled"))) {
-    double next_check = settle.real("check_interval");
+  if (fill_schedule || (!restarting && (pending > 0 || settle.boolean("enabled")))) {
     const double max_time = settle.real("max_time");
-    double settle_start = INFINITY;
     while (true) {
+      if (stop_requested()) {
+        std::vector<double> v{next_monitor, next_check, settle_start};
+        for (const auto& p : scene.pours) v.insert(v.end(), {static_cast<double>(p.remaining), p.next});
+        const std::size_t size = v.size();
+        const auto path = checkpoint_to(io::checkpoint_path(run.path(), solver.steps()),
+                                        io::ExtraArray::doubles("fill_schedule", {size}, std::move(v)));
+        interrupted(log, run, path);
+      }
       advance("fill");
       if (pending > 0) {
         pending = pour_due(scene);
@@ -729,37 +957,38 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     if (!a) throw std::runtime_error(std::string("checkpoint lacks '") + name + "'");
     return a->as_doubles().at(k);
   };
-  const double t0 = restarting ? restored("main_schedule", 0) : solver.time();
-  const long first_step = restarting ? static_cast<long>(restored("main_schedule", 1)) : 0;
-  if (restarting) {
+  const bool main_restart = main_schedule != nullptr;
+  const double t0 = main_restart ? restored("main_schedule", 0) : solver.time();
+  const long first_step = main_restart ? static_cast<long>(restored("main_schedule", 1)) : 0;
+  if (main_restart) {
     next_monitor = restored("main_schedule", 2);
     log.line("restarted from the checkpoint at t = " + fixed(solver.time(), 6) + " s, step " +
              std::to_string(solver.steps()) + "; observers start again from here");
-    // Earlier observer output is kept beside the new one, never overwritten.
+    // Earlier observer output is kept beside the new one, never overwritten,
+    // up to the checkpoint's time (its first column is main-phase time).
     for (auto& o : observers) {
       const auto csv = run.monitor_path(o->name());
       if (std::filesystem::exists(csv))
-        std::filesystem::rename(
-            csv, run.monitor_path(o->name() + ".before-step-" + std::to_string(solver.steps())));
+        keep_rows_until(csv, run.monitor_path(o->name() + ".before-step-" + std::to_string(solver.steps())),
+                        solver.time() - t0 + 0.5 * dt);
     }
   }
   for (const auto& [wall, open_at] : scene.orifices) solver.walls()[wall].orifice_open_time = t0 + open_at;
   for (auto& o : observers) o->start(run);
   // CFD-DEM: the gas clock starts with the main phase (inlet schedules are
   // in main-phase time), from the settled bed's voidage.
-  std::unique_ptr<coupling::CfdDemCoupler> coupler;
   std::unique_ptr<io::CsvWriter> coupling_monitor;
   std::unique_ptr<gas::GasFieldWriter> fields;
   CouplingTotals totals;
   if (scene.gas) {
     // A restart takes the gas state from the checkpoint (the particles'
     // drag and pressure forces come back with the DEM history).
-    if (restarting)
+    if (main_restart)
       scene.gas->restore_state(*prepared.restart);
     else
       scene.gas->set_time(0.0);
     coupler = std::make_unique<coupling::CfdDemCoupler>(*scene.gas, solver, scene.drag, scene.coupling);
-    if (!restarting) coupler->initialise();
+    if (!main_restart) coupler->initialise();
     const auto& g = scene.gas->grid();
     log.line("CFD-DEM: grid " + std::to_string(g.nx()) + " x " + std::to_string(g.ny()) + " x " +
              std::to_string(g.nz()) + ", gas dt = " + std::to_string(scene.coupling.dem_steps_per_gas_step) +
@@ -773,20 +1002,22 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
         std::vector<std::string>{"time", "gas_dt", "cfl", "pressure_iterations", "momentum_sweeps",
                                  "mass_residual", "min_voidage", "floored_cells", "max_drag_number",
                                  "drag_on_particles_z", "drag_from_gas_z", "inlet_superficial_velocity_z"},
-        std::vector<std::string>{"s", "s", "-", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"}, restarting);
+        std::vector<std::string>{"s", "s", "-", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"},
+        main_restart,
+        main_restart ? scene.gas->time() + 0.5 * scene.gas->options().dt
+                     : std::numeric_limits<double>::infinity());
     if (out_p.real("snapshot_interval") > 0.0) {
       // After a restart the fields written before stay in fields.xmf (they
       // share the particle snapshots' steps and times).
       std::vector<std::pair<long, double>> earlier;
-      if (restarting)
+      if (main_restart)
         for (const auto& e : io::list_snapshots(run.path()))
           if (std::filesystem::exists(run.path() / "fields" / ("fields_" + std::to_string(e.step) + ".h5")))
             earlier.emplace_back(e.step, e.time);
       fields = std::make_unique<gas::GasFieldWriter>(run.path().string(), earlier);
     }
   }
-  std::vector<double> next_sample(observers.size(), restarting ? solver.time() - t0 : 0.0);
-  const double end_time = dem_p.real("end_time");
+  std::vector<double> next_sample(observers.size(), main_restart ? solver.time() - t0 : 0.0);
   // Snapshots carry main-phase time, the clock observers see, so that
   // `sqdem analyze` on them reproduces the in-run observers.
   const double snapshot_interval = out_p.real("snapshot_interval");
@@ -795,31 +1026,17 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   if (snapshot_interval > 0.0 && rank == 0)  // replicas: rank 0 writes the particles
     snapshots = std::make_unique<io::SnapshotWriter>(run.path(), solver.shapes().shapes);
-  double next_snapshot = restarting ? restored("main_schedule", 3) : 0.0;
+  double next_snapshot = main_restart ? restored("main_schedule", 3) : 0.0;
   const double checkpoint_interval = out_p.real("checkpoint_interval");
   double next_checkpoint = checkpoint_interval;
-  if (restarting) next_checkpoint = restored("main_schedule", 4);
-  io::install_checkpoint_signal_handlers();
+  if (main_restart) next_checkpoint = restored("main_schedule", 4);
+  // The gas state in it includes how the pressure solver reuses its
+  // multigrid hierarchy, so writing one changes nothing in the run.
   auto write_checkpoint = [&](long main_step) {
-    io::CheckpointData c;
-    c.particles = solver.state();
-    c.time = solver.time();
-    c.step = solver.steps();
-    std::ostringstream rng;
-    rng << scene.rng;
-    c.rng_state = rng.str();
-    c.extras = solver.history();
-    c.extras.push_back(io::ExtraArray::doubles(
-        "main_schedule", {5},
-        {t0, static_cast<double>(main_step), next_monitor, next_snapshot, next_checkpoint}));
-    if (coupler)
-      for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
-    const auto path = io::checkpoint_path(run.path(), solver.steps());
-    io::write_checkpoint(path, c);
-    // A restart starts with a fresh multigrid hierarchy: so does the run that
-    // goes on from here, and the two stay bit for bit the same.
-    if (coupler) scene.gas->request_hierarchy_rebuild();
-    return path;
+    return checkpoint_to(io::checkpoint_path(run.path(), solver.steps()),
+                         io::ExtraArray::doubles("main_schedule", {5},
+                                                 {t0, static_cast<double>(main_step), next_monitor,
+                                                  next_snapshot, next_checkpoint}));
   };
   auto sample_due = [&]() {
     if (snapshot_interval > 0.0 && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
@@ -845,13 +1062,12 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
         next_sample[k] += observers[k]->interval();
       }
   };
-  if (!restarting) sample_due();
+  if (!main_restart) sample_due();
   const auto main_start = Clock::now();
-  // One main step: a DEM step, or a coupled step (one gas step and its DEM sub-steps).
-  const double main_dt = coupler ? scene.gas->options().dt : dt;
-  const long main_steps = static_cast<long>(std::ceil(end_time / main_dt - 1e-9));
   auto coupled_step = [&]() {
-    const coupling::CouplingStepStats st = coupler->step();
+    coupling::CouplingStepStats st;
+    guarded([&] { st = coupler->step(); }, "main");
+    max_drag_number = std::max(max_drag_number, st.max_drag_number);
     particle_steps += static_cast<long>(st.dem_steps) * static_cast<long>(solver.state().size());
     totals.add(st);
     if (solver.time() >= next_monitor) {
@@ -897,13 +1113,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       next_checkpoint += checkpoint_interval;
       log.line("checkpoint " + write_checkpoint(s + 1).string());
     }
-    if (stop_requested()) {
-      const auto path = write_checkpoint(s + 1);
-      log.line("signal " + std::to_string(io::checkpoint_signal()) + ": checkpoint " + path.string() +
-               "; continue with: sqdem run DECK --out " + run.path().string() + " --restart");
-      throw RunInterrupted("interrupted by signal " + std::to_string(io::checkpoint_signal()) +
-                           "; checkpoint written to " + path.string());
-    }
+    if (stop_requested()) interrupted(log, run, write_checkpoint(s + 1));
     if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
       last_progress = Clock::now();
       const double done = static_cast<double>(s + 1) / static_cast<double>(main_steps);

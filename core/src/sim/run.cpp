@@ -15,26 +15,60 @@
 
 namespace sqdem::sim {
 
+namespace {
+
+namespace fs = std::filesystem;
+
+// A directory --restart may continue: one that a run wrote (its log and
+// resolved deck are there), so a restart never writes into a stranger's folder.
+void check_restart_directory(const std::string& out_dir) {
+  std::error_code ec;
+  if (fs::exists(out_dir, ec) && !fs::is_empty(out_dir, ec) &&
+      !(fs::exists(fs::path(out_dir) / "deck.resolved.yaml", ec) &&
+        fs::exists(fs::path(out_dir) / "log.txt", ec)))
+    throw std::runtime_error(
+        "--restart: " + out_dir +
+        " holds files but is not an sqdem run directory (no deck.resolved.yaml and log.txt)");
+}
+
+// The newest checkpoint that every rank can read (each its own slab); the
+// damaged ones passed over are described in `skipped`.
+std::string newest_readable_checkpoint(const fs::path& out_dir, const fs::path& replica_dir, int rank,
+                                       int ranks, std::vector<std::string>& skipped) {
+  // Every rank lists rank 0's folder (one file system), so all try the same names in the same order.
+  const std::vector<fs::path> candidates = io::checkpoints_newest_first(out_dir);
+  for (const fs::path& candidate : candidates) {
+    const std::string name = candidate.filename().string();
+    const fs::path own = (rank == 0 ? out_dir : replica_dir) / "checkpoints" / name;
+    int readable = 1;
+    std::string problem;
+    try {
+      (void)io::read_checkpoint(own);
+    } catch (const std::exception& e) {
+      readable = 0;
+      problem = e.what();
+    }
+    if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &readable, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+    if (readable) return (out_dir / "checkpoints" / name).string();
+    skipped.push_back(problem.empty() ? name + " is unreadable on another rank" : problem);
+  }
+  throw std::runtime_error("--restart: no readable checkpoint in " + (out_dir / "checkpoints").string() +
+                           (skipped.empty() ? std::string() : " (" + skipped.front() + ")"));
+}
+
+}  // namespace
+
 int run(const RunOptions& options, Registry& registry) {
   const auto start = std::chrono::steady_clock::now();
+  // From here a SIGINT or SIGTERM asks for a checkpoint (the loops check);
+  // a second one ends the process at once.
+  io::install_checkpoint_signal_handlers();
+  if (options.out_dir.empty())
+    throw std::runtime_error(
+        "--out: the output directory must not be empty ('' would write into the current one)");
   // Validation first: a bad deck throws here and no directory is touched.
   const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
   const Params& root = deck.root();
-  // Scene construction checks what the schema cannot (regions, names) and
-  // also fails before the output directory is created.
-  std::string checkpoint;
-  if (!options.restart.empty()) {
-    if (!has_dem_scene(root))
-      throw std::runtime_error("--restart: " + options.deck_file + " has no DEM scene");
-    if (options.restart == "latest") {
-      const auto latest = io::latest_checkpoint(options.out_dir);
-      if (!latest)
-        throw std::runtime_error("--restart: no checkpoint in " + options.out_dir + "/checkpoints");
-      checkpoint = latest->string();
-    } else {
-      checkpoint = options.restart;
-    }
-  }
   // On several MPI ranks the gas is distributed and the particles are
   // replicated: every rank holds and advances all of them with the same
   // arithmetic (see docs/coupling.md). Rank 0 writes the run directory; each
@@ -45,6 +79,22 @@ int run(const RunOptions& options, Registry& registry) {
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   const std::filesystem::path replica_dir =
       std::filesystem::path(options.out_dir) / (".rank-" + std::to_string(rank));
+  // Scene construction checks what the schema cannot (regions, names) and
+  // also fails before the output directory is created.
+  std::string checkpoint;
+  std::vector<std::string> skipped;  // damaged checkpoints a restart passed over
+  if (!options.restart.empty()) {
+    if (!has_dem_scene(root))
+      throw std::runtime_error("--restart: " + options.deck_file + " has no DEM scene");
+    check_restart_directory(options.out_dir);
+    if (options.restart == "latest") {
+      if (io::checkpoints_newest_first(options.out_dir).empty())
+        throw std::runtime_error("--restart: no checkpoint in " + options.out_dir + "/checkpoints");
+      checkpoint = newest_readable_checkpoint(options.out_dir, replica_dir, rank, ranks, skipped);
+    } else {
+      checkpoint = options.restart;
+    }
+  }
   std::shared_ptr<PreparedDemScene> dem_scene;
   if (has_dem_scene(root)) {
     if (ranks > 1 && !root.has("gas"))
@@ -78,6 +128,7 @@ int run(const RunOptions& options, Registry& registry) {
                  "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
   out.log().line("sqdem " SQDEM_VERSION_STRING ": case '" + root.string("name") + "' from " +
                  options.deck_file);
+  for (const auto& s : skipped) out.log().line("WARNING: --restart passes over a damaged checkpoint: " + s);
 
   YAML::Node summary(YAML::NodeType::Map);
   summary["sqdem_version"] = SQDEM_VERSION_STRING;
@@ -88,7 +139,13 @@ int run(const RunOptions& options, Registry& registry) {
   if (root.has("drag_study"))
     summary["studies"]["drag_study"] = run_drag_study(root.section("drag_study"), registry, out);
   if (dem_scene) {
-    YAML::Node dem = run_dem_scene(*dem_scene, root, out);
+    YAML::Node dem;
+    try {
+      dem = run_dem_scene(*dem_scene, root, out);
+    } catch (const RunComplete& e) {
+      out.log().line("--restart: " + std::string(e.what()));
+      return 0;
+    }
     steps = dem["steps"].as<long>();
     particle_steps = dem["particle_steps"].as<double>();
     summary["dem"] = dem;
@@ -100,6 +157,11 @@ int run(const RunOptions& options, Registry& registry) {
   summary["particle_steps_per_s"] = wall > 0.0 ? particle_steps / wall : 0.0;
   out.write_summary(summary);
   out.log().line("done in " + io::CsvWriter::number(wall) + " s; results in " + out.path().string());
+  // A signal after the last check: the results are complete, but the caller
+  // asked to stop and learns that it came (never a silent exit 0).
+  if (io::checkpoint_requested())
+    throw RunInterrupted("signal " + std::to_string(io::checkpoint_signal()) +
+                         " arrived after the last step; the run is complete and its results are written");
   return 0;
 }
 

@@ -1,9 +1,11 @@
 add_test(NAME restart_bit_exact COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh" $<TARGET_FILE:sqdem>
   "${CMAKE_CURRENT_SOURCE_DIR}/tumbling_box.yaml" "${CMAKE_CURRENT_BINARY_DIR}/work")
 set_tests_properties(restart_bit_exact PROPERTIES LABELS "regression" TIMEOUT 600)
-# CFD-DEM: the gas state is in the checkpoint too.
+# CFD-DEM: the gas state is in the checkpoint too, with the pressure
+# solver's hierarchy reuse, so a SIGINT at an arbitrary step continues bit
+# for bit as well.
 add_test(NAME restart_bit_exact_coupled COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh" $<TARGET_FILE:sqdem>
-  "${CMAKE_CURRENT_SOURCE_DIR}/coupled_bed.yaml" "${CMAKE_CURRENT_BINARY_DIR}/work_coupled" interval-only)
+  "${CMAKE_CURRENT_SOURCE_DIR}/coupled_bed.yaml" "${CMAKE_CURRENT_BINARY_DIR}/work_coupled" no-dense)
 set_tests_properties(restart_bit_exact_coupled PROPERTIES LABELS "regression" TIMEOUT 600)
 # The same on 2 MPI ranks: the gas distributed, the particles replicated;
 # rank 1's checkpoint slabs are compared too.
@@ -13,3 +15,8 @@ add_test(NAME restart_bit_exact_coupled.mpirun=2 COMMAND bash "${CMAKE_CURRENT_S
   interval-only)
 set_tests_properties(restart_bit_exact_coupled.mpirun=2 PROPERTIES LABELS "regression;mpi" TIMEOUT 600 PROCESSORS 2
   ENVIRONMENT "SQDEM_LAUNCH=${SQDEM_MPIEXEC} ${sqdem_launch_flags} ${MPIEXEC_NUMPROC_FLAG} 2")
+# Stops (SIGINT in every phase, SIGKILL), damaged checkpoints, a finished
+# run and changed decks: restart_test's self-comparison on a small pour.
+add_test(NAME restart_robust COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/robust_restart_test.sh" $<TARGET_FILE:sqdem>
+  "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work_robust")
+set_tests_properties(restart_robust PROPERTIES LABELS "regression" TIMEOUT 600)

@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
-# Usage: restart_test.sh SQDEM DECK WORK_DIR [interval-only]
+# Usage: restart_test.sh SQDEM DECK WORK_DIR [interval-only|no-dense]
 # A restarted run must continue exactly as the uninterrupted one: the final
 # checkpoint (every particle array, the contact history, the gas state of a
 # CFD-DEM run: every dataset, every bit) equals the reference's.
-# `interval-only` skips the SIGINT part: a CFD-DEM run interrupted at an
-# arbitrary step restarts with a fresh multigrid hierarchy where the
-# uninterrupted one reused its own, so it continues to the pressure solver's
-# tolerance, not bit for bit (interval checkpoints refresh the hierarchy in
-# both runs).
+# `no-dense` skips the restarts from every checkpoint of a dense series (1b);
+# `interval-only` skips the SIGINT part (2) too. A CFD-DEM run interrupted at
+# an arbitrary step continues bit for bit: the checkpoint keeps how the
+# pressure solver reuses its multigrid hierarchy (the coefficients it was
+# built from), and the restart sets up the same one (issue 20; before, it
+# started with a fresh hierarchy and drifted, 5.9 mm soon after in one case).
+# Under mpirun the SIGINT part is left out (interval-only): the signal
+# reaches the launcher, not sqdem's ranks.
 # With SQDEM_LAUNCH (e.g. "mpirun -n 2") every run is started through it; each
 # rank r > 0 keeps its part of a checkpoint (its gas slab) in .rank-r/ of the
 # run directory, and those are compared too.
@@ -58,7 +61,7 @@ cmp "$work/ref/monitors/dem.csv" "$work/resumed/monitors/dem.csv" ||
 # 1b. Restart from every checkpoint of a run that writes them every 0.05 s:
 # hidden state (a cache a decision depends on, say) shows at some steps
 # only, and a single restart point may miss it.
-if [[ "$mode" != interval-only ]]; then
+if [[ "$mode" == full ]]; then
   run "$deck" --out "$work/dense" --set output.checkpoint_interval=0.05 >/dev/null
   for cp in "$work/dense/checkpoints"/checkpoint_*.h5; do
     [[ "$(basename "$cp")" == "$(basename "$final")" ]] && continue

@@ -38,6 +38,18 @@ struct RunInterrupted : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Thrown when the blow-up guard stopped a run (sim/blow_up_guard.hpp): the
+// message has the step, the particles and the likely cause.
+struct RunBlewUp : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Thrown by a restart from the checkpoint at the end of the main phase:
+// nothing is left to run and nothing was changed.
+struct RunComplete : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // Runs a prepared scene; returns its summary entries. Progress goes to the log.
 YAML::Node run_dem_scene(PreparedDemScene& scene, const Params& root, io::RunDirectory& run);
 
