@@ -98,5 +98,17 @@ start=$(date +%s)
 run_expect "a 17 MB deck is refused" 1 "decks are limited to 16777216 bytes" check "$work/huge.yaml"
 (( $(date +%s) - start < 10 )) && ok "the huge deck is refused before parsing" || bad "the huge deck took $(( $(date +%s) - start )) s"
 
+# 6. Limits before allocation: a located error with the estimate (was: std::bad_alloc, no location).
+SQDEM_MEMORY_LIMIT=8G run_expect "a billion particles: located, with the estimate" 1 \
+  "particles.0.count: 1000000000 particles would need about 2.0 TB \(an estimate\); SQDEM_MEMORY_LIMIT allows 8.6 GB" \
+  run "$box" --out "$work/many" --set particles.0.count=1000000000
+[[ ! -e "$work/many" ]] && ok "nothing written for a billion particles" || bad "a run directory for a billion particles"
+run_expect "1e5 gas cells per axis: located, with the estimate" 1 \
+  "gas.cells: a gas grid of 1e\+15 cells would need about 500.0 PB" \
+  run "$src/tests/regression/restart/coupled_bed.yaml" --out "$work/cells" --set "gas.cells=[100000, 100000, 100000]"
+run_expect "a 1 nm Lacey cell: named, with the estimate" 1 \
+  "lacey observer 'lacey', cell size coarse: a sampling grid of 1.2e\+25 cells would need about" \
+  run "$src/tests/regression/analyze/free_fall.yaml" --out "$work/lacey" --set "observers.1.cell_sizes.0.size=[1e-9, 1e-9, 1e-9]"
+
 echo "$pass passed, $fail failed"
 [[ $fail -eq 0 ]]

@@ -2,14 +2,31 @@
 // (definitions in sqdem/analysis/lacey.hpp).
 #include "sqdem/analysis/lacey.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+
 #include <stdexcept>
 #include <string>
+#include "sqdem/io/memory_budget.hpp"
 
 namespace sqdem::analysis {
 
+namespace {
+std::string count_text(double n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", n);
+  return buf;
+}
+}  // namespace
+
 CellTiling CellTiling::fit(const Vec3& region_lower, const Vec3& region_upper, const Vec3& requested_edge) {
   CellTiling t;
+  // Before the per-cell arrays (3 of 8 bytes) are allocated, or a count overflows an int.
+  double total = 1.0;
+  for (int k = 0; k < 3; ++k)
+    total *= std::max(1.0, std::round((region_upper[k] - region_lower[k]) / requested_edge[k]));
+  if (total > 0.0) io::check_memory("a sampling grid of " + count_text(total) + " cells", 24.0 * total);
   for (int k = 0; k < 3; ++k) {
     const double length = region_upper[k] - region_lower[k];
     if (!(length > 0.0))

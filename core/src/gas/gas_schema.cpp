@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include "sqdem/gas/pressure_solver_schema.hpp"
+#include "sqdem/io/memory_budget.hpp"
+#include "sqdem/io/run_directory.hpp"
 
 namespace sqdem::gas {
 
@@ -140,6 +142,16 @@ std::unique_ptr<GasSolver> make_gas_solver(const Params& p, const Box& domain, M
       throw ParamError(p.where("boundaries") + ": direction " + std::string(1, "xyz"[d]) +
                        (periodic ? " is periodic for the gas but not for the domain"
                                  : " is periodic for the domain but not for the gas"));
+  }
+  // Before the grid allocates: about 60 doubles per cell in the fields, the
+  // PISO work arrays, the 7-point matrix and its multigrid hierarchy.
+  constexpr double kBytesPerCell = 500.0;
+  const double total_cells = cells[0] * cells[1] * cells[2];
+  try {
+    io::check_memory("a gas grid of " + io::CsvWriter::number(total_cells) + " cells",
+                     kBytesPerCell * total_cells);
+  } catch (const std::invalid_argument& e) {
+    throw ParamError(p.where("cells") + ": " + e.what());
   }
   int ranks = 1;
   MPI_Comm_size(comm, &ranks);

@@ -25,6 +25,7 @@
 #include "sqdem/gas/gas_schema.hpp"
 #include "sqdem/geometry/shape_validation.hpp"
 #include "sqdem/io/checkpoint.hpp"
+#include "sqdem/io/memory_budget.hpp"
 #include "sqdem/io/particle_snapshots.hpp"
 #include "sqdem/sim/blow_up_guard.hpp"
 
@@ -373,6 +374,21 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
   for (const Params& w : root.list("walls")) {
     auto made = make_walls(w, scene.material_names, scene, walls.size());
     walls.insert(walls.end(), made.begin(), made.end());
+  }
+
+  // Before anything is inserted: the particles' arrays with their neighbour
+  // lists (the state, ~250 B, and ~6 candidate pairs of ~300 B each: a
+  // lower bound, so only the impossible is refused).
+  constexpr double kBytesPerParticle = 2000.0;
+  double particles_so_far = 0.0;
+  for (const Params& g : root.list("particles")) {
+    particles_so_far += static_cast<double>(g.integer("count"));
+    try {
+      io::check_memory(io::CsvWriter::number(particles_so_far) + " particles",
+                       kBytesPerParticle * particles_so_far);
+    } catch (const std::invalid_argument& e) {
+      throw ParamError(g.where("count") + ": " + e.what());
+    }
   }
 
   // Shapes, masses and the Rayleigh time over all groups.
