@@ -1163,6 +1163,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   summary["main_wall_time_s"] = main_wall;
   summary["main_particle_steps_per_s"] = main_wall > 0.0 ? main_particle_steps / main_wall : 0.0;
   summary["snapshots"] = snapshots ? static_cast<long>(snapshots->snapshots().size()) : 0L;
+  // The final state's deepest contact (what the guard checks; bench/stability reads it).
+  summary["max_overlap_fraction"] = solver.max_overlap().fraction;
   const auto& c = solver.counters();
   YAML::Node contact;
   contact["narrow_phase_pairs"] = c.pairs;
