@@ -14,3 +14,9 @@ set_tests_properties(cli_plugins PROPERTIES LABELS "cli")
 add_test(NAME cli_paper_bed_refusals COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/paper_bed_refusals.sh" $<TARGET_FILE:sqdem>
   "${PROJECT_SOURCE_DIR}")
 set_tests_properties(cli_paper_bed_refusals PROPERTIES LABELS "cli")
+
+# Issue 20: blow-ups, hangs, names that would escape the run directory,
+# located messages for broken decks, huge and deeply nested decks.
+add_test(NAME cli_robustness COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/robustness_test.sh" $<TARGET_FILE:sqdem>
+  "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work_robustness")
+set_tests_properties(cli_robustness PROPERTIES LABELS "cli" TIMEOUT 600)

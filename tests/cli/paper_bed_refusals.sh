@@ -19,7 +19,7 @@ expect() {  # expect PATTERN ARGS...: check exits non-zero and prints PATTERN
 "$sqdem" check "$deck" >/dev/null 2>&1 && echo "ok - the deck itself passes" || { echo "not ok - the deck fails check"; fail=1; }
 expect "observers.1.cell_sizes.0.size: sampling cell 0.300000 m along x is longer than the sampled region" \
   --set 'observers.1.cell_sizes=[{size: [0.3, 0.02, 0.02]}]'
-expect "observers.2.every: observer 'dispersion_dt0.02' samples every 1e-05 s, shorter than the gas step" \
+expect "observers.2.window: window 1e-05 s is shorter than the step 0.0002082654025 s after which observers are sampled" \
   --set 'observers.2.every=1e-5' --set 'observers.2.window=1e-5'
 expect "observers.3.window: window 0.000010 s is shorter than the sampling interval" --set 'observers.3.window=1e-5'
 exit $fail

@@ -50,7 +50,8 @@ class DispersionObserver : public sqdem::Observer {
         every_(p.real("every")),
         window_(p.has("window") ? p.real("window") : every_),
         subtract_drift_(p.boolean("subtract_mean_drift")),
-        average_from_(p.real("average_from")) {
+        average_from_(p.real("average_from")),
+        window_where_(p.has("window") ? p.where("window") : p.where("every")) {
     const double intervals = window_ / every_;
     const double whole = std::round(intervals);
     if (intervals < 1.0 - 1e-9)
@@ -65,6 +66,16 @@ class DispersionObserver : public sqdem::Observer {
 
   std::string name() const override { return name_; }
   double interval() const override { return every_; }
+
+  // Positions are sampled after whole main steps: a window shorter than one
+  // cannot be measured (eq. 26 would divide a one-step displacement by it).
+  void check_scene(const sqdem::ObserverScene& scene) const override {
+    if (window_ < scene.sample_step * (1.0 - 1e-9))
+      throw ParamError(window_where_ + ": window " + sqdem::io::CsvWriter::number(window_) +
+                       " s is shorter than the step " + sqdem::io::CsvWriter::number(scene.sample_step) +
+                       " s after which observers are sampled (the gas step of a CFD-DEM scene, else the DEM "
+                       "step)");
+  }
 
   void start(const sqdem::io::RunDirectory& run) override {
     csv_ = std::make_unique<sqdem::io::CsvWriter>(
@@ -111,6 +122,7 @@ class DispersionObserver : public sqdem::Observer {
   double every_, window_;
   bool subtract_drift_;
   double average_from_;
+  std::string window_where_;  // the window key, or `every` when the window defaults to it
   std::size_t intervals_ = 1;
   std::deque<sqdem::analysis::PositionSnapshot> ring_;
   sqdem::Vec3 sum_{0, 0, 0};

@@ -24,7 +24,7 @@ for fa, fb in zip(a, b):
     names = []
     x.visititems(lambda n, o: names.append(n) if isinstance(o, h5py.Dataset) else None)
     for n in names:
-        if n in ("extra/main_schedule", "rng_state"):
+        if n in ("extra/main_schedule", "rng_state", "deck"):  # the decks differ in dem.initial_state
             continue
         assert np.asarray(x[n][()]).tobytes() == np.asarray(y[n][()]).tobytes(), f"{fb}: {n} differs"
     assert x.attrs["step"] == y.attrs["step"], (x.attrs["step"], y.attrs["step"])

@@ -25,8 +25,9 @@ class Registrar;
 // 4: ContactLaw::compute_fused (new virtual: vtable layout) and FusedContactBatch;
 // 5: PluginAbi records the libstdc++ debug mode and assertions, and is also
 //    stored in the ELF section SQDEM_PLUGIN_ABI_SECTION (read before loading);
-// 6: Observer::check_scene and ObserverScene (new virtual: vtable layout).
-inline constexpr std::uint32_t kPluginAbiVersion = 6;
+// 6: Observer::check_scene and ObserverScene (new virtual: vtable layout);
+// 7: io::is_plain_name beside RunDirectory, CsvWriter rows flushed as written.
+inline constexpr std::uint32_t kPluginAbiVersion = 7;
 
 using Scalar = double;
 using Ordinal = std::int64_t;
