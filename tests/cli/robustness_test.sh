@@ -56,6 +56,10 @@ run_expect "1e20 m/s with the guard off stops (absurd coordinate)" 1 "more than 
 run_expect "a region 1e17 m outside a periodic domain stops" 1 "blow-up|error" \
   run "$box" --out "$work/far" "${periodic[@]}" --set "particles.0.region.lower=[1e17, 0, 0.03]" \
   --set "particles.0.region.upper=[1.00000001e17, 0.03, 0.06]"
+# A pour into a region that stays full (found by the fuzzing): a located error, not a fill phase for ever.
+run_expect "a pour that can never finish is a located error" 1 \
+  "particles.0.count: [0-9]+ of 2000 particles could not be poured: the region took none in 20 pours in a row" \
+  run "$box" --out "$work/full-region" --set particles.0.count=2000
 # 4. Names that become file names are plain names; --out '' is an error.
 for name in "../../x" "/tmp/sqdem-escape" "a/b" ".."; do
   run_expect "observer name '$name' is a located error" 1 \

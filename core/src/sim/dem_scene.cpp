@@ -164,6 +164,7 @@ struct Scene {
     Vec3 inertia;
     std::size_t remaining = 0;
     double interval = 0.0, next = 0.0;
+    int idle_rounds = 0;  // pours in a row that placed nothing
   };
   std::vector<Pour> pours;
   std::vector<std::pair<std::size_t, double>> orifices;  // wall index, open_at
@@ -514,6 +515,9 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
   return scene;
 }
 
+// Pours in a row that placed nothing before a pour is given up as impossible.
+constexpr int kMaxIdlePours = 20;
+
 // Inserts the pours that are due; returns how many particles are still to come.
 std::size_t pour_due(Scene& scene) {
   std::size_t pending = 0;
@@ -536,6 +540,14 @@ std::size_t pour_due(Scene& scene) {
       }
       pour.remaining -= placed.size();
       pour.next = solver.time() + pour.interval;
+      // A region that stays full would make the fill phase run for ever.
+      pour.idle_rounds = placed.empty() ? pour.idle_rounds + 1 : 0;
+      if (pour.idle_rounds >= kMaxIdlePours)
+        throw ParamError(
+            pour.group.where("count") + ": " + std::to_string(pour.remaining) + " of " +
+            std::to_string(pour.request.count) + " particles could not be poured: the region took none in " +
+            std::to_string(kMaxIdlePours) + " pours in a row (t = " + std::to_string(solver.time()) +
+            " s); enlarge the region or lower the count");
       if (!placed.empty()) solver.add_particles(new_particles(placed, pour, request.velocity, scene.next_id));
     }
     pending += pour.remaining;
