@@ -215,6 +215,7 @@ void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
       },
       Kokkos::Max<double>(worst));
   st.max_drag_number = worst;
+  last_drag_number_ = worst;
 }
 
 void CfdDemCoupler::set_gas_sources() {

@@ -700,7 +700,7 @@ struct GuardAndWrap {
       const double d0 = dot(before - wall.point, wall.normal), d1 = dot(x - wall.point, wall.normal);
       if (d0 >= 0.0 && d1 < 0.0 && wall.covers(before + (d0 / (d0 - d1)) * (x - before), time)) {
         f.flag(i, 1, w);
-        break;
+        return;  // one flag per particle
       }
     }
     for (int d = 0; d < 3; ++d) {

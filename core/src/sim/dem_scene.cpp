@@ -857,6 +857,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const BlowUpGuardLimits guard = blow_up_guard_limits(root);
   double max_drag_number = 0.0;  // of the coupled steps so far
   auto blew_up = [&](const std::string& what, const char* phase, long step) {
+    if (coupler) max_drag_number = std::max(max_drag_number, coupler->last_drag_number());
     std::string cause = "dt = " + io::CsvWriter::number(dt) + " s is " + fixed(dt / scene.rayleigh_time, 3) +
                         " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)";
     if (dt > 0.5 * scene.rayleigh_time)

@@ -82,6 +82,9 @@ class CfdDemCoupler {
   // Global gas fields for observers and output (every rank holds them).
   GasFrame gas_frame() const;
   // eps u_g averaged over the inlet faces (zero without an inlet) [m/s].
+  // The largest dt_g K / m of the drag evaluated last (known before the
+  // DEM sub-steps of a step, so a blow-up inside them can name it).
+  double last_drag_number() const { return last_drag_number_; }
   Vec3 inlet_superficial_velocity() const;
   // Per particle (device views, current particle order): voidage, gas
   // velocity at the particle, drag coefficient K, drag force f_d.
@@ -114,6 +117,7 @@ class CfdDemCoupler {
   Kokkos::View<Vec3*> ug_p_, gradp_p_, fd_, kv_;
   CouplingTimers timers_;
   bool ug_current_ = false;  // ug_ holds the gas's present cell velocities
+  double last_drag_number_ = 0.0;
 };
 
 }  // namespace sqdem::coupling
