@@ -37,9 +37,9 @@ gas:
     z_max: {type: outlet, pressure: 0}
   time: {dt: 2.0e-4}
 coupling:
-  # Eq. 14 read as Di Felice (1994) wrote it (exponent m = 2): with the
-  # exponent as printed (m = 1) the ramp finds U_mf 40% below the paper's
-  # (README.md, "Which reading of eq. 14").
+  # Eq. 14 read as Di Felice (1994) wrote it (exponent m = 2): it agrees
+  # with Ergun's packed bed; the exponent as printed (m = 1) gives U_mf 28-41%
+  # below the paper's for AR 0.75-2.0 (README.md, "Which reading of eq. 14").
   drag: {model: holzer-sommerfeld, voidage_form: di-felice-1994}
 observers:
   # Sec. 4.2: time-averaged fields from t = 1 s (after the start-up, ~0.5 s
