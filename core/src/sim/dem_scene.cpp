@@ -384,21 +384,12 @@ std::filesystem::path initial_state_file(const Params& dem_p) {
   if (!std::filesystem::is_directory(given))
     throw ParamError(dem_p.where("initial_state") + ": '" + given.string() +
                      "' is neither a checkpoint file nor a run directory");
-  std::optional<std::filesystem::path> first;
-  long first_step = 0;
-  const auto dir = given / "checkpoints";
-  if (std::filesystem::is_directory(dir))
-    for (const auto& e : std::filesystem::directory_iterator(dir)) {
-      const std::string name = e.path().filename().string();
-      long step = 0;
-      if (std::sscanf(name.c_str(), "checkpoint_%ld.h5", &step) != 1) continue;
-      if (!first || step < first_step) first = e.path(), first_step = step;
-    }
-  if (!first)
+  const auto found = io::checkpoints_newest_first(given);  // the oldest is its main phase's start
+  if (found.empty())
     throw ParamError(
-        dem_p.where("initial_state") + ": no checkpoint in " + dir.string() +
+        dem_p.where("initial_state") + ": no checkpoint in " + (given / "checkpoints").string() +
         " (a run writes one at the start of its main phase when output.checkpoint_interval > 0)");
-  return *first;
+  return found.back();
 }
 
 Scene build_scene(const Params& root, Registry& registry, const io::CheckpointData* restart,

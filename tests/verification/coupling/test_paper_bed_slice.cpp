@@ -114,12 +114,8 @@ class PaperBedSlice : public ::testing::Test {
         "1.002]}]");
     // Statistics from t = 0.3 s: the gas switched on lifts the bed as a plug,
     // which falls back and breaks into bubbles within ~0.2 s.
-    for (int k : {0, 1, 2, 3, 4, 5, 6, 7, 8}) {
-      if (k == 0)
-        bubbling.push_back("observers.0.start=0.3");
-      else
-        bubbling.push_back("observers." + std::to_string(k) + ".average_from=0.3");
-    }
+    bubbling.push_back("observers.0.start=0.3");  // time-average; the others take average_from
+    for (int k = 1; k <= 8; ++k) bubbling.push_back("observers." + std::to_string(k) + ".average_from=0.3");
     bubbling.push_back("output.snapshot_interval=0.02");
     bubbling_ = new DeckRun(run_case("paper_bed_bubbling", "bubbling.yaml", bubbling));
   }
