@@ -161,6 +161,29 @@ void CsvWriter::row(const std::vector<std::string>& cells) {
   if (!out_) write_failed(file_);
 }
 
+std::vector<std::vector<double>> read_monitor_rows(const fs::path& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read the monitor " + file.string());
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  for (int k = 0; std::getline(in, line); ++k) {
+    if (in.eof()) break;  // no newline: a row cut off by a kill
+    if (k == 0 || line.empty() || line[0] == '#') continue;
+    std::vector<double> row;
+    const char* c = line.c_str();
+    for (;;) {
+      char* end = nullptr;
+      row.push_back(std::strtod(c, &end));
+      if (end == c) throw std::runtime_error(file.string() + ", line " + std::to_string(k + 1) + ": not a number");
+      c = end;
+      if (*c != ',') break;
+      ++c;
+    }
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
 std::string CsvWriter::number(double v) {
   std::ostringstream s;
   s << std::setprecision(10) << v;

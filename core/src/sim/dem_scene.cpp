@@ -681,6 +681,28 @@ void keep_rows_until(const std::filesystem::path& from, const std::filesystem::p
   std::filesystem::remove(from);
 }
 
+// An observer's rows kept by earlier restarts (keep_rows_until), oldest
+// first: monitors/<name>.before-step-<N>.csv with N up to `step`.
+std::vector<std::filesystem::path> earlier_monitors(const io::RunDirectory& run, const std::string& name,
+                                                    long step) {
+  const std::string prefix = name + ".before-step-";
+  std::vector<std::pair<long, std::filesystem::path>> found;
+  for (const auto& entry : std::filesystem::directory_iterator(run.path() / "monitors")) {
+    const std::string file = entry.path().filename().string();
+    if (file.size() <= prefix.size() + 4 || file.compare(0, prefix.size(), prefix) != 0 ||
+        file.compare(file.size() - 4, 4, ".csv") != 0)
+      continue;
+    const std::string digits = file.substr(prefix.size(), file.size() - prefix.size() - 4);
+    if (digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const long n = std::stol(digits);
+    if (n <= step) found.emplace_back(n, entry.path());
+  }
+  std::sort(found.begin(), found.end());
+  std::vector<std::filesystem::path> files;
+  for (auto& f : found) files.push_back(std::move(f.second));
+  return files;
+}
+
 std::string fixed(double v, int digits) {
   std::ostringstream s;
   s.setf(std::ios::fixed);
@@ -1067,7 +1089,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   if (main_restart) {
     next_monitor = restored("main_schedule", 2);
     log.line("restarted from the checkpoint at t = " + fixed(solver.time(), 6) + " s, step " +
-             std::to_string(solver.steps()) + "; observers start again from here");
+             std::to_string(solver.steps()));
     // Earlier observer output is kept beside the new one, never overwritten,
     // up to the checkpoint's time (its first column is main-phase time).
     for (auto& o : observers) {
@@ -1079,6 +1101,13 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   }
   for (const auto& [wall, open_at] : scene.orifices) solver.walls()[wall].orifice_open_time = t0 + open_at;
   for (auto& o : observers) o->start(run);
+  if (main_restart) {
+    std::string resumed, restarted;
+    for (auto& o : observers)
+      (o->resume(earlier_monitors(run, o->name(), solver.steps())) ? resumed : restarted) += " " + o->name();
+    if (!resumed.empty()) log.line("observers continuing from their earlier rows:" + resumed);
+    if (!restarted.empty()) log.line("observers starting again from the restart:" + restarted);
+  }
   // CFD-DEM: the gas clock starts with the main phase (inlet schedules are
   // in main-phase time), from the settled bed's voidage.
   std::unique_ptr<io::CsvWriter> coupling_monitor;
@@ -1121,7 +1150,14 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       fields = std::make_unique<gas::GasFieldWriter>(run.path().string(), earlier);
     }
   }
-  std::vector<double> next_sample(observers.size(), main_restart ? solver.time() - t0 : 0.0);
+  // A restart keeps each observer on the uninterrupted run's sample times:
+  // the first of 0, I, 2I, ... (summed as sample_due sums them) after the
+  // checkpoint's time, whose own sample is in the kept rows.
+  std::vector<double> next_sample(observers.size(), 0.0);
+  if (main_restart)
+    for (std::size_t k = 0; k < observers.size(); ++k)
+      while (next_sample[k] <= solver.time() - t0 + 1e-12 * dt && observers[k]->interval() > 0.0)
+        next_sample[k] += observers[k]->interval();
   // Snapshots carry main-phase time, the clock observers see, so that
   // `sqdem analyze` on them reproduces the in-run observers.
   const double snapshot_interval = out_p.real("snapshot_interval");
@@ -1224,12 +1260,15 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     if (stop_requested()) interrupted(log, run, write_checkpoint(s + 1));
     if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
       last_progress = Clock::now();
+      // Rate and time left from the steps this process made (a restart
+      // starts at first_step).
       const double done = static_cast<double>(s + 1) / static_cast<double>(main_steps);
       const double elapsed = std::chrono::duration<double>(Clock::now() - main_start).count();
+      const double rate = static_cast<double>(s + 1 - first_step) / elapsed;
       log.line("main: t = " + fixed(solver.time() - t0, 4) + " / " + fixed(end_time, 4) + " s (" +
-               fixed(100.0 * done, 1) + "%), " + fixed(static_cast<double>(s + 1) / elapsed, 0) +
-               " steps/s, " + std::to_string(solver.state().size()) + " particles, about " +
-               fixed(elapsed * (1.0 / done - 1.0), 0) + " s left");
+               fixed(100.0 * done, 1) + "%), " + fixed(rate, 1) + " steps/s, " +
+               std::to_string(solver.state().size()) + " particles, about " +
+               fixed(static_cast<double>(main_steps - s - 1) / rate, 0) + " s left");
     }
   }
   write_monitor("main");

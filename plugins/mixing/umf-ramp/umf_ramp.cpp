@@ -91,13 +91,22 @@ class UmfRamp : public sqdem::Observer {
     const double dp = sqdem::gas_probe::interpolate(gas, gas.pressure, lower_) -
                       sqdem::gas_probe::interpolate(gas, gas.pressure, upper_);
     const double u = gas.inlet_superficial_velocity.z;
-    if (steps_.empty() ||
-        std::abs(u - steps_.back().u) > 1e-9 * std::max(std::abs(u), std::abs(steps_.back().u)))
-      steps_.push_back(Step{u, frame.time, {}});
-    steps_.back().dp.push_back(dp);
+    add(frame.time, u, dp);
     if (csv_)
       csv_->row({sqdem::io::CsvWriter::number(frame.time), sqdem::io::CsvWriter::number(u),
                  sqdem::io::CsvWriter::number(dp)});
+  }
+
+  // The state is the sequence of (time, U, dp) samples, which the monitor
+  // rows hold to 10 digits: a restarted ramp fits every step of the phase.
+  bool resume(const std::vector<std::filesystem::path>& earlier) override {
+    for (const auto& file : earlier)
+      for (const auto& row : sqdem::io::read_monitor_rows(file)) {
+        if (row.size() != 3)
+          throw std::runtime_error(file.string() + ": a umf-ramp monitor row has 3 columns (time, U, dp)");
+        add(row[0], row[1], row[2]);
+      }
+    return true;
   }
 
   YAML::Node finish() override {
@@ -164,6 +173,13 @@ class UmfRamp : public sqdem::Observer {
     long plateau_steps = 0, packed_steps = 0;
     std::string reason;
   };
+
+  void add(double time, double u, double dp) {
+    if (steps_.empty() ||
+        std::abs(u - steps_.back().u) > 1e-9 * std::max(std::abs(u), std::abs(steps_.back().u)))
+      steps_.push_back(Step{u, time, {}});
+    steps_.back().dp.push_back(dp);
+  }
 
   static Vec3 to_vec3(const std::vector<double>& v) { return {v[0], v[1], v[2]}; }
 

@@ -20,3 +20,8 @@ set_tests_properties(restart_bit_exact_coupled.mpirun=2 PROPERTIES LABELS "regre
 add_test(NAME restart_robust COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/robust_restart_test.sh" $<TARGET_FILE:sqdem>
   "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work_robust")
 set_tests_properties(restart_robust PROPERTIES LABELS "regression" TIMEOUT 600)
+# Observer::resume: a umf ramp stopped twice and continued gives the
+# uninterrupted run's summary (a self-comparison).
+add_test(NAME restart_observer_resume COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/observer_resume_test.sh"
+  $<TARGET_FILE:sqdem> "${PROJECT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work_resume")
+set_tests_properties(restart_observer_resume PROPERTIES LABELS "regression" TIMEOUT 600)

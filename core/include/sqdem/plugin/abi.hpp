@@ -26,8 +26,9 @@ class Registrar;
 // 5: PluginAbi records the libstdc++ debug mode and assertions, and is also
 //    stored in the ELF section SQDEM_PLUGIN_ABI_SECTION (read before loading);
 // 6: Observer::check_scene and ObserverScene (new virtual: vtable layout);
-// 7: io::is_plain_name beside RunDirectory, CsvWriter rows flushed as written.
-inline constexpr std::uint32_t kPluginAbiVersion = 7;
+// 7: io::is_plain_name beside RunDirectory, CsvWriter rows flushed as written;
+// 8: Observer::resume (new virtual: vtable layout) and io::read_monitor_rows.
+inline constexpr std::uint32_t kPluginAbiVersion = 8;
 
 using Scalar = double;
 using Ordinal = std::int64_t;

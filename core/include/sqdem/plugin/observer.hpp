@@ -10,6 +10,7 @@
 #include <Kokkos_Core.hpp>
 #include <array>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -142,6 +143,13 @@ class Observer : public Model {
   // Throws ParamError (located at the observer's own key) when a parameter
   // cannot work in this scene, e.g. a sampling cell larger than the box.
   virtual void check_scene(const ObserverScene& /*scene*/) const {}
+  // A restarted main phase, after start(): `earlier` holds this observer's
+  // monitor rows from before the restart, oldest file first (each kept up to
+  // its restart's checkpoint; read them with io::read_monitor_rows). An
+  // observer whose state is its rows rebuilds it here and returns true, so
+  // its summary covers the whole phase; the default (false) starts again at
+  // the restart.
+  virtual bool resume(const std::vector<std::filesystem::path>& /*earlier*/) { return false; }
   // Flushes outputs and returns the headline results.
   virtual YAML::Node finish() = 0;
 };

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace sqdem::io {
 
@@ -76,6 +77,10 @@ class CsvWriter {
   std::filesystem::path file_, temporary_;
   std::ofstream out_;
 };
+
+// The numeric rows of a monitor CSV written by CsvWriter: the header and
+// unit rows are skipped, and so is a last row cut off by a kill.
+std::vector<std::vector<double>> read_monitor_rows(const std::filesystem::path& file);
 
 // A name that may become a file name in the run directory: 1-128 of
 // letters, digits, '_', '-', '.', not starting with '.' or '-' (so no
