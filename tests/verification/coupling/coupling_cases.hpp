@@ -82,6 +82,18 @@ inline std::map<std::string, std::vector<double>> read_csv(const fs::path& file)
   return sqdem_test::read_monitor_csv(file);
 }
 
+// A case's override file (cases/paper-bed/slice.set): one key=value per
+// line, '#' comments; each becomes a --set of the run.
+inline std::vector<std::string> read_set_file(const fs::path& file) {
+  std::vector<std::string> out;
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') out.push_back(line);
+  EXPECT_FALSE(out.empty()) << "cannot read " << file;
+  return out;
+}
+
 // Mean of y over the rows with t in [t0, t1).
 inline double window_mean(const std::vector<double>& t, const std::vector<double>& y, double t0, double t1) {
   double s = 0.0;

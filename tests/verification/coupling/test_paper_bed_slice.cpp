@@ -41,16 +41,6 @@ constexpr double kLowerProbe = 0.006;       // the decks' lower probe: the first
 
 const fs::path kCases = fs::path(SQDEM_SOURCE_DIR) / "cases" / "paper-bed";
 
-// slice.set: one key=value per line, '#' comments.
-std::vector<std::string> slice_overrides() {
-  std::vector<std::string> out;
-  std::ifstream in(kCases / "slice.set");
-  std::string line;
-  while (std::getline(in, line))
-    if (!line.empty() && line[0] != '#') out.push_back(line);
-  EXPECT_FALSE(out.empty()) << "cannot read " << kCases / "slice.set";
-  return out;
-}
 
 DeckRun run_case(const std::string& name, const std::string& deck, std::vector<std::string> overrides) {
   const fs::path base = case_dir(name);
@@ -87,7 +77,7 @@ double volume_above(double z, double r, double z0) {
 class PaperBedSlice : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    std::vector<std::string> ramp = slice_overrides();
+    std::vector<std::string> ramp = read_set_file(kCases / "slice.set");
     // Steps of 0.05 s from 0.5 to 1.5 m/s (the deck's 0.1 s from 0.3 m/s):
     // five packed steps below the paper's 0.975 m/s, five fluidized above.
     std::string schedule = "[";
@@ -105,7 +95,7 @@ class PaperBedSlice : public ::testing::Test {
 
     const auto& u = umf_->summary["observers"]["umf"]["umf_m_s"];
     ASSERT_FALSE(u.is_null()) << umf_->summary["observers"]["umf"].dump();
-    std::vector<std::string> bubbling = slice_overrides();
+    std::vector<std::string> bubbling = read_set_file(kCases / "slice.set");
     bubbling.push_back("dem.initial_state=" + umf_->dir.string());
     bubbling.push_back("dem.end_time=0.8");
     bubbling.push_back("gas.boundaries.z_min.velocity=[0, 0, " + std::to_string(2.0 * u.get<double>()) + "]");
