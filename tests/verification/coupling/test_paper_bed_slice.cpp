@@ -18,8 +18,8 @@
 // Not checked here: the Lacey index rising and D_z > D_x > D_y. The slice
 // (4 x 2 gas cells across) slugs instead of bubbling: over 1.6 s at 2 U_mf
 // its Lacey index stayed at 0.02-0.14 and D_x was 4e-6 m^2/s (window 0.05 s)
-// against D_z = 6e-3, so those relations need a wider bed than CTest can run
-// (cases/paper-bed/README.md, "The slice").
+// against D_z = 6e-3; test_paper_bed_wide_slice checks them on a slice
+// twice as wide, which bubbles (cases/paper-bed/README.md, "The slice").
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
