@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "hdf5_helpers.hpp"
+#include "sqdem/dem/particle_fields.hpp"
 
 namespace sqdem::io {
 
@@ -45,101 +46,39 @@ void validate(const std::vector<ExtraArray>& extras) {
   }
 }
 
+// Every field of the particle list (for_each_particle_field), as an
+// n x components dataset (n for one component) of its own element type.
 void write_particles(hid_t file, const dem::ParticleState& p) {
   Hid group = detail::create_group(file, "particles", false);
   const hid_t g = group.get();
   const hsize_t n = p.size();
-  const auto vec3 = [&](const char* name, const auto& view) {
-    const std::vector<double> v = detail::flatten_vec3(view);
-    detail::write_array(g, name, {n, 3}, v.data());
-  };
-  vec3("position", p.position);
-  vec3("velocity", p.velocity);
-  vec3("angular_velocity", p.angular_velocity);
-  vec3("force", p.force);
-  vec3("torque", p.torque);
-  vec3("inertia", p.inertia);
-  {
-    const auto q = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.orientation);
-    std::vector<double> v(4 * n);
-    for (std::size_t i = 0; i < n; ++i) {
-      v[4 * i] = q(i).w;
-      v[4 * i + 1] = q(i).x;
-      v[4 * i + 2] = q(i).y;
-      v[4 * i + 3] = q(i).z;
-    }
-    detail::write_array(g, "orientation", {n, 4}, v.data());
-  }
-  {
-    const auto im = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), p.image);
-    std::vector<std::int32_t> v(3 * n);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int d = 0; d < 3; ++d) v[3 * i + static_cast<std::size_t>(d)] = im(i, d);
-    detail::write_array(g, "image", {n, 3}, v.data());
-  }
-  const std::vector<double> mass = detail::flatten_scalars<double>(p.mass);
-  detail::write_array(g, "mass", {n}, mass.data());
-  const std::vector<std::int32_t> shape = detail::flatten_scalars<std::int32_t>(p.shape);
-  detail::write_array(g, "shape", {n}, shape.data());
-  const std::vector<std::int32_t> material = detail::flatten_scalars<std::int32_t>(p.material);
-  detail::write_array(g, "material", {n}, material.data());
-  const std::vector<std::int32_t> colour = detail::flatten_scalars<std::int32_t>(p.colour);
-  detail::write_array(g, "colour", {n}, colour.data());
-  const std::vector<std::int64_t> id = detail::flatten_scalars<std::int64_t>(p.id);
-  detail::write_array(g, "id", {n}, id.data());
-}
-
-// Reads an (n x 3) float64 dataset into a device view of Vec3.
-void read_vec3(hid_t g, const char* name, long long n, Kokkos::View<Vec3*>& view) {
-  const std::vector<double> v = detail::read_array<double>(g, name, {n, 3});
-  auto h = Kokkos::create_mirror_view(view);
-  for (std::size_t i = 0; i < h.extent(0); ++i) h(i) = Vec3{v[3 * i], v[3 * i + 1], v[3 * i + 2]};
-  Kokkos::deep_copy(view, h);
-}
-
-template <class T, class View>
-void read_scalars(hid_t g, const char* name, long long n, View& view) {
-  const std::vector<T> v = detail::read_array<T>(g, name, {n});
-  auto h = Kokkos::create_mirror_view(view);
-  for (std::size_t i = 0; i < h.extent(0); ++i) h(i) = v[i];
-  Kokkos::deep_copy(view, h);
+  dem::for_each_particle_field(
+      [&](const dem::ParticleFieldInfo& f, const auto& view) {
+        constexpr int components = dem::particle_field_components<std::decay_t<decltype(view)>>;
+        const auto rows = dem::field_rows(view);
+        detail::write_array(g, f.name,
+                            components == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, components},
+                            rows.data());
+      },
+      p);
 }
 
 dem::ParticleState read_particles(hid_t file) {
   Hid group = detail::open_group(file, "particles");
   const hid_t g = group.get();
-  const std::vector<std::int64_t> id = detail::read_array<std::int64_t>(g, "id", {-1});
-  const long long n = static_cast<long long>(id.size());
-  dem::ParticleState p(id.size());
-  {
-    auto h = Kokkos::create_mirror_view(p.id);
-    for (std::size_t i = 0; i < id.size(); ++i) h(i) = id[i];
-    Kokkos::deep_copy(p.id, h);
-  }
-  read_vec3(g, "position", n, p.position);
-  read_vec3(g, "velocity", n, p.velocity);
-  read_vec3(g, "angular_velocity", n, p.angular_velocity);
-  read_vec3(g, "force", n, p.force);
-  read_vec3(g, "torque", n, p.torque);
-  read_vec3(g, "inertia", n, p.inertia);
-  {
-    const std::vector<double> v = detail::read_array<double>(g, "orientation", {n, 4});
-    auto h = Kokkos::create_mirror_view(p.orientation);
-    for (std::size_t i = 0; i < h.extent(0); ++i)
-      h(i) = Quat{v[4 * i], v[4 * i + 1], v[4 * i + 2], v[4 * i + 3]};
-    Kokkos::deep_copy(p.orientation, h);
-  }
-  {
-    const std::vector<std::int32_t> v = detail::read_array<std::int32_t>(g, "image", {n, 3});
-    auto h = Kokkos::create_mirror_view(p.image);
-    for (std::size_t i = 0; i < h.extent(0); ++i)
-      for (std::size_t d = 0; d < 3; ++d) h(i, d) = v[3 * i + d];
-    Kokkos::deep_copy(p.image, h);
-  }
-  read_scalars<double>(g, "mass", n, p.mass);
-  read_scalars<std::int32_t>(g, "shape", n, p.shape);
-  read_scalars<std::int32_t>(g, "material", n, p.material);
-  read_scalars<std::int32_t>(g, "colour", n, p.colour);
+  // The id count sets n; every other field must have n rows.
+  const long long n = static_cast<long long>(detail::read_array<std::int64_t>(g, "id", {-1}).size());
+  dem::ParticleState p(static_cast<std::size_t>(n));
+  dem::for_each_particle_field(
+      [&](const dem::ParticleFieldInfo& f, auto& view) {
+        using View = std::decay_t<decltype(view)>;
+        constexpr int components = dem::particle_field_components<View>;
+        dem::set_field_rows(
+            view, detail::read_array<dem::ParticleFieldScalar<View>>(
+                      g, f.name,
+                      components == 1 ? std::vector<long long>{n} : std::vector<long long>{n, components}));
+      },
+      p);
   return p;
 }
 

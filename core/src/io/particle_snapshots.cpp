@@ -9,6 +9,7 @@
 #include <system_error>
 
 #include "hdf5_helpers.hpp"
+#include "sqdem/dem/particle_fields.hpp"
 
 namespace sqdem::io {
 
@@ -178,18 +179,6 @@ fs::path SnapshotWriter::write(const dem::ParticleState& state, double time, lon
     exponents[2 * i] = s.n1;
     exponents[2 * i + 1] = s.n2;
   }
-  const auto h_orientation = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.orientation);
-  std::vector<double> quaternion(4 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    quaternion[4 * i] = h_orientation(i).w;
-    quaternion[4 * i + 1] = h_orientation(i).x;
-    quaternion[4 * i + 2] = h_orientation(i).y;
-    quaternion[4 * i + 3] = h_orientation(i).z;
-  }
-  const auto h_image = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.image);
-  std::vector<std::int32_t> image(3 * n);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int d = 0; d < 3; ++d) image[3 * i + static_cast<std::size_t>(d)] = h_image(i, d);
   std::vector<double> table(5 * shapes_.size());
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
     const geometry::SuperQuadric& s = shapes_[k];
@@ -206,25 +195,20 @@ fs::path SnapshotWriter::write(const dem::ParticleState& state, double time, lon
     const hid_t f = file.get();
     detail::write_attribute(f, "time", time);
     detail::write_attribute(f, "step", static_cast<std::int64_t>(step));
-    const auto vec3 = [&](const char* name, const auto& view) {
-      const std::vector<double> v =
-          detail::flatten_vec3(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view));
-      detail::write_array(f, name, {hn, 3}, v.data());
-    };
-    vec3("position", state.position);
-    vec3("velocity", state.velocity);
-    vec3("angular_velocity", state.angular_velocity);
-    detail::write_array(f, "quaternion", {hn, 4}, quaternion.data());
+    // The fields of the particle list that snapshots show, under their
+    // snapshot names, then the shape of each particle from the table.
+    dem::for_each_particle_field(
+        [&](const dem::ParticleFieldInfo& field, const auto& view) {
+          if (!field.snapshot_name) return;
+          constexpr int components = dem::particle_field_components<std::decay_t<decltype(view)>>;
+          const auto rows = dem::field_rows(view);
+          detail::write_array(
+              f, field.snapshot_name,
+              components == 1 ? std::vector<hsize_t>{hn} : std::vector<hsize_t>{hn, components}, rows.data());
+        },
+        state);
     detail::write_array(f, "semi_axes", {hn, 3}, semi_axes.data());
     detail::write_array(f, "exponents", {hn, 2}, exponents.data());
-    const std::vector<std::int64_t> id = detail::flatten_scalars<std::int64_t>(h_id);
-    detail::write_array(f, "id", {hn}, id.data());
-    const std::vector<std::int32_t> colour = detail::flatten_scalars<std::int32_t>(
-        Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.colour));
-    detail::write_array(f, "colour", {hn}, colour.data());
-    const std::vector<std::int32_t> shape = detail::flatten_scalars<std::int32_t>(h_shape);
-    detail::write_array(f, "shape", {hn}, shape.data());
-    detail::write_array(f, "image", {hn, 3}, image.data());
     detail::write_array(f, "shape_table", {shapes_.size(), 5}, table.data());
     if (!file.close()) detail::fail("cannot finish HDF5 file " + temporary.string());
   } catch (const std::exception& e) {

@@ -86,7 +86,7 @@ bool is_plain_name(const std::string& name) {
 
 fs::path RunDirectory::monitor_path(const std::string& name) const {
   // The last line of defence: the deck reader already refuses such names
-  // with their location (sim/dem_scene.cpp).
+  // with their location (sim/scene_assembly.cpp).
   if (!is_plain_name(name))
     throw std::runtime_error("monitor name '" + name +
                              "' is not a plain file name (letters, digits, '_', '-', '.'; not starting with "

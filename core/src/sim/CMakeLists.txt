@@ -1,2 +1,3 @@
-target_sources(sqdem_core PRIVATE deck_schema.cpp drag_study.cpp run.cpp dem_scene.cpp analyze.cpp
+target_sources(sqdem_core PRIVATE deck_schema.cpp drag_study.cpp run.cpp scene_schema.cpp scene_assembly.cpp
+  scene_run_dem_and_cfd_dem.cpp analyze.cpp
   blow_up_guard.cpp)

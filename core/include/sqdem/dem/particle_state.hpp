@@ -10,6 +10,36 @@
 
 namespace sqdem::dem {
 
+struct ParticleFieldInfo {
+  const char* name;           // checkpoint dataset /particles/<name>; migration key
+  const char* snapshot_name;  // snapshot dataset name, or nullptr: not in snapshots
+};
+
+// Calls f(info, view_of_state...) for every field, with that field's view
+// of each state given (const or not; two states: copies between them), in
+// the order checkpoints write them. The one list of the per-particle fields
+// (issue 16): resize(), checkpoints (io/checkpoint.cpp), snapshots
+// (io/particle_snapshots.cpp) and the exchange of particles between MPI
+// ranks (parallel/particle_exchange.cpp) iterate it, so a field added to
+// ParticleState and here is carried by all of them. Row access:
+// particle_fields.hpp.
+template <class F, class... States>
+void for_each_particle_field(F&& f, States&... state) {
+  f(ParticleFieldInfo{"position", "position"}, state.position...);
+  f(ParticleFieldInfo{"velocity", "velocity"}, state.velocity...);
+  f(ParticleFieldInfo{"angular_velocity", "angular_velocity"}, state.angular_velocity...);
+  f(ParticleFieldInfo{"force", nullptr}, state.force...);
+  f(ParticleFieldInfo{"torque", nullptr}, state.torque...);
+  f(ParticleFieldInfo{"inertia", nullptr}, state.inertia...);
+  f(ParticleFieldInfo{"orientation", "quaternion"}, state.orientation...);
+  f(ParticleFieldInfo{"image", "image"}, state.image...);
+  f(ParticleFieldInfo{"mass", nullptr}, state.mass...);
+  f(ParticleFieldInfo{"shape", "shape"}, state.shape...);
+  f(ParticleFieldInfo{"material", nullptr}, state.material...);
+  f(ParticleFieldInfo{"colour", "colour"}, state.colour...);
+  f(ParticleFieldInfo{"id", "id"}, state.id...);
+}
+
 struct ParticleState {
   Kokkos::View<Vec3*> position;          // centroid [m]
   Kokkos::View<Vec3*> velocity;          // [m/s]
@@ -30,19 +60,7 @@ struct ParticleState {
   std::size_t size() const { return id.extent(0); }
   // Keeps the first min(n, size()) particles; new entries are zero.
   void resize(std::size_t n) {
-    Kokkos::resize(position, n);
-    Kokkos::resize(velocity, n);
-    Kokkos::resize(angular_velocity, n);
-    Kokkos::resize(orientation, n);
-    Kokkos::resize(force, n);
-    Kokkos::resize(torque, n);
-    Kokkos::resize(image, n);
-    Kokkos::resize(mass, n);
-    Kokkos::resize(inertia, n);
-    Kokkos::resize(shape, n);
-    Kokkos::resize(material, n);
-    Kokkos::resize(colour, n);
-    Kokkos::resize(id, n);
+    for_each_particle_field([n](const ParticleFieldInfo&, auto& view) { Kokkos::resize(view, n); }, *this);
   }
 };
 

@@ -9,7 +9,8 @@
 // springs, narrow-phase warm starts) without this module knowing its types.
 //
 // Layout: root attributes format = "sqdem-checkpoint", version, time,
-// step; /rng_state (uint8 bytes); /particles/<view> (position, velocity,
+// step; /rng_state (uint8 bytes); /particles/<field> for every field of
+// dem::for_each_particle_field (particle_state.hpp), today (position, velocity,
 // angular_velocity, force, torque, inertia: N x 3 float64; orientation:
 // N x 4 float64 [q0 q1 q2 q3]; mass: N float64; image: N x 3 int32;
 // shape, material, colour: N int32; id: N int64); /extra/<name> in the

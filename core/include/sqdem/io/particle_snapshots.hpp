@@ -13,6 +13,8 @@
 // time [s] and step. particles.xmf names every snapshot as one Polyvertex
 // grid so ParaView opens the whole series; it is rewritten (temporary file,
 // then rename) after each snapshot, so it is valid at any moment of a run.
+// The writer takes the particle datasets from the fields of
+// dem::for_each_particle_field that have a snapshot name.
 //
 // The state written is the one passed in (this rank's owned particles); a
 // multi-rank run gathers to one rank before writing.

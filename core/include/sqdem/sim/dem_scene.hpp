@@ -1,8 +1,9 @@
 #pragma once
-// A DEM scene from a deck: materials, domain, walls, particle groups,
-// contact law and time step, assembled into a DemSolver; and the run of
-// it: fill and settle, then the main phase with monitors, observers,
-// snapshots and checkpoints.
+// A DEM or CFD-DEM scene from a deck: materials, domain, walls, particle
+// groups, contact law and time step (and gas and coupling), assembled into
+// a DemSolver (core/src/sim/scene_assembly.cpp, schema scene_schema.cpp);
+// and the run of it: fill and settle, then the main phase with monitors,
+// observers, snapshots and checkpoints (scene_run_dem_and_cfd_dem.cpp).
 #include <memory>
 #include <random>
 #include <stdexcept>

@@ -1,0 +1,609 @@
+// The run loop of a particle scene, DEM-only or CFD-DEM: fill (pours) and
+// settle without gas, then the main phase of DEM steps or of coupled steps
+// (one gas step and its DEM sub-steps, coupling/cfd_dem_coupler.cpp), with
+// the monitors, observers, snapshots and checkpoints, the blow-up guard and
+// the signal checkpoints; and the run's summary. The scene it advances is
+// built by scene_assembly.cpp (scene.hpp).
+#include <mpi.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "scene.hpp"
+#include "sqdem/dem/integrator.hpp"
+#include "sqdem/gas/gas_output.hpp"
+#include "sqdem/io/checkpoint.hpp"
+#include "sqdem/io/particle_snapshots.hpp"
+#include "sqdem/sim/blow_up_guard.hpp"
+
+namespace sqdem::sim {
+
+namespace {
+
+double rms_speed(const dem::DemSolver& solver) {
+  const auto v = solver.state().velocity;
+  const std::size_t n = v.extent(0);
+  if (n == 0) return 0.0;
+  double sum = 0.0;
+  Kokkos::parallel_reduce(
+      "sqdem::sim::rms_speed", n, KOKKOS_LAMBDA(const int i, double& s) { s += norm2(v(i)); }, sum);
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+// Replicated particles (several MPI ranks): every rank must hold the same
+// state bit for bit. A hash of the raw bits of positions and velocities,
+// compared over the ranks; a mismatch means a rank-dependent code path.
+void check_replicas(const dem::DemSolver& solver, double time) {
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks == 1) return;
+  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver.state().position);
+  auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver.state().velocity);
+  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a
+  auto mix = [&](double d) {
+    std::uint64_t bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    hash = (hash ^ bits) * 1099511628211ull;
+  };
+  for (std::size_t i = 0; i < x.extent(0); ++i)
+    for (const Vec3& a : {x(i), v(i)}) mix(a.x), mix(a.y), mix(a.z);
+  unsigned long long low = hash, high = hash;
+  MPI_Allreduce(MPI_IN_PLACE, &low, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, MPI_COMM_WORLD);
+  MPI_Allreduce(MPI_IN_PLACE, &high, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+  if (low != high)
+    throw std::runtime_error("the particle replicas of the " + std::to_string(ranks) +
+                             " MPI ranks differ at t = " + std::to_string(time) +
+                             " s (a rank-dependent code path; please report it); run on one rank");
+}
+
+// A checkpoint signal seen by any rank stops all of them at the same step.
+bool stop_requested() {
+  int flag = io::checkpoint_requested() ? 1 : 0, ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &flag, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return flag != 0;
+}
+
+// Stops the run after the checkpoint a signal asked for.
+[[noreturn]] void interrupted(io::Log& log, const io::RunDirectory& run, const std::filesystem::path& path) {
+  log.line("signal " + std::to_string(io::checkpoint_signal()) + ": checkpoint " + path.string() +
+           "; continue with: sqdem run DECK --out " + run.path().string() + " --restart");
+  throw RunInterrupted("interrupted by signal " + std::to_string(io::checkpoint_signal()) +
+                       "; checkpoint written to " + path.string());
+}
+
+// Copies `from` to `to` without the rows whose first column (time) is past
+// `until`, then removes `from` (a restart keeps an observer's earlier rows).
+void keep_rows_until(const std::filesystem::path& from, const std::filesystem::path& to, double until) {
+  {
+    std::ifstream in(from);
+    std::ofstream out(to.string() + ".tmp", std::ios::trunc);
+    std::string line;
+    for (int k = 0; std::getline(in, line); ++k) {
+      if (in.eof()) break;  // a row cut off by a kill
+      char* end = nullptr;
+      const double t = std::strtod(line.c_str(), &end);
+      if (k >= 1 && line[0] != '#' && end != line.c_str() && t > until) break;
+      out << line << "\n";
+    }
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + to.string() + ".tmp");
+  }
+  std::filesystem::rename(to.string() + ".tmp", to);
+  std::filesystem::remove(from);
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+// Coupled-step statistics summed over the main phase (summary.json `dem.coupling`).
+struct CouplingTotals {
+  long gas_steps = 0, pressure_iterations = 0, floored_cells = 0, outside_points = 0;
+  double max_mass_residual = 0.0, max_cfl = 0.0, max_drag_number = 0.0, min_voidage = 1.0;
+  double max_momentum_imbalance = 0.0;  // |sum f_particles - sum F_gas| / |sum f_particles|
+  bool warned_cfl = false, warned_drag = false, warned_floor = false;
+  void add(const coupling::CouplingStepStats& st) {
+    ++gas_steps;
+    pressure_iterations += st.gas.pressure_iterations;
+    floored_cells += st.floored_cells;
+    outside_points = std::max(outside_points, st.outside_points);
+    max_mass_residual = std::max(max_mass_residual, st.gas.mass_residual);
+    max_cfl = std::max(max_cfl, st.gas.cfl);
+    max_drag_number = std::max(max_drag_number, st.max_drag_number);
+    min_voidage = std::min(min_voidage, st.min_voidage);
+    const double scale = norm(st.drag_on_particles);
+    if (scale > 0.0)
+      max_momentum_imbalance =
+          std::max(max_momentum_imbalance, norm(st.drag_on_particles - st.drag_from_gas) / scale);
+  }
+  YAML::Node summary(const coupling::CfdDemCoupler& c, const gas::GasSolver& g) const {
+    YAML::Node n;
+    n["gas_steps"] = gas_steps;
+    n["gas_dt_s"] = g.options().dt;
+    n["dem_steps_per_gas_step"] = c.options().dem_steps_per_gas_step;
+    n["grid"] = std::vector<int>{g.grid().nx(), g.grid().ny(), g.grid().nz()};
+    n["mean_pressure_iterations"] =
+        gas_steps > 0 ? static_cast<double>(pressure_iterations) / static_cast<double>(gas_steps) : 0.0;
+    n["max_mass_residual_per_s"] = max_mass_residual;
+    n["max_cfl"] = max_cfl;
+    n["min_voidage"] = min_voidage;
+    n["floored_cell_steps"] = floored_cells;
+    n["max_dpvm_points_outside"] = outside_points;
+    n["max_drag_number"] = max_drag_number;
+    n["max_relative_momentum_imbalance"] = max_momentum_imbalance;
+    YAML::Node t;
+    t["dem_s"] = c.timers().dem;
+    t["coupling_s"] = c.timers().coupling;
+    t["gas_s"] = c.timers().gas;
+    n["timers"] = t;
+    return n;
+  }
+};
+
+}  // namespace
+
+YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::RunDirectory& run) {
+  using Clock = std::chrono::steady_clock;
+  const auto wall_start = Clock::now();
+  Scene& scene = prepared.scene;
+  auto& observers = prepared.observers;
+  dem::DemSolver& solver = *scene.solver;
+  const Params dem_p = root.section("dem"), out_p = root.section("output");
+  const double dt = solver.dt();
+  auto& log = run.log();
+  log.line("DEM: " + std::to_string(solver.state().size()) + " particles placed, dt = " +
+           io::CsvWriter::number(dt) + " s = " + fixed(dt / scene.rayleigh_time, 3) +
+           " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)");
+  if (dem_p.real("dt") > 0.5 * scene.rayleigh_time)
+    log.line("WARNING: " + dem_p.where("dt") + " = " + io::CsvWriter::number(dem_p.real("dt")) +
+             " s exceeds the safe limit 0.5 x Rayleigh time = " +
+             io::CsvWriter::number(0.5 * scene.rayleigh_time) + " s; contacts may gain energy");
+
+  const bool restarting = prepared.restart.has_value();
+  // A checkpoint written while filling or settling carries the fill schedule;
+  // one of the main phase carries main_schedule.
+  const io::ExtraArray* fill_schedule = restarting ? prepared.restart->find_extra("fill_schedule") : nullptr;
+  const io::ExtraArray* main_schedule = restarting ? prepared.restart->find_extra("main_schedule") : nullptr;
+  if (restarting && !fill_schedule && !main_schedule)
+    throw std::runtime_error("the checkpoint has neither a fill nor a main-phase schedule");
+  // One main step: a DEM step, or a coupled step (one gas step and its DEM sub-steps).
+  const double main_dt = scene.gas ? scene.gas->options().dt : dt;
+  const double end_time = dem_p.real("end_time");
+  const long main_steps = static_cast<long>(std::ceil(end_time / main_dt - 1e-9));
+  if (main_schedule && static_cast<long>(main_schedule->as_doubles().at(1)) >= main_steps)
+    throw RunComplete("the checkpoint at step " + std::to_string(solver.steps()) +
+                      " is the end of the main phase (" + dem_p.where("end_time") + " = " +
+                      io::CsvWriter::number(end_time) +
+                      " s): nothing to continue; the run's results are left as they are");
+  io::CsvWriter monitor(run.monitor_path("dem"),
+                        {"time", "phase", "particles", "kinetic_translational", "kinetic_rotational",
+                         "contacts", "wall_contacts", "rms_speed", "momentum_z", "wall_impulse_z"},
+                        {"s", "-", "-", "J", "J", "-", "-", "m/s", "kg m/s", "N s"}, restarting,
+                        restarting ? solver.time() + 0.5 * dt : std::numeric_limits<double>::infinity());
+  const double monitor_interval = out_p.real("monitor_interval");
+  const double progress_interval = out_p.real("progress_interval");
+  double next_monitor = 0.0;
+  auto last_progress = Clock::now();
+  long particle_steps = 0;
+  auto write_monitor = [&](const char* phase) {
+    check_replicas(solver, solver.time());
+    monitor.row({io::CsvWriter::number(solver.time()), phase, std::to_string(solver.state().size()),
+                 io::CsvWriter::number(solver.translational_energy()),
+                 io::CsvWriter::number(solver.rotational_energy()), std::to_string(solver.contacts()),
+                 std::to_string(solver.wall_contacts()), io::CsvWriter::number(rms_speed(solver)),
+                 io::CsvWriter::number(solver.momentum().z), io::CsvWriter::number(solver.wall_impulse().z)});
+  };
+
+  // Checkpoints: the state at the top of a loop iteration of its phase, with
+  // that phase's schedule, so the restarted run enters the same iteration.
+  const std::string deck_text = [&] {
+    YAML::Emitter e;
+    e << root.node();
+    return std::string(e.c_str());
+  }();
+  std::unique_ptr<coupling::CfdDemCoupler> coupler;
+  auto checkpoint_to = [&](const std::filesystem::path& path, io::ExtraArray schedule) {
+    io::CheckpointData c;
+    c.particles = solver.state();
+    c.time = solver.time();
+    c.step = solver.steps();
+    std::ostringstream rng;
+    rng << scene.rng;
+    c.rng_state = rng.str();
+    c.deck = deck_text;
+    c.extras = solver.history();
+    c.extras.push_back(std::move(schedule));
+    if (coupler)
+      for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
+    io::write_checkpoint(path, c);
+    return path;
+  };
+
+  // The blow-up guard: the DEM step flags centres through walls and absurd
+  // coordinates, the integrator non-finite states, and check_blow_up() speeds
+  // and overlaps beyond the scene's limits. The run stops with the step,
+  // the particles and the likely cause, after a last checkpoint (for a look
+  // at the state, never picked by --restart) and with its monitors on disk.
+  const BlowUpGuardLimits guard = blow_up_guard_limits(root);
+  double max_drag_number = 0.0;  // of the coupled steps so far
+  auto blew_up = [&](const std::string& what, const char* phase, long step) {
+    if (coupler) max_drag_number = std::max(max_drag_number, coupler->last_drag_number());
+    std::string cause = "dt = " + io::CsvWriter::number(dt) + " s is " + fixed(dt / scene.rayleigh_time, 3) +
+                        " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)";
+    if (dt > 0.5 * scene.rayleigh_time)
+      cause = "the time step: " + cause + ", above the safe 0.5; lower dem.dt (" + dem_p.where("dt") +
+              "), or set it to 0 for rayleigh_fraction x the Rayleigh time";
+    else if (max_drag_number > 1.0)
+      cause = "stiff drag: the drag number dt_g K / m reached " + fixed(max_drag_number, 2) +
+              " (> 1: the explicit drag over a gas step is unstable); lower the gas step (" + cause + ")";
+    else
+      cause = "not the DEM step (" + cause + "); check the velocities, walls and materials of the deck";
+    std::string saved;
+    try {
+      const auto path = run.path() / "checkpoints" / ("blown_up_" + std::to_string(solver.steps()) + ".h5");
+      checkpoint_to(path, io::ExtraArray::doubles("blown_up", {1}, {solver.time()}));
+      saved = "; its state is in " + path.string();
+    } catch (const std::exception& e) {
+      saved = "; its state could not be saved: " + std::string(e.what());
+    }
+    const std::string message = "blow-up in the " + std::string(phase) + " phase at step " +
+                                std::to_string(step) + ": " + what + ". Likely cause: " + cause + saved +
+                                "; monitors/ holds the rows up to here. The guard is set in dem.guard";
+    log.line("ERROR: " + message);
+    throw RunBlewUp(message);
+  };
+  long steps_since_check = 0;
+  // For tests of the signal path at a chosen phase: SQDEM_TEST_SIGNAL_AT_STEP=N
+  // raises SIGINT once the DEM step count reaches N (as a Ctrl-C then would).
+  const char* signal_env = std::getenv("SQDEM_TEST_SIGNAL_AT_STEP");
+  long signal_at_step = signal_env ? std::atol(signal_env) : -1;
+  auto guarded = [&](auto&& step, const char* phase) {
+    if (signal_at_step >= 0 && solver.steps() >= signal_at_step) {
+      signal_at_step = -1;
+      std::raise(SIGINT);
+    }
+    try {
+      step();
+    } catch (const dem::BlowUpError& e) {
+      blew_up(e.what(), phase, e.step());
+    } catch (const dem::IntegratorError& e) {
+      blew_up(e.what(), phase, solver.steps() + 1);
+    }
+    steps_since_check +=
+        scene.gas && std::string(phase) == "main" ? scene.coupling.dem_steps_per_gas_step : 1;
+    if (steps_since_check >= guard.check_every) {
+      steps_since_check = 0;
+      if (auto found = check_blow_up(solver, guard))
+        blew_up(found->what + " at t = " + io::CsvWriter::number(solver.time()) + " s", phase,
+                solver.steps());
+    }
+  };
+  auto advance = [&](const char* phase) {
+    guarded([&] { solver.step(); }, phase);
+    particle_steps += static_cast<long>(solver.state().size());
+    if (solver.time() >= next_monitor) {
+      write_monitor(phase);
+      next_monitor += monitor_interval;
+    }
+  };
+
+  // Fill and settle.
+  const Params settle = dem_p.section("settle");
+  double settle_time = 0.0;
+  std::size_t pending = 0;
+  double next_check = settle.real("check_interval");
+  double settle_start = INFINITY;
+  if (fill_schedule) {
+    // [next_monitor, next_check, settle_start, then per pour: remaining, next]
+    const auto& v = fill_schedule->as_doubles();
+    if (v.size() != 3 + 2 * scene.pours.size())
+      throw std::runtime_error("the checkpoint's fill schedule does not match the deck's particle groups");
+    next_monitor = v[0];
+    next_check = v[1];
+    settle_start = v[2];
+    for (std::size_t k = 0; k < scene.pours.size(); ++k) {
+      scene.pours[k].remaining = static_cast<std::size_t>(v[3 + 2 * k]);
+      scene.pours[k].next = v[4 + 2 * k];
+    }
+    log.line("restarted in the fill/settle phase from the checkpoint at t = " + fixed(solver.time(), 6) +
+             " s, step " + std::to_string(solver.steps()));
+  }
+  for (const auto& p : scene.pours) pending += p.remaining;
+  if (prepared.initial) {
+    settle_time = solver.time();
+    log.line("settled bed from " + dem_p.string("initial_state") + ": " +
+             std::to_string(solver.state().size()) + " particles at t = " + fixed(settle_time, 4) +
+             " s, rms speed " + io::CsvWriter::number(rms_speed(solver)) + " m/s");
+  } else if (fill_schedule || (!restarting && (pending > 0 || settle.boolean("enabled")))) {
+    const double max_time = settle.real("max_time");
+    while (true) {
+      if (stop_requested()) {
+        std::vector<double> v{next_monitor, next_check, settle_start};
+        for (const auto& p : scene.pours) v.insert(v.end(), {static_cast<double>(p.remaining), p.next});
+        const std::size_t size = v.size();
+        const auto path = checkpoint_to(io::checkpoint_path(run.path(), solver.steps()),
+                                        io::ExtraArray::doubles("fill_schedule", {size}, std::move(v)));
+        interrupted(log, run, path);
+      }
+      advance("fill");
+      if (pending > 0) {
+        pending = pour_due(scene);
+        if (pending == 0) settle_start = solver.time();
+      } else if (!std::isfinite(settle_start)) {
+        settle_start = solver.time();
+      }
+      const double t = solver.time();
+      if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
+        last_progress = Clock::now();
+        log.line("fill/settle: t = " + fixed(t, 4) + " s, " + std::to_string(solver.state().size()) +
+                 " particles (" + std::to_string(pending) + " to pour), rms speed " +
+                 fixed(rms_speed(solver), 5) + " m/s");
+      }
+      if (pending > 0 || t < next_check) continue;
+      next_check = t + settle.real("check_interval");
+      if (!settle.boolean("enabled")) break;
+      const double v = rms_speed(solver);
+      if (v < settle.real("speed_threshold")) break;
+      if (t - settle_start > max_time) {
+        log.line("WARNING: " + settle.where("max_time") + ": not settled after " + fixed(max_time, 3) +
+                 " s (rms speed " + io::CsvWriter::number(v) + " m/s); starting the main phase anyway");
+        break;
+      }
+    }
+    settle_time = solver.time();
+    log.line("settled at t = " + fixed(settle_time, 4) + " s, rms speed " +
+             io::CsvWriter::number(rms_speed(solver)) + " m/s");
+  }
+
+  // Main phase: orifices open at their times; observers sample.
+  auto restored = [&](const char* name, std::size_t k) {
+    const io::ExtraArray* a = prepared.restart->find_extra(name);
+    if (!a) throw std::runtime_error(std::string("checkpoint lacks '") + name + "'");
+    return a->as_doubles().at(k);
+  };
+  const bool main_restart = main_schedule != nullptr;
+  const double t0 = main_restart ? restored("main_schedule", 0) : solver.time();
+  const long first_step = main_restart ? static_cast<long>(restored("main_schedule", 1)) : 0;
+  if (main_restart) {
+    next_monitor = restored("main_schedule", 2);
+    log.line("restarted from the checkpoint at t = " + fixed(solver.time(), 6) + " s, step " +
+             std::to_string(solver.steps()) + "; observers start again from here");
+    // Earlier observer output is kept beside the new one, never overwritten,
+    // up to the checkpoint's time (its first column is main-phase time).
+    for (auto& o : observers) {
+      const auto csv = run.monitor_path(o->name());
+      if (std::filesystem::exists(csv))
+        keep_rows_until(csv, run.monitor_path(o->name() + ".before-step-" + std::to_string(solver.steps())),
+                        solver.time() - t0 + 0.5 * dt);
+    }
+  }
+  for (const auto& [wall, open_at] : scene.orifices) solver.walls()[wall].orifice_open_time = t0 + open_at;
+  for (auto& o : observers) o->start(run);
+  // CFD-DEM: the gas clock starts with the main phase (inlet schedules are
+  // in main-phase time), from the settled bed's voidage.
+  std::unique_ptr<io::CsvWriter> coupling_monitor;
+  std::unique_ptr<gas::GasFieldWriter> fields;
+  CouplingTotals totals;
+  if (scene.gas) {
+    // A restart takes the gas state from the checkpoint (the particles'
+    // drag and pressure forces come back with the DEM history).
+    if (main_restart)
+      scene.gas->restore_state(*prepared.restart);
+    else
+      scene.gas->set_time(0.0);
+    coupler = std::make_unique<coupling::CfdDemCoupler>(*scene.gas, solver, scene.drag, scene.coupling);
+    if (!main_restart) coupler->initialise();
+    const auto& g = scene.gas->grid();
+    log.line("CFD-DEM: grid " + std::to_string(g.nx()) + " x " + std::to_string(g.ny()) + " x " +
+             std::to_string(g.nz()) + ", gas dt = " + std::to_string(scene.coupling.dem_steps_per_gas_step) +
+             " x DEM dt = " + io::CsvWriter::number(scene.gas->options().dt) + " s, drag '" +
+             root.section("coupling").section("drag").string("model") + "', DPVM " +
+             std::to_string(scene.coupling.sub_boxes[0]) + "x" + std::to_string(scene.coupling.sub_boxes[1]) +
+             "x" + std::to_string(scene.coupling.sub_boxes[2]) + " sub-boxes" +
+             (scene.coupling.move_particles ? "" : ", particles held fixed"));
+    coupling_monitor = std::make_unique<io::CsvWriter>(
+        run.monitor_path("coupling"),
+        std::vector<std::string>{"time", "gas_dt", "cfl", "pressure_iterations", "momentum_sweeps",
+                                 "mass_residual", "min_voidage", "floored_cells", "max_drag_number",
+                                 "drag_on_particles_z", "drag_from_gas_z", "inlet_superficial_velocity_z"},
+        std::vector<std::string>{"s", "s", "-", "-", "-", "1/s", "-", "-", "-", "N", "N", "m/s"},
+        main_restart,
+        main_restart ? scene.gas->time() + 0.5 * scene.gas->options().dt
+                     : std::numeric_limits<double>::infinity());
+    if (out_p.real("snapshot_interval") > 0.0) {
+      // After a restart the fields written before stay in fields.xmf (they
+      // share the particle snapshots' steps and times).
+      std::vector<std::pair<long, double>> earlier;
+      if (main_restart)
+        for (const auto& e : io::list_snapshots(run.path()))
+          if (std::filesystem::exists(run.path() / "fields" / ("fields_" + std::to_string(e.step) + ".h5")))
+            earlier.emplace_back(e.step, e.time);
+      fields = std::make_unique<gas::GasFieldWriter>(run.path().string(), earlier);
+    }
+  }
+  std::vector<double> next_sample(observers.size(), main_restart ? solver.time() - t0 : 0.0);
+  // Snapshots carry main-phase time, the clock observers see, so that
+  // `sqdem analyze` on them reproduces the in-run observers.
+  const double snapshot_interval = out_p.real("snapshot_interval");
+  std::unique_ptr<io::SnapshotWriter> snapshots;
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  if (snapshot_interval > 0.0 && rank == 0)  // replicas: rank 0 writes the particles
+    snapshots = std::make_unique<io::SnapshotWriter>(run.path(), solver.shapes().shapes);
+  double next_snapshot = main_restart ? restored("main_schedule", 3) : 0.0;
+  const double checkpoint_interval = out_p.real("checkpoint_interval");
+  double next_checkpoint = checkpoint_interval;
+  if (main_restart) next_checkpoint = restored("main_schedule", 4);
+  // The gas state in it includes how the pressure solver reuses its
+  // multigrid hierarchy, so writing one changes nothing in the run.
+  auto write_checkpoint = [&](long main_step) {
+    return checkpoint_to(io::checkpoint_path(run.path(), solver.steps()),
+                         io::ExtraArray::doubles("main_schedule", {5},
+                                                 {t0, static_cast<double>(main_step), next_monitor,
+                                                  next_snapshot, next_checkpoint}));
+  };
+  auto sample_due = [&]() {
+    if (snapshot_interval > 0.0 && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
+      if (snapshots) snapshots->write(solver.state(), solver.time() - t0, solver.steps());
+      if (fields) fields->write(*scene.gas, solver.steps());  // collective: rank 0 writes
+      next_snapshot += snapshot_interval;
+    }
+    bool any = false;
+    for (std::size_t k = 0; k < observers.size(); ++k)
+      any = any || solver.time() - t0 >= next_sample[k] - 1e-12 * dt;
+    if (!any) return;
+    ParticleFrameData data = solver.frame();
+    data.time = solver.time() - t0;
+    ParticleFrame frame = data.frame();
+    GasFrame gas_frame;
+    if (coupler) {
+      gas_frame = coupler->gas_frame();
+      frame.gas = &gas_frame;
+    }
+    for (std::size_t k = 0; k < observers.size(); ++k)
+      if (data.time >= next_sample[k] - 1e-12 * dt) {
+        observers[k]->sample(frame);
+        next_sample[k] += observers[k]->interval();
+      }
+  };
+  // The bed the main phase starts from (the settled bed): a restart point
+  // before the first interval, and the dem.initial_state of other runs.
+  if (!main_restart && checkpoint_interval > 0.0)
+    log.line("checkpoint at the start of the main phase " + write_checkpoint(0).string());
+  if (!main_restart) sample_due();
+  const auto main_start = Clock::now();
+  auto coupled_step = [&]() {
+    coupling::CouplingStepStats st;
+    guarded([&] { st = coupler->step(); }, "main");
+    max_drag_number = std::max(max_drag_number, st.max_drag_number);
+    particle_steps += static_cast<long>(st.dem_steps) * static_cast<long>(solver.state().size());
+    totals.add(st);
+    if (solver.time() >= next_monitor) {
+      write_monitor("main");
+      next_monitor += monitor_interval;
+      const Vec3 u_in = coupler->inlet_superficial_velocity();
+      coupling_monitor->row(
+          {io::CsvWriter::number(scene.gas->time()), io::CsvWriter::number(st.gas.dt),
+           io::CsvWriter::number(st.gas.cfl), std::to_string(st.gas.pressure_iterations),
+           std::to_string(st.gas.momentum_sweeps), io::CsvWriter::number(st.gas.mass_residual),
+           io::CsvWriter::number(st.min_voidage), std::to_string(st.floored_cells),
+           io::CsvWriter::number(st.max_drag_number), io::CsvWriter::number(st.drag_on_particles.z),
+           io::CsvWriter::number(st.drag_from_gas.z), io::CsvWriter::number(u_in.z)});
+    }
+    if (st.gas.cfl > 1.0 && !totals.warned_cfl) {
+      totals.warned_cfl = true;
+      log.line("WARNING: gas CFL " + fixed(st.gas.cfl, 2) + " > 1 at t = " + fixed(scene.gas->time(), 4) +
+               " s (eq. 21); lower " + root.section("gas").section("time").where("dt") +
+               " or coupling.dem_steps_per_gas_step");
+    }
+    if (st.floored_cells > 0 && !totals.warned_floor) {
+      totals.warned_floor = true;
+      log.line(
+          "WARNING: " + std::to_string(st.floored_cells) + " cell(s) below " +
+          root.section("coupling").where("voidage_floor") + " = " +
+          io::CsvWriter::number(scene.coupling.voidage_floor) + " at t = " + fixed(scene.gas->time(), 4) +
+          " s were clamped to it (counted in monitors/coupling.csv floored_cells; the gas grid may be too "
+          "fine for the particles)");
+    }
+    if (st.max_drag_number > 1.0 && !totals.warned_drag) {
+      totals.warned_drag = true;
+      log.line("WARNING: dt_g K / m = " + fixed(st.max_drag_number, 2) +
+               " > 1: the explicit particle drag over a gas step is inaccurate; lower the gas step");
+    }
+  };
+  for (long s = first_step; s < main_steps; ++s) {
+    if (coupler)
+      coupled_step();
+    else
+      advance("main");
+    sample_due();
+    if (checkpoint_interval > 0.0 && solver.time() - t0 >= next_checkpoint - 1e-12 * dt) {
+      next_checkpoint += checkpoint_interval;
+      log.line("checkpoint " + write_checkpoint(s + 1).string());
+    }
+    if (stop_requested()) interrupted(log, run, write_checkpoint(s + 1));
+    if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
+      last_progress = Clock::now();
+      const double done = static_cast<double>(s + 1) / static_cast<double>(main_steps);
+      const double elapsed = std::chrono::duration<double>(Clock::now() - main_start).count();
+      log.line("main: t = " + fixed(solver.time() - t0, 4) + " / " + fixed(end_time, 4) + " s (" +
+               fixed(100.0 * done, 1) + "%), " + fixed(static_cast<double>(s + 1) / elapsed, 0) +
+               " steps/s, " + std::to_string(solver.state().size()) + " particles, about " +
+               fixed(elapsed * (1.0 / done - 1.0), 0) + " s left");
+    }
+  }
+  write_monitor("main");
+  if (checkpoint_interval > 0.0) log.line("final checkpoint " + write_checkpoint(main_steps).string());
+  const double main_wall = std::chrono::duration<double>(Clock::now() - main_start).count();
+  const double main_particle_steps =
+      static_cast<double>(main_steps - first_step) *
+      static_cast<double>(coupler ? scene.coupling.dem_steps_per_gas_step : 1) *
+      static_cast<double>(solver.state().size());
+
+  YAML::Node summary(YAML::NodeType::Map);
+  const double wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  summary["particles_final"] = static_cast<long>(solver.state().size());
+  summary["particles_deleted"] = solver.deleted();
+  summary["steps"] = solver.steps();
+  summary["dt_s"] = dt;
+  summary["rayleigh_time_s"] = scene.rayleigh_time;
+  summary["settle_time_s"] = settle_time;
+  summary["main_phase_s"] = solver.time() - t0;
+  summary["particle_steps"] = particle_steps;
+  summary["particle_steps_per_s"] = wall_time > 0.0 ? static_cast<double>(particle_steps) / wall_time : 0.0;
+  // The main phase alone (what bench/dem compares): no insertion or settling.
+  summary["main_wall_time_s"] = main_wall;
+  summary["main_particle_steps_per_s"] = main_wall > 0.0 ? main_particle_steps / main_wall : 0.0;
+  summary["snapshots"] = snapshots ? static_cast<long>(snapshots->snapshots().size()) : 0L;
+  // The final state's deepest contact (what the guard checks; bench/stability reads it).
+  summary["max_overlap_fraction"] = solver.max_overlap().fraction;
+  const auto& c = solver.counters();
+  YAML::Node contact;
+  contact["narrow_phase_pairs"] = c.pairs;
+  contact["obb_rejects"] = c.obb_rejects;
+  contact["newton_solves"] = c.newton_solves;
+  contact["mean_newton_iterations"] =
+      c.newton_solves > 0 ? static_cast<double>(c.iterations) / static_cast<double>(c.newton_solves) : 0.0;
+  contact["separation_certificates"] = c.separation_certificates;
+  contact["carried_chords"] = c.carried_chords;
+  contact["carried_gaps"] = c.carried_gaps;
+  contact["fallbacks"] = c.fallbacks;
+  contact["failures"] = c.failures;
+  contact["neighbour_rebuilds"] = solver.rebuilds();
+  contact["trimmed_rebuilds"] = solver.trimmed_rebuilds();
+  contact["trimmed_pairs"] = solver.trimmed_pairs();
+  contact["mover_resets"] = solver.mover_resets();
+  contact["spatial_sorts"] = solver.spatial_sorts();
+  summary["contact"] = contact;
+  const auto& tm = solver.timers();
+  YAML::Node timers;
+  timers["broad_phase_s"] = tm.broad;
+  timers["narrow_phase_s"] = tm.narrow;
+  timers["forces_s"] = tm.forces;
+  timers["integration_s"] = tm.integration;
+  summary["timers"] = timers;
+  if (coupler) summary["coupling"] = totals.summary(*coupler, *scene.gas);
+  for (auto& o : observers) summary["observers"][o->name()] = o->finish();
+  log.line("DEM done: " + std::to_string(solver.steps()) + " steps, " +
+           fixed(summary["particle_steps_per_s"].as<double>(), 0) + " particle-steps/s, " +
+           std::to_string(c.fallbacks) + " narrow-phase fallbacks, " + std::to_string(c.failures) +
+           " failures");
+  return summary;
+}
+
+}  // namespace sqdem::sim
