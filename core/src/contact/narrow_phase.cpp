@@ -230,13 +230,16 @@ struct NarrowPhaseKernel {
   // Budget from a certified gap (a lower bound along a unit direction, world
   // frame at this call): apart while the travel sum stays below it. 0.999
   // and the 1e-12 margin cover the round-off of the gap's division and of
-  // the travel sums. Not across a periodic box shorter than 4 reaches: a
-  // change of the minimum image needs a travel of L - 2 reach (> any gap of
-  // a pair within reach, gap < |d| < reach) only there.
+  // the travel sums. Not across a periodic box shorter than 3 reaches: the
+  // pair is within reach (|d| < reach) and the budget allows a relative
+  // travel below the gap (< |d| < reach), so any other periodic image stays
+  // farther than L - 2 reach >= reach, out of contact; the minimum image the
+  // skipped certificate would have used is the only one that can touch.
+  // (The paper's bed is 24 mm deep: 3.8 reaches of its AR-2 ellipsoids.)
   KOKKOS_INLINE_FUNCTION void carry_gap(PairState& state, const double travel_sum, const double gap,
                                         const double reach) const {
     for (int a = 0; a < 3; ++a)
-      if (box.periodic[a] && !(box.length[a] >= 4.0 * reach)) return;
+      if (box.periodic[a] && !(box.length[a] >= 3.0 * reach)) return;
     const double budget = travel_sum + 0.999 * gap - 1e-12 * (travel_sum + reach);
     if (budget > travel_sum) state.gap_budget = budget;
   }
