@@ -16,6 +16,20 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
+// Adds the seconds since construction (or the last lap) to a timer.
+class Lap {
+ public:
+  Lap() : t_(Clock::now()) {}
+  void to(double& timer) {
+    const auto now = Clock::now();
+    timer += std::chrono::duration<double>(now - t_).count();
+    t_ = now;
+  }
+
+ private:
+  Clock::time_point t_;
+};
+
 // Owned slab -> all cells on every rank (slabs are contiguous global ranges).
 template <class T>
 std::vector<T> all_cells(const gas::StructuredGrid& g, const std::vector<T>& owned) {
@@ -123,6 +137,7 @@ void CfdDemCoupler::resize(std::size_t n) {
 }
 
 void CfdDemCoupler::map_voidage(CouplingStepStats& st) {
+  Lap lap;
   map_->update(dem_.state());
   st.outside_points = map_->outside_points();
   map_->solid_volume(solid_);
@@ -143,6 +158,7 @@ void CfdDemCoupler::map_voidage(CouplingStepStats& st) {
         m = e < m ? e : m;
       },
       floored, Kokkos::Min<double>(min_eps));
+  lap.to(timers_.dpvm);
   st.floored_cells = floored;
   st.min_voidage = min_eps;
 }
@@ -154,8 +170,10 @@ void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
   // The cell velocities still hold the gas state of the last step (fetched
   // for the particle forces) unless this is the first step of a run.
   if (!ug_current_) fetch_cell_velocity();
+  Lap lap;
   map_->gather(eps_, eps_p_);
   map_->gather(ug_, ug_p_);
+  lap.to(timers_.interpolation);
   Shapes& sh = *shapes_;
   const auto rel = sh.relative;
   const auto ug_p = ug_p_;
@@ -214,11 +232,13 @@ void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
         m = x > m ? x : m;
       },
       Kokkos::Max<double>(worst));
+  lap.to(timers_.drag);
   st.max_drag_number = worst;
   last_drag_number_ = worst;
 }
 
 void CfdDemCoupler::set_gas_sources() {
+  Lap lap;
   const auto K = K_;
   const auto kv = kv_;
   const auto v = dem_.state().velocity;
@@ -234,6 +254,7 @@ void CfdDemCoupler::set_gas_sources() {
         beta(j) *= inv_vc;
         source(j) = -inv_vc * source(j);  // explicit part of F_pg = beta u_g - s
       });
+  lap.to(timers_.dpvm);
   const gas::StructuredGrid& g = gas_.grid();
   gas_.set_drag_coefficient(owned_slice(g, beta_));
   gas_.set_momentum_source(owned_slice(g, source_));
@@ -247,7 +268,9 @@ void CfdDemCoupler::fetch_cell_velocity() {
 void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
   const gas::StructuredGrid& g = gas_.grid();
   if (!ug_current_) fetch_cell_velocity();
+  Lap lap;
   map_->gather(ug_, ug_p_);
+  lap.to(timers_.interpolation);
   const dem::ParticleState& s = dem_.state();
   const std::size_t n = s.size();
   const auto K = K_;
@@ -256,10 +279,13 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
   const auto fd = fd_;
   Kokkos::parallel_for(
       "sqdem::coupling::drag_force", n, KOKKOS_LAMBDA(const int i) { fd(i) = K(i) * (ug_p(i) - v(i)); });
+  lap.to(timers_.drag);
   const auto ext = dem_.external_force();
   if (options_.pressure_gradient_force) {
     copy_to_view(all_cells(g, gas_.pressure_gradient()), gradp_);
+    lap = Lap();
     map_->gather(gradp_, gradp_p_);
+    lap.to(timers_.interpolation);
     const auto gp = gradp_p_;
     const auto volume = shapes_->volume;
     const auto shape = s.shape;
@@ -269,6 +295,7 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
   } else {
     Kokkos::deep_copy(ext, fd);
   }
+  lap.to(timers_.drag);
   // Momentum balance of the exchange: particles against gas cells.
   Vec3 particles{0.0, 0.0, 0.0}, cells{0.0, 0.0, 0.0};
   auto hf = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fd_);
@@ -283,6 +310,7 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
 }
 
 void CfdDemCoupler::initialise() {
+  const CouplingTimers timed = timers_;  // the step timers time steps only
   CouplingStepStats st;
   map_voidage(st);
   const gas::StructuredGrid& g = gas_.grid();
@@ -290,6 +318,7 @@ void CfdDemCoupler::initialise() {
   evaluate_drag(st);
   set_gas_sources();
   set_particle_forces(st);
+  timers_ = timed;
 }
 
 CouplingStepStats CfdDemCoupler::step() {

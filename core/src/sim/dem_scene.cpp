@@ -730,6 +730,9 @@ struct CouplingTotals {
     t["dem_s"] = c.timers().dem;
     t["coupling_s"] = c.timers().coupling;
     t["gas_s"] = c.timers().gas;
+    t["coupling_dpvm_s"] = c.timers().dpvm;
+    t["coupling_interpolation_s"] = c.timers().interpolation;
+    t["coupling_drag_s"] = c.timers().drag;
     n["timers"] = t;
     return n;
   }

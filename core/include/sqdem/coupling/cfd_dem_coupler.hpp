@@ -59,9 +59,15 @@ struct CouplingStepStats {
   double seconds_coupling = 0.0, seconds_gas = 0.0, seconds_dem = 0.0;
 };
 
-// Wall-clock totals over all steps.
+// Wall-clock totals over all steps. coupling is split into dpvm (the
+// particle-to-cell map, voidage and the spread of the drag sources),
+// interpolation (cell fields gathered to particles), drag (relative
+// velocity, crosswise sphericity, the drag law, the particle forces) and
+// the rest (gathering the gas's cell fields, handing the sources over, the
+// momentum-balance check).
 struct CouplingTimers {
   double coupling = 0.0, gas = 0.0, dem = 0.0;
+  double dpvm = 0.0, interpolation = 0.0, drag = 0.0;
 };
 
 class CfdDemCoupler {
