@@ -1,5 +1,6 @@
 #include "sqdem/coupling/dpvm.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,7 +17,7 @@ DpvmMap::DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::a
   std::vector<Vec3> points;
   std::vector<int> offset{0};
   std::vector<double> volume, reach;
-  std::vector<char> sphere;
+  std::vector<char> sphere, inside_reach;
   for (std::size_t s = 0; s < shapes.size(); ++s) {
     const geometry::SuperQuadric& q = shapes.shapes[s];
     const double half[3] = {q.a, q.b, q.c};
@@ -35,6 +36,11 @@ DpvmMap::DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::a
     offset.push_back(static_cast<int>(points.size()));
     volume.push_back(shapes.properties[s].volume);
     reach.push_back(shapes.properties[s].bounding_radius);
+    double farthest = 0.0;
+    for (int p = offset[offset.size() - 2]; p < offset.back(); ++p)
+      farthest = std::max(farthest, norm(points[static_cast<std::size_t>(p)]));
+    // A margin far above the round-off of a rotated point's coordinates.
+    inside_reach.push_back(farthest <= (1.0 - 1e-9) * reach.back());
     sphere.push_back(q.a == q.b && q.b == q.c && q.n1 == 2.0 && q.n2 == 2.0);
   }
   body_points_ = Kokkos::View<Vec3*>("dpvm_body_points", points.size());
@@ -51,14 +57,18 @@ DpvmMap::DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::a
   Kokkos::deep_copy(volume_, hv);
   reach_ = Kokkos::View<double*>("dpvm_reach", reach.size());
   sphere_ = Kokkos::View<bool*>("dpvm_sphere", sphere.size());
+  inside_reach_ = Kokkos::View<bool*>("dpvm_inside_reach", sphere.size());
   auto hr = Kokkos::create_mirror_view(reach_);
   auto hs = Kokkos::create_mirror_view(sphere_);
+  auto hi = Kokkos::create_mirror_view(inside_reach_);
   for (std::size_t i = 0; i < reach.size(); ++i) {
     hr(i) = reach[i];
     hs(i) = sphere[i] != 0;
+    hi(i) = inside_reach[i] != 0;
   }
   Kokkos::deep_copy(reach_, hr);
   Kokkos::deep_copy(sphere_, hs);
+  Kokkos::deep_copy(inside_reach_, hi);
 }
 
 int DpvmMap::points_of_shape(int s) const {
@@ -97,6 +107,7 @@ void DpvmMap::update(const dem::ParticleState& state) {
   const auto volume = volume_;
   const auto reach = reach_;
   const auto sphere = sphere_;
+  const auto inside_reach = inside_reach_;
   const auto position = state.position;
   const auto orientation = state.orientation;
   const GridGeometry g = grid_;
@@ -109,11 +120,13 @@ void DpvmMap::update(const dem::ParticleState& state) {
         pvol(i) = volume(s);
         const Vec3 x = position(i);
         // Bounding box in one cell, inside the grid: one entry of weight 1.
-        bool one = true;
-        for (int d = 0; d < 3 && one; ++d) {
+        // Per direction: does the bounding interval lie in one cell?
+        bool one = true, within[3];
+        for (int d = 0; d < 3; ++d) {
           const double lo = (x[d] - reach(s) - g.origin[d]) / g.spacing[d];
           const double hi = (x[d] + reach(s) - g.origin[d]) / g.spacing[d];
-          one = lo >= 0.0 && hi < g.cells[d] && std::floor(lo) == std::floor(hi);
+          within[d] = std::floor(lo) == std::floor(hi);
+          one = one && lo >= 0.0 && hi < g.cells[d] && within[d];
         }
         if (one) {
           bool off = false;
@@ -128,9 +141,22 @@ void DpvmMap::update(const dem::ParticleState& state) {
         // the remaining points are stored one entry each (still exact).
         constexpr int kLocal = 16;
         int cells[kLocal], counts[kLocal], distinct = 0, spilled = 0;
+        // Along a direction whose bounding interval lies in one cell every
+        // point has that cell's index: a point's coordinate lies within the
+        // bounding radius of the centre, and rounded sums, quotients and
+        // floor are monotonic, so it is the index cell_of() would give.
+        // Only the other directions are computed per point.
+        int fixed[3] = {-1, -1, -1};
+        bool fixed_off = false;
+        if (inside_reach(s))
+          for (int d = 0; d < 3; ++d)
+            if (within[d]) fixed[d] = g.axis_index(d, x[d], fixed_off);
         for (int p = 0; p < count; ++p) {
-          bool off = false;
-          const int c = g.cell_of(x + M * body(first + p), off);
+          const Vec3 w = x + M * body(first + p);
+          bool off = fixed_off;
+          int idx[3];
+          for (int d = 0; d < 3; ++d) idx[d] = fixed[d] >= 0 ? fixed[d] : g.axis_index(d, w[d], off);
+          const int c = g.cell_index(idx[0], idx[1], idx[2]);
           if (off) ++out;
           int k = 0;
           while (k < distinct && cells[k] != c) ++k;

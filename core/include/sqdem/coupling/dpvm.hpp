@@ -44,23 +44,30 @@ struct GridGeometry {
   // Cell holding world point x (wrapped or clamped as described above);
   // `outside` is set when the point was outside a non-periodic side.
   KOKKOS_INLINE_FUNCTION int cell_of(const Vec3& x, bool& outside) const {
-    int idx[3];
     outside = false;
-    for (int d = 0; d < 3; ++d) {
-      int k = static_cast<int>(std::floor((x[d] - origin[d]) / spacing[d]));
-      if (periodic[d]) {
+    const int i = axis_index(0, x[0], outside), j = axis_index(1, x[1], outside), k = axis_index(2, x[2], outside);
+    return cell_index(i, j, k);
+  }
+  // Cell index along axis d of coordinate xd, wrapped or clamped as above
+  // (sets `outside` when clamped, never clears it).
+  KOKKOS_INLINE_FUNCTION int axis_index(const int d, const double xd, bool& outside) const {
+    int k = static_cast<int>(std::floor((xd - origin[d]) / spacing[d]));
+    if (periodic[d]) {
+      if (k < 0 || k >= cells[d]) {  // the integer division only off the grid
         k %= cells[d];
         if (k < 0) k += cells[d];
-      } else if (k < 0) {
-        k = 0;
-        outside = true;
-      } else if (k >= cells[d]) {
-        k = cells[d] - 1;
-        outside = true;
       }
-      idx[d] = k;
+    } else if (k < 0) {
+      k = 0;
+      outside = true;
+    } else if (k >= cells[d]) {
+      k = cells[d] - 1;
+      outside = true;
     }
-    return idx[0] + cells[0] * (idx[1] + cells[1] * idx[2]);
+    return k;
+  }
+  KOKKOS_INLINE_FUNCTION int cell_index(const int i, const int j, const int k) const {
+    return i + cells[0] * (j + cells[1] * k);
   }
 };
 
@@ -99,6 +106,7 @@ class DpvmMap {
   Kokkos::View<double*> volume_;  // per shape V_p
   Kokkos::View<double*> reach_;   // per shape bounding radius [m]
   Kokkos::View<bool*> sphere_;    // per shape: a = b = c, n1 = n2 = 2
+  Kokkos::View<bool*> inside_reach_;  // per shape: every kept point below the bounding radius
   // Per particle: entries [particle_offset(i), particle_offset(i) + entries(i))
   // of (cell, weight); the slots reserved per particle are its point count.
   Kokkos::View<std::int64_t*> particle_offset_;
