@@ -45,7 +45,8 @@ struct GridGeometry {
   // `outside` is set when the point was outside a non-periodic side.
   KOKKOS_INLINE_FUNCTION int cell_of(const Vec3& x, bool& outside) const {
     outside = false;
-    const int i = axis_index(0, x[0], outside), j = axis_index(1, x[1], outside), k = axis_index(2, x[2], outside);
+    const int i = axis_index(0, x[0], outside), j = axis_index(1, x[1], outside),
+              k = axis_index(2, x[2], outside);
     return cell_index(i, j, k);
   }
   // Cell index along axis d of coordinate xd, wrapped or clamped as above
@@ -101,11 +102,11 @@ class DpvmMap {
 
  private:
   GridGeometry grid_;
-  Kokkos::View<Vec3*> body_points_;  // all shapes' kept points, body frame
-  Kokkos::View<int*> shape_offset_;  // shape s: points [offset(s), offset(s+1))
-  Kokkos::View<double*> volume_;  // per shape V_p
-  Kokkos::View<double*> reach_;   // per shape bounding radius [m]
-  Kokkos::View<bool*> sphere_;    // per shape: a = b = c, n1 = n2 = 2
+  Kokkos::View<Vec3*> body_points_;   // all shapes' kept points, body frame
+  Kokkos::View<int*> shape_offset_;   // shape s: points [offset(s), offset(s+1))
+  Kokkos::View<double*> volume_;      // per shape V_p
+  Kokkos::View<double*> reach_;       // per shape bounding radius [m]
+  Kokkos::View<bool*> sphere_;        // per shape: a = b = c, n1 = n2 = 2
   Kokkos::View<bool*> inside_reach_;  // per shape: every kept point below the bounding radius
   // Per particle: entries [particle_offset(i), particle_offset(i) + entries(i))
   // of (cell, weight); the slots reserved per particle are its point count.
