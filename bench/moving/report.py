@@ -211,7 +211,7 @@ if table:
         dp = obs["pressure"]["drops"]["bed"]
         dz = obs["dispersion"]["dispersion_m2_s"]["z"]
         lines.append(f"| {open(os.path.join(d, 'setting.txt')).read().strip()} | "
-                     f"{s['dt_s'] / s['rayleigh_time_s']:.2f} | {s['dt_s']:.3g} | {deck_value('skin_fraction')} | "
+                     f"{s['dt_s'] / s['rayleigh_time_s']:.2f} | {s['dt_s']:.3g} | {float(deck_value('skin_fraction')):.3g} | "
                      f"{deck_value('sub_boxes')} | {(user + system) / s['main_phase_s']:.0f} | {r['cpu_rate'] * 1e-6:.3f} | "
                      f"{r['rebuilds']:.3f} | {r['candidates']:.0f} | {r['broad'] * 100:.0f}% | {r['narrow'] * 100:.0f}% | "
                      f"{r['dpvm'] * 100:.1f}% | {r['gas'] * 100:.0f}% | {dp['mean_pa']:.0f} | {dp['std_pa']:.0f} | "
