@@ -17,7 +17,7 @@ target_compile_definitions(sqdem_core PRIVATE SQDEM_BUILDING_CORE)
 set_target_properties(sqdem_core PROPERTIES VERSION ${PROJECT_VERSION}
   SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
-foreach(module registry deck drag geometry contact dem gas coupling analysis io sim)
+foreach(module registry deck drag geometry contact dem gas coupling analysis io sim parallel)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt")
     add_subdirectory(src/${module})
   endif()
