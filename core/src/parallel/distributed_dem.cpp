@@ -1,6 +1,7 @@
 #include "sqdem/parallel/distributed_dem.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <map>
 #include <numeric>
@@ -121,6 +122,9 @@ DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTa
     if (partition_->owner(x(i)) == rank_ || partition_->distance(x(i), rank_) <= ghost_range_)
       rows.push_back(i);
   build_solver(unpack_particles(pack_particles(all, rows), rows.size()), nullptr);
+  // The constructor computed every local force, the ghosts' without their
+  // partners beyond the ghost layer; the first half kick needs the owners'.
+  if (ranks_ > 1) refresh_ghosts();
 }
 
 DistributedDem::~DistributedDem() = default;
@@ -233,10 +237,19 @@ double DistributedDem::max_displacement() const {
 }
 
 void DistributedDem::step() {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   solver_->step();
+  const auto t1 = Clock::now();
+  timers_.dem += std::chrono::duration<double>(t1 - t0).count();
   if (ranks_ == 1) return;
   refresh_ghosts();
-  if (max_displacement() > 0.5 * parallel_.margin) migrate(false);
+  const bool due = max_displacement() > 0.5 * parallel_.margin;
+  const auto t2 = Clock::now();
+  timers_.ghosts += std::chrono::duration<double>(t2 - t1).count();
+  if (!due) return;
+  migrate(false);
+  timers_.migration += std::chrono::duration<double>(Clock::now() - t2).count();
 }
 
 void DistributedDem::refresh_ghosts() {
@@ -244,6 +257,8 @@ void DistributedDem::refresh_ghosts() {
   for (int r = 0; r < ranks_; ++r)
     out[static_cast<std::size_t>(r)] =
         pack_particles(solver_->state(), ghost_send_[static_cast<std::size_t>(r)]);
+  for (int r = 0; r < ranks_; ++r)
+    if (r != rank_) timers_.bytes_sent += static_cast<double>(out[static_cast<std::size_t>(r)].size());
   const auto in = exchange_bytes(out, parallel_.comm);
   for (int r = 0; r < ranks_; ++r)
     if (!ghost_recv_[static_cast<std::size_t>(r)].empty())
@@ -283,6 +298,12 @@ void DistributedDem::migrate(bool) {
     for (int r : to) send[static_cast<std::size_t>(r)].push_back(i);
   }
   const dem::ParticleState arrived = exchange_particles(s, send, parallel_.comm);
+  {
+    const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
+    for (int r = 0; r < ranks_; ++r)
+      if (r != rank_)
+        timers_.bytes_sent += static_cast<double>(per * send[static_cast<std::size_t>(r)].size());
+  }
   // History: each owned particle's wall springs, and every pair entry with an
   // owned particle, go where that particle goes.
   io::CheckpointData h;
@@ -316,6 +337,8 @@ void DistributedDem::migrate(bool) {
       put(b, spring[p]);
     }
   }
+  for (int r = 0; r < ranks_; ++r)
+    if (r != rank_) timers_.bytes_sent += static_cast<double>(out[static_cast<std::size_t>(r)].size());
   const auto in = exchange_bytes(out, parallel_.comm);
   History history;
   for (const auto& b : in) {  // in rank order: the first copy of an entry is kept

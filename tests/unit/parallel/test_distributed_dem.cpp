@@ -152,7 +152,7 @@ Rows rows(const dem::ParticleState& s) {
 
 // Spheres of d = 2 mm in a jittered lattice, periodic in x, walls at y = 0,
 // y = 10 mm and z = 0, falling under gravity with random velocities.
-Scene settling_bed(const geometry::SuperQuadric& shape) {
+Scene settling_bed(const geometry::SuperQuadric& shape, double a = 0.0025, double jitter = 1e-4) {
   Scene s;
   s.shape = shape;
   s.material = {2500.0, 5e6, 0.3, 0.5, 0.4, 0.0};
@@ -163,12 +163,12 @@ Scene settling_bed(const geometry::SuperQuadric& shape) {
   s.gravity = {0.0, 0.0, -9.81};
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  const double a = 0.0025;  // lattice spacing, 0.5 mm gaps
   for (int k = 0; k < 10; ++k)
     for (int j = 0; j < 4; ++j)
       for (int i = 0; i < 8; ++i) {
         Body b;
-        b.x = {(i + 0.5) * a + 1e-4 * u(rng), (j + 0.5) * a + 1e-4 * u(rng), 0.0015 + k * a + 1e-4 * u(rng)};
+        b.x = {(i + 0.5) * a + jitter * u(rng), (j + 0.5) * a + jitter * u(rng),
+               0.0015 + k * a + jitter * u(rng)};
         b.v = {0.2 * u(rng), 0.2 * u(rng), 0.2 * u(rng)};
         b.omega = {50 * u(rng), 50 * u(rng), 50 * u(rng)};
         b.q = normalized(Quat{1.0 + 0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng)});
@@ -195,8 +195,7 @@ Difference compare(const Rows& a, const Rows& b, const Box& box) {
   return d;
 }
 
-void run_bed(const geometry::SuperQuadric& shape, const char* what) {
-  const Scene s = settling_bed(shape);
+void run_bed(const Scene& s, const char* what) {
   auto one = serial(s);
   auto many = distributed(s, 0.2e-3);
   const int steps = 400;
@@ -246,10 +245,19 @@ void run_bed(const geometry::SuperQuadric& shape, const char* what) {
   }
 }
 
-TEST(DistributedDem, SettlingSpheresAgreeWithOneRank) { run_bed({0.001, 0.001, 0.001, 2.0, 2.0}, "spheres"); }
+// Lattice spacing 2.5 mm: 0.5 mm gaps.
+TEST(DistributedDem, SettlingSpheresAgreeWithOneRank) {
+  run_bed(settling_bed({0.001, 0.001, 0.001, 2.0, 2.0}), "spheres");
+}
 
 TEST(DistributedDem, SettlingEllipsoidsAgreeWithOneRank) {
-  run_bed({0.0007, 0.0007, 0.0014, 2.0, 2.0}, "AR-2 ellipsoids");
+  run_bed(settling_bed({0.0007, 0.0007, 0.0014, 2.0, 2.0}), "AR-2 ellipsoids");
+}
+
+// Spacing 1.99 mm: every sphere starts pressed against its neighbours, so the
+// ghosts' forces at the start (the first half kick) must be their owners'.
+TEST(DistributedDem, PackedSpheresAgreeWithOneRank) {
+  run_bed(settling_bed({0.001, 0.001, 0.001, 2.0, 2.0}, 0.00199, 1e-6), "packed spheres");
 }
 
 // Two soft spheres colliding along x slowly (4 cm/s, a contact of about

@@ -37,6 +37,15 @@ struct DistributedDemOptions {
   MPI_Comm comm = MPI_COMM_WORLD;
 };
 
+// Wall-clock seconds of this rank in each part of step() (summed), and the
+// bytes it sent to other ranks.
+struct DistributedDemTimers {
+  double dem = 0.0;        // the local DemSolver's step
+  double ghosts = 0.0;     // the ghost refresh, with the displacement check
+  double migration = 0.0;  // migrations, repartitions and the solver rebuilds
+  double bytes_sent = 0.0;
+};
+
 class DistributedDem {
  public:
   // `particles`: every particle, the same on every rank (as the insertion of
@@ -57,6 +66,7 @@ class DistributedDem {
   long migrations() const { return migrations_; }
   long repartitions() const { return repartitions_; }
   double ghost_range() const { return ghost_range_; }
+  const DistributedDemTimers& timers() const { return timers_; }
 
   // Every owned particle of every rank on `root`, in id order (collective;
   // empty elsewhere): what snapshots and checkpoints write for now.
@@ -87,6 +97,7 @@ class DistributedDem {
   std::vector<std::vector<std::size_t>> ghost_recv_;  // per rank: local ghost rows it owns
   std::vector<Vec3> reference_;                       // unwrapped owned centres at the last migration
   long migrations_ = 0, repartitions_ = 0;
+  DistributedDemTimers timers_;
 };
 
 }  // namespace sqdem::parallel
