@@ -252,14 +252,30 @@ void DistributedDem::step() {
   timers_.migration += std::chrono::duration<double>(Clock::now() - t2).count();
 }
 
+// Point to point with the ranks that share ghosts only: the sizes are known
+// from the ghost lists (fixed between migrations), so no counts travel.
 void DistributedDem::refresh_ghosts() {
-  std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
-  for (int r = 0; r < ranks_; ++r)
-    out[static_cast<std::size_t>(r)] =
-        pack_particles(solver_->state(), ghost_send_[static_cast<std::size_t>(r)]);
-  for (int r = 0; r < ranks_; ++r)
-    if (r != rank_) timers_.bytes_sent += static_cast<double>(out[static_cast<std::size_t>(r)].size());
-  const auto in = exchange_bytes(out, parallel_.comm);
+  static const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
+  std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_)), in(static_cast<std::size_t>(ranks_));
+  std::vector<MPI_Request> requests;
+  for (int r = 0; r < ranks_; ++r) {
+    const auto k = static_cast<std::size_t>(r);
+    if (ghost_recv_[k].empty()) continue;
+    in[k].resize(per * ghost_recv_[k].size());
+    requests.emplace_back();
+    MPI_Irecv(in[k].data(), static_cast<int>(in[k].size()), MPI_CHAR, r, 16, parallel_.comm,
+              &requests.back());
+  }
+  for (int r = 0; r < ranks_; ++r) {
+    const auto k = static_cast<std::size_t>(r);
+    if (ghost_send_[k].empty()) continue;
+    out[k] = pack_particles(solver_->state(), ghost_send_[k]);
+    timers_.bytes_sent += static_cast<double>(out[k].size());
+    requests.emplace_back();
+    MPI_Isend(out[k].data(), static_cast<int>(out[k].size()), MPI_CHAR, r, 16, parallel_.comm,
+              &requests.back());
+  }
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
   for (int r = 0; r < ranks_; ++r)
     if (!ghost_recv_[static_cast<std::size_t>(r)].empty())
       unpack_particles_into(in[static_cast<std::size_t>(r)], solver_->state(),
