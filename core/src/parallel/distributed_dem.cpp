@@ -248,7 +248,7 @@ void DistributedDem::step() {
   const auto t2 = Clock::now();
   timers_.ghosts += std::chrono::duration<double>(t2 - t1).count();
   if (!due) return;
-  migrate(false);
+  migrate();
   timers_.migration += std::chrono::duration<double>(Clock::now() - t2).count();
 }
 
@@ -282,7 +282,7 @@ void DistributedDem::refresh_ghosts() {
                             ghost_recv_[static_cast<std::size_t>(r)]);
 }
 
-void DistributedDem::migrate(bool) {
+void DistributedDem::migrate() {
   ++migrations_;
   const dem::ParticleState& s = solver_->state();
   const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.position);

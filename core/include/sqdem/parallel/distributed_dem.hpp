@@ -76,7 +76,7 @@ class DistributedDem {
 
  private:
   struct History;
-  void migrate(bool first);
+  void migrate();
   void refresh_ghosts();
   void build_solver(const dem::ParticleState& local, const History* history);
   void record_reference();
