@@ -259,48 +259,58 @@ struct GasSolver::Impl {
   }
 
   // ---- ghost filling ----
+  // Ghosts of axis a over the full padded range of the other two axes. Each
+  // line along a is addressed by its base offset and the stride of a (the
+  // per-point index lambdas this replaced cost ~40 ns a point and made ghost
+  // filling the largest part of a small grid's gas step); the boundary data
+  // of each side are read once per call, not per point.
   void fill_axis(Padded& f, int a, Kind kind, int comp, double time) {
-    // Range of the other two indices: full padded range.
     const int na = n[a];
-    const int lo1 = -G, lo2 = -G;
-    const int other[2] = {(a + 1) % 3, (a + 2) % 3};
+    const int o0 = (a + 1) % 3, o1 = (a + 2) % 3;
     auto ext = [&](int ax) { return ax == 2 ? nzl + G : n[ax] + G; };
-    for (int s2 = lo2; s2 <= ext(other[1]); ++s2)
-      for (int s1 = lo1; s1 <= ext(other[0]); ++s1) {
-        auto idx = [&](int ia) {
-          Idx c{0, 0, 0};
-          int* comps[3] = {&c.i, &c.j, &c.k};
-          *comps[a] = ia;
-          *comps[other[0]] = s1;
-          *comps[other[1]] = s2;
-          return c;
-        };
-        auto at = [&](int ia) -> double& { return ref(f, idx(ia)); };
+    const std::ptrdiff_t strides[3] = {1, static_cast<std::ptrdiff_t>(f.sx),
+                                       static_cast<std::ptrdiff_t>(f.sx) * f.sy};
+    const std::ptrdiff_t st = strides[a];
+    const bool normal = kind == Kind::velocity && comp == a;
+    const int n_local = a == 2 ? nzl : na;  // local plane count along z
+    struct SideData {
+      bool mine;
+      GasBoundaryType type;
+      bool superficial;
+      double inlet_normal, inlet_comp, pressure;
+    } sides[2];
+    for (int side = 0; side < 2; ++side) {
+      const GasBoundary& b = bc(a, side == 1);
+      const bool inlet = b.type == GasBoundaryType::inlet;
+      sides[side] = {a < 2 || (side == 0 ? first_rank : last_rank),     b.type,
+                     inlet && b.superficial && face_voidage != nullptr, inlet ? b.schedule.at(time)[a] : 0.0,
+                     inlet ? b.schedule.at(time)[comp] : 0.0,           b.pressure};
+    }
+    for (int s2 = -G; s2 <= ext(o1); ++s2)
+      for (int s1 = -G; s1 <= ext(o0); ++s1) {
+        Idx c{0, 0, 0};
+        int* comps[3] = {&c.i, &c.j, &c.k};
+        *comps[o0] = s1;
+        *comps[o1] = s2;
+        const std::size_t base = f.at(c.i, c.j, c.k);  // axis-a index 0 of this line
+        double* line = f.v.data() + base;
+        auto at = [&](int ia) -> double& { return line[ia * st]; };
         if (periodic[a]) {
           for (int m = 1; m <= G; ++m) at(-m) = at(na - m);
           for (int m = 0; m <= G; ++m) at(na + m) = at(m);
           continue;
         }
-        const bool normal = kind == Kind::velocity && comp == a;
         for (int side = 0; side < 2; ++side) {
-          const GasBoundary& b = bc(a, side == 1);
-          const bool mine = a < 2 || (side == 0 ? first_rank : last_rank);
-          if (!mine) continue;
-          // In local plane index for z.
-          const int n_local = a == 2 ? nzl : na;
+          const SideData& b = sides[side];
+          if (!b.mine) continue;
           if (normal) {
             const int bf = side == 0 ? 0 : n_local;
             if (b.type == GasBoundaryType::wall) at(bf) = 0.0;
             if (b.type == GasBoundaryType::inlet) {
-              at(bf) = b.schedule.at(time)[a];
-              if (b.superficial && face_voidage) {
-                const Idx inner = [&] {
-                  Idx c = idx(bf);
-                  int* comps[3] = {&c.i, &c.j, &c.k};
-                  *comps[a] = side == 0 ? 0 : n_local - 1;
-                  return c;
-                }();
-                at(bf) /= get(*face_voidage, inner);
+              at(bf) = b.inlet_normal;
+              if (b.superficial) {
+                const int inner = side == 0 ? 0 : n_local - 1;
+                at(bf) /= face_voidage->v[base + static_cast<std::size_t>(inner * st)];
               }
             }
             for (int m = 1; m <= G; ++m) at(side == 0 ? -m : n_local + m) = at(bf);
@@ -312,7 +322,7 @@ struct GasSolver::Impl {
               double val = in;
               if (kind == Kind::velocity) {
                 if (b.type == GasBoundaryType::wall) val = -in;
-                if (b.type == GasBoundaryType::inlet) val = 2.0 * b.schedule.at(time)[comp] - in;
+                if (b.type == GasBoundaryType::inlet) val = 2.0 * b.inlet_comp - in;
               } else if (kind == Kind::pressure && b.type == GasBoundaryType::outlet) {
                 val = 2.0 * b.pressure - in;
               }
@@ -338,6 +348,7 @@ struct GasSolver::Impl {
   }
 
   void fill(Padded& f, Kind kind, int comp, double time) {
+    const auto t0 = std::chrono::steady_clock::now();
     fill_axis(f, 0, kind, comp, time);
     fill_axis(f, 1, kind, comp, time);
     // Neighbouring slabs (periodic z: rank 0 and the last rank are
@@ -345,7 +356,27 @@ struct GasSolver::Impl {
     // end ranks.
     exchange_z(f);
     if (!periodic[2]) fill_axis(f, 2, kind, comp, time);
+    ghost_fill_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
+  // Time spent in fill() since construction; sections of step() subtract it.
+  double ghost_fill_s = 0.0;
+  GasTimers timers;
+
+  // Wall time of a section of step() without the ghost filling inside it.
+  struct Lap {
+    const Impl* m;
+    std::chrono::steady_clock::time_point t;
+    double ghosts;
+    explicit Lap(const Impl* impl)
+        : m(impl), t(std::chrono::steady_clock::now()), ghosts(impl->ghost_fill_s) {}
+    // Adds the time since the last call (or construction) to acc, restarts.
+    void to(double& acc) {
+      const auto now = std::chrono::steady_clock::now();
+      acc += std::chrono::duration<double>(now - t).count() - (m->ghost_fill_s - ghosts);
+      t = now;
+      ghosts = m->ghost_fill_s;
+    }
+  };
   // Velocity ghosts at `time`; superficial inlets divide by the voidage of
   // that time level (eps_old for the old level, else eps).
   const Padded* face_voidage = nullptr;
@@ -459,6 +490,10 @@ void GasSolver::Impl::divergence(const Padded (&vel)[3], double dt, std::vector<
 
 GasStepStats GasSolver::Impl::step() {
   GasStepStats st;
+  GasStepTimes& T = st.times;
+  const auto step_start = std::chrono::steady_clock::now();
+  const double ghosts_at_start = ghost_fill_s;
+  Lap lap(this);
   const double dt = time_step();
   const double t_new = t + dt;
   const double rho = opt.density;
@@ -509,6 +544,7 @@ GasStepStats GasSolver::Impl::step() {
   };
 
   // ---- momentum predictor: Jacobi sweeps with the old pressure ----
+  lap.to(T.explicit_terms_s);
   fill_velocity(t_new);
   double scale = 0.0;
   for (int d = 0; d < 3; ++d)
@@ -543,6 +579,8 @@ GasStepStats GasSolver::Impl::step() {
       break;
     }
   }
+
+  lap.to(T.momentum_predictor_s);
 
   // ---- PISO correctors ----
   const std::size_t nown = static_cast<std::size_t>(grid.num_owned_cells());
@@ -583,9 +621,15 @@ GasStepStats GasSolver::Impl::step() {
       prhs[l] = -(div + (get(eps, c) - get(eps_old, c)) / dt);
       psol[l] = get(p, c);
     });
+    lap.to(T.corrector_update_s);
     // The top face of the last rank's upper neighbour is read by the solver's import.
     psolver->set_face_coefficients(fc);
+    lap.to(T.pressure_assembly_s);
     const SolveStats ps = psolver->solve(prhs, psol);
+    double solve_s = 0.0;
+    lap.to(solve_s);
+    T.pressure_setup_s += ps.setup_seconds;
+    T.pressure_iterate_s += solve_s - ps.setup_seconds;
     st.pressure_solves += 1;
     st.pressure_iterations += ps.iterations;
     st.max_pressure_residual = std::max(st.max_pressure_residual, ps.relative_residual);
@@ -596,6 +640,14 @@ GasStepStats GasSolver::Impl::step() {
     for (double b : prhs) nrm += b * b;
     MPI_Allreduce(MPI_IN_PLACE, &nrm, 1, MPI_DOUBLE, MPI_SUM, grid.comm());
     st.mass_rhs_norm2 = std::sqrt(nrm);
+    PressureSolveRecord rec;
+    rec.iterations = ps.iterations;
+    rec.setup_s = ps.setup_seconds;
+    rec.iterate_s = solve_s - ps.setup_seconds;
+    rec.relative_residual = ps.relative_residual;
+    rec.rhs_norm2 = st.mass_rhs_norm2;
+    rec.hierarchy_rebuilt = ps.hierarchy_rebuilt;
+    st.solves.push_back(rec);
     for_range("gas::pressure_copy", {0, 0, 0}, cell_end(), [&](const Idx& c) { ref(p, c) = psol[lidx(c)]; });
     fill(p, Kind::pressure, 0, t_new);
     // Corrected velocity.
@@ -606,6 +658,7 @@ GasStepStats GasSolver::Impl::step() {
       });
     }
     fill_velocity(t_new);
+    lap.to(T.corrector_update_s);
   }
 
   // ---- bookkeeping ----
@@ -629,6 +682,10 @@ GasStepStats GasSolver::Impl::step() {
   MPI_Allreduce(MPI_IN_PLACE, &rate, 1, MPI_DOUBLE, MPI_MAX, grid.comm());
   st.cfl = rate * dt;
   st.time = t;
+  lap.to(T.bookkeeping_s);
+  T.ghost_fill_s = ghost_fill_s - ghosts_at_start;
+  T.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - step_start).count();
+  timers.add(T, st.momentum_sweeps, st.solves);
   return st;
 }
 
@@ -728,6 +785,31 @@ void GasSolver::set_time(double t) { impl_->t = t; }
 GasStepStats GasSolver::step() { return impl_->step(); }
 double GasSolver::next_dt() const { return impl_->time_step(); }
 double GasSolver::time() const { return impl_->t; }
+const GasTimers& GasSolver::timers() const { return impl_->timers; }
+void GasSolver::reset_timers() { impl_->timers = GasTimers{}; }
+
+void GasTimers::add(const GasStepTimes& t, int sweeps, const std::vector<PressureSolveRecord>& solves) {
+  ++steps;
+  momentum_sweeps += sweeps;
+  sum.explicit_terms_s += t.explicit_terms_s;
+  sum.momentum_predictor_s += t.momentum_predictor_s;
+  sum.corrector_update_s += t.corrector_update_s;
+  sum.pressure_assembly_s += t.pressure_assembly_s;
+  sum.pressure_setup_s += t.pressure_setup_s;
+  sum.pressure_iterate_s += t.pressure_iterate_s;
+  sum.ghost_fill_s += t.ghost_fill_s;
+  sum.bookkeeping_s += t.bookkeeping_s;
+  sum.total_s += t.total_s;
+  if (per_corrector.size() < solves.size()) per_corrector.resize(solves.size());
+  for (std::size_t c = 0; c < solves.size(); ++c) {
+    Solves& s = per_corrector[c];
+    ++s.solves;
+    s.iterations += solves[c].iterations;
+    s.rebuilds += solves[c].hierarchy_rebuilt ? 1 : 0;
+    s.setup_s += solves[c].setup_s;
+    s.iterate_s += solves[c].iterate_s;
+  }
+}
 long GasSolver::step_count() const { return impl_->steps; }
 
 std::vector<Vec3> GasSolver::cell_velocity() const {

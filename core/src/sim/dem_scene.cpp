@@ -731,7 +731,73 @@ struct CouplingTotals {
     t["coupling_s"] = c.timers().coupling;
     t["gas_s"] = c.timers().gas;
     n["timers"] = t;
+    n["gas_step_split"] = gas_step_split(g);
     return n;
+  }
+  // The gas step's parts summed over the main phase, per step and per cell
+  // (GasSolver::timers()): where a gas step's time goes.
+  static YAML::Node gas_step_split(const gas::GasSolver& g) {
+    const gas::GasTimers& tm = g.timers();
+    const double steps = static_cast<double>(std::max(tm.steps, 1L));
+    const double cells = static_cast<double>(g.grid().num_global_cells());
+    YAML::Node n;
+    n["steps"] = tm.steps;
+    n["cells"] = g.grid().num_global_cells();
+    n["us_per_cell_step"] = 1e6 * tm.sum.total_s / steps / cells;
+    n["mean_momentum_sweeps"] = static_cast<double>(tm.momentum_sweeps) / steps;
+    YAML::Node s;
+    s["total_s"] = tm.sum.total_s;
+    s["explicit_terms_s"] = tm.sum.explicit_terms_s;
+    s["momentum_predictor_s"] = tm.sum.momentum_predictor_s;
+    s["corrector_update_s"] = tm.sum.corrector_update_s;
+    s["pressure_assembly_s"] = tm.sum.pressure_assembly_s;
+    s["pressure_setup_s"] = tm.sum.pressure_setup_s;
+    s["pressure_iterate_s"] = tm.sum.pressure_iterate_s;
+    s["ghost_fill_s"] = tm.sum.ghost_fill_s;
+    s["bookkeeping_s"] = tm.sum.bookkeeping_s;
+    n["seconds"] = s;
+    for (std::size_t c = 0; c < tm.per_corrector.size(); ++c) {
+      const auto& pc = tm.per_corrector[c];
+      const double k = static_cast<double>(std::max(pc.solves, 1L));
+      YAML::Node p;
+      p["solves"] = pc.solves;
+      p["mean_iterations"] = static_cast<double>(pc.iterations) / k;
+      p["hierarchy_rebuilds"] = pc.rebuilds;
+      p["setup_s"] = pc.setup_s;
+      p["iterate_s"] = pc.iterate_s;
+      p["us_per_cell_solve"] = 1e6 * (pc.setup_s + pc.iterate_s) / k / cells;
+      n["pressure_solves"].push_back(p);
+    }
+    return n;
+  }
+  // One log line of the split (ms per gas step).
+  static std::string gas_step_line(const gas::GasSolver& g) {
+    const gas::GasTimers& tm = g.timers();
+    const double ms = 1e3 / static_cast<double>(std::max(tm.steps, 1L));
+    const double cells = static_cast<double>(g.grid().num_global_cells());
+    auto f = [](double v, int d) {
+      std::ostringstream o;
+      o.setf(std::ios::fixed);
+      o.precision(d);
+      o << v;
+      return o.str();
+    };
+    std::string line = "gas: " + std::to_string(tm.steps) + " steps, " + f(tm.sum.total_s * ms, 2) +
+                       " ms/step = " + f(1e3 * tm.sum.total_s * ms / cells, 2) + " us/cell/step (explicit " +
+                       f(tm.sum.explicit_terms_s * ms, 2) + ", predictor " +
+                       f(tm.sum.momentum_predictor_s * ms, 2) + " ms in " +
+                       f(static_cast<double>(tm.momentum_sweeps) / std::max(tm.steps, 1L), 1) +
+                       " sweeps, correctors " + f(tm.sum.corrector_update_s * ms, 2) + ", assembly " +
+                       f(tm.sum.pressure_assembly_s * ms, 2);
+    for (std::size_t c = 0; c < tm.per_corrector.size(); ++c) {
+      const auto& pc = tm.per_corrector[c];
+      const double k = static_cast<double>(std::max(pc.solves, 1L));
+      line += ", solve " + std::to_string(c + 1) + " setup " + f(1e3 * pc.setup_s / k, 2) + " + iterate " +
+              f(1e3 * pc.iterate_s / k, 2) + " ms (" + f(static_cast<double>(pc.iterations) / k, 1) + " its)";
+    }
+    line += ", ghosts " + f(tm.sum.ghost_fill_s * ms, 2) + ", bookkeeping " +
+            f(tm.sum.bookkeeping_s * ms, 2) + " ms)";
+    return line;
   }
 };
 
@@ -1282,7 +1348,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   timers["forces_s"] = tm.forces;
   timers["integration_s"] = tm.integration;
   summary["timers"] = timers;
-  if (coupler) summary["coupling"] = totals.summary(*coupler, *scene.gas);
+  if (coupler) {
+    summary["coupling"] = totals.summary(*coupler, *scene.gas);
+    log.line(CouplingTotals::gas_step_line(*scene.gas));
+  }
   for (auto& o : observers) summary["observers"][o->name()] = o->finish();
   log.line("DEM done: " + std::to_string(solver.steps()) + " steps, " +
            fixed(summary["particle_steps_per_s"].as<double>(), 0) + " particle-steps/s, " +

@@ -111,6 +111,45 @@ struct GasOptions {
   std::vector<std::string> validate() const;  // empty when valid
 };
 
+// Where one PISO step's wall time goes [s]. The sections do not overlap:
+// ghost filling (boundary conditions, periodic wrap, MPI plane exchange) is
+// counted only in ghost_fill_s, wherever it happens.
+struct GasStepTimes {
+  double explicit_terms_s = 0.0;      // old-level mass fluxes and explicit right-hand side
+  double momentum_predictor_s = 0.0;  // Jacobi sweeps with the old pressure
+  double corrector_update_s = 0.0;    // u_hat, face coefficients, rhs, velocity correction
+  double pressure_assembly_s = 0.0;   // matrix values from the face coefficients
+  double pressure_setup_s = 0.0;      // multigrid (re)build or refresh
+  double pressure_iterate_s = 0.0;    // Krylov iterations and the solve's copies and norms
+  double ghost_fill_s = 0.0;
+  double bookkeeping_s = 0.0;  // mass residual, CFL, field rotation
+  double total_s = 0.0;        // the whole step
+};
+
+// One pressure solve of a step (corrector `corrector` of the step).
+struct PressureSolveRecord {
+  int iterations = 0;
+  double setup_s = 0.0;    // multigrid (re)build or refresh
+  double iterate_s = 0.0;  // Krylov iterations (with the solve's copies and norms)
+  double relative_residual = 0.0;
+  double rhs_norm2 = 0.0;  // ||rhs||_2 of the solve (the imbalance it removes)
+  bool hierarchy_rebuilt = false;
+};
+
+// GasStepTimes summed over steps, and per corrector the pressure solves'
+// iterations and times (index = corrector of the step).
+struct GasTimers {
+  long steps = 0;
+  long momentum_sweeps = 0;
+  GasStepTimes sum;
+  struct Solves {
+    long solves = 0, iterations = 0, rebuilds = 0;
+    double setup_s = 0.0, iterate_s = 0.0;
+  };
+  std::vector<Solves> per_corrector;
+  void add(const GasStepTimes& t, int sweeps, const std::vector<PressureSolveRecord>& solves);
+};
+
 struct GasStepStats {
   double dt = 0.0;    // the step just taken [s]
   double time = 0.0;  // time after the step [s]
@@ -130,6 +169,8 @@ struct GasStepStats {
   double mass_residual_norm2 = 0.0;  // ||div(eps u) + deps/dt||_2 after the step
   double cfl = 0.0;                  // dt * max |u_d| / h_d after the step
   double removed_rhs_mean = 0.0;     // singular pressure problems: imbalance removed
+  GasStepTimes times;
+  std::vector<PressureSolveRecord> solves;  // one per corrector, in order
 };
 
 // A face-centred velocity component with its position (for tests and output).
@@ -191,6 +232,10 @@ class GasSolver {
   double next_dt() const;
   double time() const;
   long step_count() const;
+  // Every step's GasStepTimes and pressure solves summed since construction
+  // (or the last reset_timers()).
+  const GasTimers& timers() const;
+  void reset_timers();
 
   // ---- outputs (owned cells, local order) ----
   std::vector<Vec3> cell_velocity() const;  // face values averaged to centres
