@@ -8,3 +8,5 @@ target_sources(sqdem_core PRIVATE gas_solver.cpp)
 target_sources(sqdem_core PRIVATE gas_schema.cpp)
 # HDF5 + XDMF snapshots of the gas fields.
 target_sources(sqdem_core PRIVATE gas_output.cpp)
+# Band Cholesky: the exact per-rank block solver of the pressure preconditioner on small grids.
+target_sources(sqdem_core PRIVATE banded_cholesky.cpp)

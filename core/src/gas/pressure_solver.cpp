@@ -2,6 +2,10 @@
 // the discretisation). Trilinos types stay in this file.
 #include <sqdem/gas/pressure_solver.hpp>
 
+#include <mpi.h>
+
+#include <sqdem/gas/banded_cholesky.hpp>
+
 #include <BelosLinearProblem.hpp>
 #include <BelosPseudoBlockCGSolMgr.hpp>
 #include <BelosPseudoBlockGmresSolMgr.hpp>
@@ -122,7 +126,18 @@ Teuchos::ParameterList muelu_parameters(const PressureSolverOptions& o) {
 }  // namespace
 
 std::string to_string(KrylovMethod m) { return m == KrylovMethod::cg ? "cg" : "gmres"; }
-std::string to_string(PreconditionerType p) { return p == PreconditionerType::muelu ? "muelu" : "none"; }
+std::string to_string(PreconditionerType p) {
+  switch (p) {
+    case PreconditionerType::muelu:
+      return "muelu";
+    case PreconditionerType::banded_cholesky:
+      return "banded-cholesky";
+    case PreconditionerType::automatic:
+      return "auto";
+    default:
+      return "none";
+  }
+}
 std::string to_string(HierarchyReuse r) {
   switch (r) {
     case HierarchyReuse::reuse_adaptive:
@@ -150,6 +165,8 @@ std::vector<std::string> PressureSolverOptions::validate() const {
     problems.push_back("rebuild_iteration_factor must be >= 1, got " + num(rebuild_iteration_factor));
   if (verbosity < 0 || verbosity > 2)
     problems.push_back("verbosity must be 0, 1 or 2, got " + num(verbosity));
+  if (preconditioner == PreconditionerType::banded_cholesky && method != KrylovMethod::cg)
+    problems.push_back("preconditioner banded-cholesky runs its own CG: it needs method cg");
   check_choice("coarse_solver", coarse_solver, kCoarseSolvers, problems);
   check_choice("smoother", smoother, kSmoothers, problems);
   return problems;
@@ -180,6 +197,31 @@ struct PressureSolver::Impl {
   RCP<Vector> x, b, r;
   RCP<Problem> problem;
   RCP<MueLuOp> hierarchy;
+
+  // banded-cholesky: this class's own CG with a band factor of the rank's
+  // block (PreconditionerType::banded_cholesky).
+  bool native = false;
+  bool band_ready = false;
+  BandedCholesky band;
+  std::vector<double> row_vals;  // matrix values, layout of row_cols
+  std::vector<LO> row_ext;       // per entry: owned row index, or n + slot of a remote column
+  std::vector<LO> remote_cols;   // column-map index of remote slot s
+  RCP<Vector> owned_tmp, col_tmp;
+  std::vector<double> ext, cg_r, cg_z, cg_p, cg_q, cg_x, cg_b;
+  std::vector<int> rank_counts, rank_offsets;  // owned rows of every rank (contiguous in rank order)
+  std::vector<double> full_r;                  // the whole residual (more than one rank)
+
+  bool uses_muelu() const {
+    return options.preconditioner == PreconditionerType::muelu ||
+           (options.preconditioner == PreconditionerType::automatic && !native);
+  }
+  bool has_preconditioner() const { return native ? band_ready : static_cast<bool>(hierarchy); }
+  void build_band();
+  void native_apply(const std::vector<double>& in, std::vector<double>& out);
+  void precondition(const std::vector<double>& res, std::vector<double>& z);
+  std::pair<int, double> native_cg(double norm_b);
+  double global_sum(double v) const;
+  void global_sum2(double& s0, double& s1) const;
   bool coefficients_changed_since_build = true;
   bool rebuild_requested = true;
   int baseline_iterations = -1;
@@ -261,6 +303,28 @@ void PressureSolver::Impl::build_graph() {
       }
     }
   }
+  // Native CG: each entry's column as an owned row, or a slot among the
+  // remote columns (filled by an import before each product).
+  row_ext.assign(row_cols.size(), 0);
+  remote_cols.clear();
+  {
+    std::vector<LO> slot_of_col(col_map->getNodeNumElements(), -1);
+    for (std::size_t e = 0; e < row_cols.size(); ++e) {
+      const LO c = row_cols[e];
+      const LO row = row_map->getLocalElement(col_map->getGlobalElement(c));
+      if (row != Teuchos::OrdinalTraits<LO>::invalid()) {
+        row_ext[e] = row;
+        continue;
+      }
+      if (slot_of_col[static_cast<std::size_t>(c)] < 0) {
+        slot_of_col[static_cast<std::size_t>(c)] = static_cast<LO>(remote_cols.size());
+        remote_cols.push_back(c);
+      }
+      row_ext[e] = static_cast<LO>(n) + slot_of_col[static_cast<std::size_t>(c)];
+    }
+  }
+  owned_tmp = rcp(new Vector(row_map));
+  col_tmp = rcp(new Vector(col_map));
   matrix = rcp(new Matrix(graph));
   x = rcp(new Vector(row_map));
   b = rcp(new Vector(row_map));
@@ -273,6 +337,7 @@ void PressureSolver::Impl::refresh_values() {
                             1.0 / (grid.spacing(1) * grid.spacing(1)),
                             1.0 / (grid.spacing(2) * grid.spacing(2))};
   std::vector<double> vals;
+  row_vals.resize(row_cols.size());
   matrix->resumeFill();
   for (std::size_t l = 0; l < n; ++l) {
     const std::size_t nent = row_begin[l + 1] - row_begin[l];
@@ -289,6 +354,7 @@ void PressureSolver::Impl::refresh_values() {
       }
     }
     vals[static_cast<std::size_t>(diag_slot[l])] += diag;
+    std::copy(vals.begin(), vals.end(), row_vals.begin() + static_cast<std::ptrdiff_t>(row_begin[l]));
     matrix->replaceLocalValues(static_cast<LO>(l), static_cast<LO>(nent), vals.data(),
                                row_cols.data() + row_begin[l]);
   }
@@ -312,7 +378,168 @@ void PressureSolver::Impl::refresh_bc_rhs() {
   }
 }
 
+double PressureSolver::Impl::global_sum(double v) const {
+  MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_DOUBLE, MPI_SUM, grid.comm());
+  return v;
+}
+void PressureSolver::Impl::global_sum2(double& s0, double& s1) const {
+  double v[2] = {s0, s1};
+  MPI_Allreduce(MPI_IN_PLACE, v, 2, MPI_DOUBLE, MPI_SUM, grid.comm());
+  s0 = v[0], s1 = v[1];
+}
+
+// The WHOLE matrix in band form on every rank (gathered), factored
+// redundantly: the preconditioner is the exact inverse of the matrix at the
+// last factorisation on any rank count, so the iterations do not depend on
+// it. (A block-Jacobi factor of each rank's slab alone took CG from 1 to 19
+// iterations on two ranks.) Left out: a periodic z's wrap couplings, which
+// lie outside the band (CG then needs a few more iterations).
+void PressureSolver::Impl::build_band() {
+  const std::size_t n = n_local();
+  const int ranks = grid.num_ranks();
+  rank_counts.assign(static_cast<std::size_t>(ranks), 0);
+  rank_offsets.assign(static_cast<std::size_t>(ranks), 0);
+  int mine = static_cast<int>(n);
+  MPI_Allgather(&mine, 1, MPI_INT, rank_counts.data(), 1, MPI_INT, grid.comm());
+  for (int q = 1; q < ranks; ++q)
+    rank_offsets[static_cast<std::size_t>(q)] =
+        rank_offsets[static_cast<std::size_t>(q) - 1] + rank_counts[static_cast<std::size_t>(q) - 1];
+  // Lower-triangle entries as (global row, global column, value) triples.
+  std::vector<double> local;
+  for (std::size_t l = 0; l < n; ++l) {
+    const double row = static_cast<double>(row_map->getGlobalElement(static_cast<LO>(l)));
+    for (std::size_t e = row_begin[l]; e < row_begin[l + 1]; ++e) {
+      const double col = static_cast<double>(col_map->getGlobalElement(row_cols[e]));
+      if (col <= row) local.insert(local.end(), {row, col, row_vals[e]});
+    }
+  }
+  std::vector<double> all = local;
+  if (ranks > 1) {
+    int count = static_cast<int>(local.size());
+    std::vector<int> counts(static_cast<std::size_t>(ranks)), displs(static_cast<std::size_t>(ranks), 0);
+    MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, grid.comm());
+    for (int q = 1; q < ranks; ++q)
+      displs[static_cast<std::size_t>(q)] =
+          displs[static_cast<std::size_t>(q) - 1] + counts[static_cast<std::size_t>(q) - 1];
+    all.resize(static_cast<std::size_t>(displs.back() + counts.back()));
+    MPI_Allgatherv(local.data(), count, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE,
+                   grid.comm());
+  }
+  band.reset(static_cast<std::size_t>(grid.num_global_cells()),
+             static_cast<std::size_t>(grid.nx()) * static_cast<std::size_t>(grid.ny()));
+  for (std::size_t q = 0; q + 2 < all.size(); q += 3)
+    band.set_lower(static_cast<std::size_t>(all[q]), static_cast<std::size_t>(all[q + 1]), all[q + 2]);
+  if (!band.factor())
+    throw SolverError(
+        "PressureSolver: the band Cholesky factor of the pressure matrix hit a non-positive pivot "
+        "(the matrix is not positive definite)",
+        0, std::numeric_limits<double>::quiet_NaN());
+  band_ready = true;
+}
+
+// z = M^{-1} r with the whole-matrix factor (the residual gathered first).
+void PressureSolver::Impl::precondition(const std::vector<double>& res, std::vector<double>& z) {
+  const std::size_t n = n_local();
+  if (grid.num_ranks() == 1) {
+    z = res;
+    band.solve(z.data());
+    return;
+  }
+  full_r.resize(band.size());
+  MPI_Allgatherv(res.data(), static_cast<int>(n), MPI_DOUBLE, full_r.data(), rank_counts.data(),
+                 rank_offsets.data(), MPI_DOUBLE, grid.comm());
+  band.solve(full_r.data());
+  const auto first = full_r.begin() + rank_offsets[static_cast<std::size_t>(grid.rank())];
+  z.assign(first, first + static_cast<std::ptrdiff_t>(n));
+}
+
+// out = A in over the owned rows; remote columns by an import (more than one rank).
+void PressureSolver::Impl::native_apply(const std::vector<double>& in, std::vector<double>& out) {
+  const std::size_t n = n_local();
+  ext.resize(n + remote_cols.size());
+  std::copy(in.begin(), in.end(), ext.begin());
+  if (!remote_cols.empty()) {
+    {
+      auto v = owned_tmp->getLocalViewHost(Tpetra::Access::OverwriteAll);
+      for (std::size_t l = 0; l < n; ++l) v(l, 0) = in[l];
+    }
+    col_tmp->doImport(*owned_tmp, *importer, Tpetra::INSERT);
+    auto c = col_tmp->getLocalViewHost(Tpetra::Access::ReadOnly);
+    for (std::size_t s = 0; s < remote_cols.size(); ++s)
+      ext[n + s] = c(static_cast<std::size_t>(remote_cols[s]), 0);
+  }
+  out.resize(n);
+  for (std::size_t l = 0; l < n; ++l) {
+    double y = 0.0;
+    for (std::size_t e = row_begin[l]; e < row_begin[l + 1]; ++e)
+      y += row_vals[e] * ext[static_cast<std::size_t>(row_ext[e])];
+    out[l] = y;
+  }
+}
+
+// Preconditioned CG from x until the TRUE relative residual is below the
+// tolerance: when the recursive residual gets there, the true one is
+// computed and, if it is not, CG restarts from it.
+std::pair<int, double> PressureSolver::Impl::native_cg(double norm_b) {
+  const std::size_t n = n_local();
+  {
+    auto xv = x->getLocalViewHost(Tpetra::Access::ReadOnly);
+    auto bv = b->getLocalViewHost(Tpetra::Access::ReadOnly);
+    cg_x.resize(n), cg_b.resize(n);
+    for (std::size_t l = 0; l < n; ++l) cg_x[l] = xv(l, 0), cg_b[l] = bv(l, 0);
+  }
+  const double tol = options.relative_tolerance * norm_b;
+  cg_z.resize(n), cg_p.resize(n);
+  int it = 0;
+  double rr = 0.0;
+  for (int restart = 0;; ++restart) {
+    native_apply(cg_x, cg_r);
+    rr = 0.0;
+    for (std::size_t l = 0; l < n; ++l) cg_r[l] = cg_b[l] - cg_r[l], rr += cg_r[l] * cg_r[l];
+    rr = global_sum(rr);
+    if (std::sqrt(rr) <= tol || it >= options.max_iterations || restart == 4) break;
+    precondition(cg_r, cg_z);
+    double rz = 0.0;
+    for (std::size_t l = 0; l < n; ++l) rz += cg_r[l] * cg_z[l];
+    rz = global_sum(rz);
+    cg_p = cg_z;
+    while (it < options.max_iterations) {
+      native_apply(cg_p, cg_q);
+      double pq = 0.0;
+      for (std::size_t l = 0; l < n; ++l) pq += cg_p[l] * cg_q[l];
+      pq = global_sum(pq);
+      if (!(pq > 0.0)) break;  // breakdown: the true residual decides below
+      const double alpha = rz / pq;
+      for (std::size_t l = 0; l < n; ++l) cg_x[l] += alpha * cg_p[l], cg_r[l] -= alpha * cg_q[l];
+      ++it;
+      precondition(cg_r, cg_z);
+      double rz_new = 0.0;
+      rr = 0.0;
+      for (std::size_t l = 0; l < n; ++l) rz_new += cg_r[l] * cg_z[l], rr += cg_r[l] * cg_r[l];
+      global_sum2(rz_new, rr);
+      if (std::sqrt(rr) <= tol) break;
+      const double beta = rz_new / rz;
+      rz = rz_new;
+      for (std::size_t l = 0; l < n; ++l) cg_p[l] = cg_z[l] + beta * cg_p[l];
+    }
+  }
+  {
+    auto xv = x->getLocalViewHost(Tpetra::Access::OverwriteAll);
+    for (std::size_t l = 0; l < n; ++l) xv(l, 0) = cg_x[l];
+  }
+  return {it, std::sqrt(rr) / norm_b};
+}
+
 void PressureSolver::Impl::build_hierarchy() {
+  if (native) {
+    build_band();
+    coefficients_changed_since_build = false;
+    rebuild_requested = false;
+    baseline_iterations = -1;
+    face_k_at_build = face_k;
+    face_k_at_refresh.clear();
+    return;
+  }
   Teuchos::ParameterList params = muelu_parameters(options);
   RCP<OP> op = matrix;
   hierarchy = MueLu::CreateTpetraPreconditioner<SC, LO, GO, NO>(op, params);
@@ -333,7 +560,7 @@ void PressureSolver::Impl::refresh_hierarchy() {
 // the build, face coefficients at the build..., at the refresh...]
 std::vector<double> PressureSolver::reuse_state() const {
   const Impl& m = *impl_;
-  const bool has = static_cast<bool>(m.hierarchy);
+  const bool has = m.has_preconditioner();
   std::vector<double> out{has ? 1.0 : 0.0, m.rebuild_requested ? 1.0 : 0.0,
                           static_cast<double>(m.baseline_iterations),
                           m.face_k_at_refresh.empty() ? 0.0 : 1.0};
@@ -352,14 +579,14 @@ void PressureSolver::restore_reuse_state(const std::vector<double>& state) {
   if (state.size() != expected)
     throw std::runtime_error("checkpoint pressure-solver state has " + std::to_string(state.size()) +
                              " values; this grid and rank count need " + std::to_string(expected));
-  if (has && m.options.preconditioner == PreconditionerType::muelu) {
+  if (has && (m.uses_muelu() || m.native)) {
     // The same hierarchy as the checkpointed run's: built from the same
     // matrix (and refreshed with the same one), by the same deterministic setup.
     const std::vector<double> current = m.face_k;
     m.face_k.assign(state.begin() + 4, state.begin() + 4 + static_cast<std::ptrdiff_t>(faces));
     m.refresh_values();
     m.build_hierarchy();
-    if (refreshed) {
+    if (refreshed && !m.native) {
       m.face_k.assign(state.begin() + 4 + static_cast<std::ptrdiff_t>(faces), state.end());
       m.refresh_values();
       m.refresh_hierarchy();
@@ -368,6 +595,7 @@ void PressureSolver::restore_reuse_state(const std::vector<double>& state) {
     m.refresh_values();
   } else {
     m.hierarchy = Teuchos::null;
+    m.band_ready = false;
   }
   m.rebuild_requested = state[1] != 0.0;
   m.baseline_iterations = static_cast<int>(state[2]);
@@ -438,6 +666,15 @@ PressureSolver::PressureSolver(const StructuredGrid& grid, const BoundaryConditi
       problems.push_back("boundary value on face " + to_string(static_cast<BoxFace>(f)) + " is not finite");
     if (bcs[f].type == BoundaryType::dirichlet) impl_->singular = false;
   }
+  const PreconditionerType pc = options.preconditioner;
+  if (pc == PreconditionerType::banded_cholesky && impl_->singular)
+    problems.push_back(
+        "preconditioner banded-cholesky needs a Dirichlet face (the all-Neumann/periodic matrix is "
+        "singular)");
+  impl_->native = pc == PreconditionerType::banded_cholesky ||
+                  (pc == PreconditionerType::automatic && options.method == KrylovMethod::cg &&
+                   !impl_->singular && grid.nx() * grid.ny() <= kAutomaticMaxBandwidth &&
+                   static_cast<double>(grid.num_global_cells()) * grid.nx() * grid.ny() <= kAutomaticMaxBand);
   if (!problems.empty()) {
     std::string msg = "PressureSolver: invalid setup:";
     for (const auto& p : problems) msg += "\n  - " + p;
@@ -564,7 +801,8 @@ SolveStats PressureSolver::solve(ConstHostView rhs, HostView solution) {
     return stats;
   }
 
-  const bool use_muelu = m.options.preconditioner == PreconditionerType::muelu;
+  // Both preconditioners with a setup follow the same reuse rules.
+  const bool use_muelu = m.uses_muelu() || m.native;
   auto rebuild = [&] {
     const auto t0 = std::chrono::steady_clock::now();
     m.build_hierarchy();
@@ -574,9 +812,10 @@ SolveStats PressureSolver::solve(ConstHostView rhs, HostView solution) {
   if (use_muelu) {
     const bool stale =
         m.options.reuse == HierarchyReuse::rebuild_on_change && m.coefficients_changed_since_build;
-    if (!m.hierarchy || m.rebuild_requested || stale) {
+    if (!m.has_preconditioner() || m.rebuild_requested || stale) {
       rebuild();
-    } else if (m.options.reuse == HierarchyReuse::refresh_adaptive && m.coefficients_changed_since_build) {
+    } else if (m.options.reuse == HierarchyReuse::refresh_adaptive && m.coefficients_changed_since_build &&
+               !m.native) {
       const auto t0 = std::chrono::steady_clock::now();
       m.refresh_hierarchy();
       stats.setup_seconds += seconds_since(t0);
@@ -585,14 +824,14 @@ SolveStats PressureSolver::solve(ConstHostView rhs, HostView solution) {
   }
 
   auto t0 = std::chrono::steady_clock::now();
-  auto [iterations, rel] = m.krylov(norm_b);
+  auto [iterations, rel] = m.native ? m.native_cg(norm_b) : m.krylov(norm_b);
   if (!(rel <= m.options.relative_tolerance) && use_muelu && !stats.hierarchy_rebuilt) {
     // A reused hierarchy may have gone stale: rebuild once and start again from the caller's guess.
     rebuild();
     auto xv = m.x->getLocalViewHost(Tpetra::Access::OverwriteAll);
     for (std::size_t l = 0; l < n; ++l) xv(l, 0) = solution(l);
     t0 = std::chrono::steady_clock::now();
-    const auto [it2, rel2] = m.krylov(norm_b);
+    const auto [it2, rel2] = m.native ? m.native_cg(norm_b) : m.krylov(norm_b);
     iterations += it2;
     rel = rel2;
   }

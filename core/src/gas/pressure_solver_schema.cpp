@@ -13,7 +13,10 @@ Schema pressure_solver_schema() {
   s.integer("max_iterations", d.max_iterations, "iteration cap; reaching it without convergence is an error")
       .at_least(1);
   s.integer("gmres_restart", d.gmres_restart, "GMRES restart length").at_least(1);
-  s.choice("preconditioner", to_string(d.preconditioner), {"muelu", "none"}, "preconditioner");
+  s.choice("preconditioner", to_string(d.preconditioner), {"muelu", "banded-cholesky", "auto", "none"},
+           "preconditioner: muelu (multigrid), banded-cholesky (the whole matrix factored exactly on every "
+           "rank, own CG; small grids a few cells across, needs a Dirichlet face), auto (banded-cholesky "
+           "where it applies, nx ny <= 128 and cells x nx ny <= 4e6, else muelu)");
   s.choice("coarse_solver", d.coarse_solver, {"relaxation", "chebyshev", "klu2"},
            "coarsest-level solver (relaxation converges on 1 and 2 ranks here)");
   s.choice("smoother", d.smoother, {"symmetric-gauss-seidel", "chebyshev", "jacobi"}, "multigrid smoother");
@@ -33,8 +36,11 @@ PressureSolverOptions pressure_solver_options(const Params& p) {
   o.relative_tolerance = p.real("relative_tolerance");
   o.max_iterations = static_cast<int>(p.integer("max_iterations"));
   o.gmres_restart = static_cast<int>(p.integer("gmres_restart"));
-  o.preconditioner =
-      p.string("preconditioner") == "none" ? PreconditionerType::none : PreconditionerType::muelu;
+  const std::string pc = p.string("preconditioner");
+  o.preconditioner = pc == "none"              ? PreconditionerType::none
+                     : pc == "banded-cholesky" ? PreconditionerType::banded_cholesky
+                     : pc == "auto"            ? PreconditionerType::automatic
+                                               : PreconditionerType::muelu;
   o.coarse_solver = p.string("coarse_solver");
   o.smoother = p.string("smoother");
   o.coarse_max_size = static_cast<int>(p.integer("coarse_max_size"));

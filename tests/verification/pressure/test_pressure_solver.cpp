@@ -87,7 +87,7 @@ TEST(StructuredGrid, SlabDecompositionAndIndexMaps) {
 // the faces below of h / k_f). The harmonic face mean is exactly the series
 // resistance, so the scheme must match to solver tolerance -- across ranks,
 // which exercises the import of off-rank neighbour coefficients.
-TEST(PressureSolver, LayeredBedMatchesSeriesResistance) {
+void check_layered_bed(gas::PreconditionerType pc) {
   const int nz = 12;
   StructuredGrid grid(kOrigin, kLengths, 3, 2, nz, MPI_COMM_WORLD);
   auto k_of_plane = [](int k) { return 0.4 + 0.6 * ((k * 7) % 5) / 4.0; };  // in [0.4, 1], rough profile
@@ -96,6 +96,7 @@ TEST(PressureSolver, LayeredBedMatchesSeriesResistance) {
   bcs[static_cast<int>(BoxFace::z_plus)] = BoundaryCondition::dirichlet(0.0);
   PressureSolverOptions opt;
   opt.relative_tolerance = 1e-12;
+  opt.preconditioner = pc;
   PressureSolver solver(grid, bcs, opt);
   std::vector<double> k(static_cast<std::size_t>(grid.num_owned_cells()));
   for (std::size_t l = 0; l < k.size(); ++l)
@@ -127,6 +128,10 @@ TEST(PressureSolver, LayeredBedMatchesSeriesResistance) {
   for (std::size_t l = 0; l < p.size(); ++l)
     e = std::max(e, std::abs(p[l] - (2.0 * exact[grid.cell_of_local(static_cast<std::int64_t>(l)).k] + 3.0)));
   EXPECT_LT(global_max(e, grid.comm()), 1e-9);
+}
+TEST(PressureSolver, LayeredBedMatchesSeriesResistance) {
+  check_layered_bed(gas::PreconditionerType::muelu);
+  check_layered_bed(gas::PreconditionerType::banded_cholesky);  // block Jacobi across the ranks
 }
 
 // Same problem solved on all ranks (MPI_COMM_WORLD) and by every rank alone
@@ -197,17 +202,24 @@ TEST(PressureSolver, DefaultsConvergeOnPoisson) {
   std::vector<Variant> variants;
   variants.push_back({"cg+muelu (defaults)", PressureSolverOptions{}, 40});
   PressureSolverOptions gmres;
+  gmres.preconditioner = gas::PreconditionerType::muelu;
   gmres.method = gas::KrylovMethod::gmres;
   variants.push_back({"gmres+muelu", gmres, 40});
   PressureSolverOptions cheb_coarse;
+  cheb_coarse.preconditioner = gas::PreconditionerType::muelu;
   cheb_coarse.coarse_solver = "chebyshev";
   variants.push_back({"cg+muelu coarse chebyshev", cheb_coarse, 40});
   PressureSolverOptions cheb;
+  cheb.preconditioner = gas::PreconditionerType::muelu;
   cheb.smoother = "chebyshev";
   variants.push_back({"cg+muelu smoother chebyshev", cheb, 40});
   PressureSolverOptions jacobi;
+  jacobi.preconditioner = gas::PreconditionerType::muelu;
   jacobi.smoother = "jacobi";
   variants.push_back({"cg+muelu smoother jacobi", jacobi, 40});
+  PressureSolverOptions muelu;
+  muelu.preconditioner = gas::PreconditionerType::muelu;
+  variants.push_back({"cg+muelu", muelu, 40});
   PressureSolverOptions none;
   none.preconditioner = gas::PreconditionerType::none;
   none.max_iterations = 2000;
@@ -229,6 +241,7 @@ TEST(PressureSolver, DefaultsConvergeOnPoisson) {
   }
   // Informational only: the direct coarse solver that failed on 2 ranks.
   PressureSolverOptions klu;
+  klu.preconditioner = gas::PreconditionerType::muelu;
   klu.coarse_solver = "klu2";
   klu.max_iterations = 100;
   PressureSolver solver(grid, all(BoundaryCondition::dirichlet(0.0)), klu);
@@ -267,7 +280,9 @@ TEST(PressureSolver, UnreachableToleranceThrowsSolverError) {
 // drifts), reusing or refreshing the hierarchy: every answer must equal a
 // fresh solve with a newly built hierarchy to the algebraic error
 // (kappa * tol ~ 1e3 * 1e-10, so 1e-7 relative).
-void check_reuse(gas::HierarchyReuse policy) {
+// With the band Cholesky preconditioner the "hierarchy" is the factor of the
+// rank's block: the same rules decide when it is refactored.
+void check_reuse(gas::HierarchyReuse policy, gas::PreconditionerType pc = gas::PreconditionerType::muelu) {
   StructuredGrid grid(kOrigin, kLengths, 16, 8, 24, MPI_COMM_WORLD);
   gas::BoundaryConditions bcs = all(BoundaryCondition::neumann());
   bcs[static_cast<int>(BoxFace::z_plus)] = BoundaryCondition::dirichlet(0.0);
@@ -276,6 +291,7 @@ void check_reuse(gas::HierarchyReuse policy) {
   reuse_opt.relative_tolerance = fresh_opt.relative_tolerance = 1e-10;
   reuse_opt.reuse = policy;
   fresh_opt.reuse = gas::HierarchyReuse::rebuild_on_change;
+  reuse_opt.preconditioner = fresh_opt.preconditioner = pc;
   PressureSolver reused(grid, bcs, reuse_opt), fresh(grid, bcs, fresh_opt);
   const std::vector<double> f = sample(grid, [](const Vec3& x) { return 1.0 + x.x * x.z; });
   std::vector<double> p_reused(f.size(), 0.0), p_fresh(f.size(), 0.0);
@@ -300,8 +316,8 @@ void check_reuse(gas::HierarchyReuse policy) {
       EXPECT_TRUE(sr.hierarchy_rebuilt);
     }
     if (!sr.hierarchy_rebuilt) ++kept;
-    EXPECT_EQ(sr.hierarchy_refreshed,
-              policy == gas::HierarchyReuse::refresh_adaptive && !sr.hierarchy_rebuilt);
+    EXPECT_EQ(sr.hierarchy_refreshed, policy == gas::HierarchyReuse::refresh_adaptive &&
+                                          !sr.hierarchy_rebuilt && pc == gas::PreconditionerType::muelu);
     expect_same();
     if (is_root())
       std::printf("%s step %d: %2d its (rebuilt %d), fresh %2d its\n", gas::to_string(policy).c_str(), step,
@@ -329,6 +345,9 @@ void check_reuse(gas::HierarchyReuse policy) {
 
 TEST(PressureSolver, HierarchyReuseKeepsTheAnswer) { check_reuse(gas::HierarchyReuse::reuse_adaptive); }
 TEST(PressureSolver, HierarchyRefreshKeepsTheAnswer) { check_reuse(gas::HierarchyReuse::refresh_adaptive); }
+TEST(PressureSolver, BandFactorReuseKeepsTheAnswer) {
+  check_reuse(gas::HierarchyReuse::reuse_adaptive, gas::PreconditionerType::banded_cholesky);
+}
 
 TEST(PressureSolver, OptionsAndSetupAreValidated) {
   EXPECT_TRUE(PressureSolverOptions{}.validate().empty());

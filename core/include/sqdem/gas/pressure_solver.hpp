@@ -58,7 +58,30 @@ struct BoundaryCondition {
 using BoundaryConditions = std::array<BoundaryCondition, kNumBoxFaces>;
 
 enum class KrylovMethod { cg, gmres };
-enum class PreconditionerType { muelu, none };
+enum class PreconditionerType {
+  muelu,
+  none,
+  // The whole matrix factored by a band Cholesky (bandwidth nx ny in the
+  // i-fastest cell order), gathered and factored on every rank, inside a CG
+  // of this class's own (no Belos/Tpetra objects per solve): the exact
+  // inverse of the matrix at the last factorisation, on any rank count. Why:
+  // on the small grids of beds (10^3-10^4 cells, a few cells across) MueLu
+  // had one or two levels (coarse_max_size) and CG needed 30-75 iterations,
+  // and the fixed costs of Belos/Tpetra/MueLu (~1 ms per solve, ~0.1 ms per
+  // iteration on 672 cells) exceeded the arithmetic. The factor follows the
+  // hierarchy reuse rules below. Needs method cg and a Dirichlet face; the
+  // solve is not parallel (every rank solves the whole grid), so it is for
+  // small grids.
+  banded_cholesky,
+  // banded-cholesky where it applies and is cheap (cg, a Dirichlet face,
+  // nx ny <= kAutomaticMaxBandwidth and cells x nx ny <= kAutomaticMaxBand),
+  // else muelu.
+  automatic,
+};
+// Limits of `automatic`: the band solve costs ~4 nx ny flops per cell (at
+// 128 about a MueLu V-cycle's order), the factor cells x nx ny doubles.
+constexpr int kAutomaticMaxBandwidth = 128;
+constexpr double kAutomaticMaxBand = 4e6;
 enum class HierarchyReuse {
   // Rebuild the multigrid hierarchy before every solve that follows a
   // coefficient change (robust, costs a full setup per solve).
@@ -93,7 +116,7 @@ struct PressureSolverOptions {
   int max_iterations = 500;
   // GMRES restart length (Krylov vectors kept); unused by CG.
   int gmres_restart = 50;
-  PreconditionerType preconditioner = PreconditionerType::muelu;
+  PreconditionerType preconditioner = PreconditionerType::automatic;
   // Coarsest-level solver (MueLu "coarse: type"): "relaxation" (4 symmetric
   // Gauss-Seidel sweeps; default), "chebyshev" (degree 4) or "klu2" (direct).
   // Why relaxation: MueLu's out-of-the-box direct coarse solve stalled CG
