@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -108,7 +109,17 @@ void run_bed(const Bed& b, int windows, int steps, int warm, int rank) {
       s.set_drag_coefficient(beta);
       MPI_Barrier(MPI_COMM_WORLD);
       const double t0 = MPI_Wtime(), c0 = cpu_seconds();
-      const GasStepStats st = s.step();
+      GasStepStats st;
+      try {
+        st = s.step();
+      } catch (const std::exception& e) {  // a failed pressure solve: on every rank (global residual)
+        if (rank == 0) {
+          std::printf("| %s | %d x %d x %d | %.0f | %d | failed at step %d: %s |\n", b.name, b.nx, b.ny, b.nz,
+                      cells, grid.num_ranks(), k + 1, e.what());
+          std::fflush(stdout);
+        }
+        return;
+      }
       wall += MPI_Wtime() - t0;
       cpu += cpu_seconds() - c0;
       its += st.pressure_iterations, solves += st.pressure_solves, sw += st.momentum_sweeps;

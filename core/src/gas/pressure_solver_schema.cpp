@@ -5,7 +5,8 @@ namespace sqdem::gas {
 Schema pressure_solver_schema() {
   const PressureSolverOptions d;  // the defaults live in one place: the options struct
   Schema s("pressure_solver",
-           "Belos Krylov solver with a MueLu multigrid preconditioner for the gas pressure equation");
+           "Krylov solver of the gas pressure equation: Belos CG/GMRES with a MueLu multigrid "
+           "preconditioner, or on small grids its own CG with a band Cholesky factor (preconditioner)");
   s.choice("method", to_string(d.method), {"cg", "gmres"}, "Krylov method (the operator is symmetric: cg)");
   s.real("relative_tolerance", d.relative_tolerance, "-", "stop when ||b - A x|| <= tol ||b||")
       .greater_than(0.0)
