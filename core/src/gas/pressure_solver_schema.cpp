@@ -5,7 +5,8 @@ namespace sqdem::gas {
 Schema pressure_solver_schema() {
   const PressureSolverOptions d;  // the defaults live in one place: the options struct
   Schema s("pressure_solver",
-           "Belos Krylov solver with a MueLu multigrid preconditioner for the gas pressure equation");
+           "Krylov solver of the gas pressure equation: Belos CG/GMRES with a MueLu multigrid "
+           "preconditioner, or on small grids its own CG with a band Cholesky factor (preconditioner)");
   s.choice("method", to_string(d.method), {"cg", "gmres"}, "Krylov method (the operator is symmetric: cg)");
   s.real("relative_tolerance", d.relative_tolerance, "-", "stop when ||b - A x|| <= tol ||b||")
       .greater_than(0.0)
@@ -13,7 +14,10 @@ Schema pressure_solver_schema() {
   s.integer("max_iterations", d.max_iterations, "iteration cap; reaching it without convergence is an error")
       .at_least(1);
   s.integer("gmres_restart", d.gmres_restart, "GMRES restart length").at_least(1);
-  s.choice("preconditioner", to_string(d.preconditioner), {"muelu", "none"}, "preconditioner");
+  s.choice("preconditioner", to_string(d.preconditioner), {"muelu", "banded-cholesky", "auto", "none"},
+           "preconditioner: muelu (multigrid), banded-cholesky (the whole matrix factored exactly on every "
+           "rank, own CG; small grids a few cells across, needs a Dirichlet face), auto (banded-cholesky "
+           "where it applies, nx ny <= 128 and cells x nx ny <= 4e6, else muelu)");
   s.choice("coarse_solver", d.coarse_solver, {"relaxation", "chebyshev", "klu2"},
            "coarsest-level solver (relaxation converges on 1 and 2 ranks here)");
   s.choice("smoother", d.smoother, {"symmetric-gauss-seidel", "chebyshev", "jacobi"}, "multigrid smoother");
@@ -33,8 +37,11 @@ PressureSolverOptions pressure_solver_options(const Params& p) {
   o.relative_tolerance = p.real("relative_tolerance");
   o.max_iterations = static_cast<int>(p.integer("max_iterations"));
   o.gmres_restart = static_cast<int>(p.integer("gmres_restart"));
-  o.preconditioner =
-      p.string("preconditioner") == "none" ? PreconditionerType::none : PreconditionerType::muelu;
+  const std::string pc = p.string("preconditioner");
+  o.preconditioner = pc == "none"              ? PreconditionerType::none
+                     : pc == "banded-cholesky" ? PreconditionerType::banded_cholesky
+                     : pc == "auto"            ? PreconditionerType::automatic
+                                               : PreconditionerType::muelu;
   o.coarse_solver = p.string("coarse_solver");
   o.smoother = p.string("smoother");
   o.coarse_max_size = static_cast<int>(p.integer("coarse_max_size"));
