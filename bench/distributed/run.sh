@@ -75,9 +75,22 @@ lines += [
     "",
     "Notes (from the figures above, not edited by hand beyond this script):",
     "- The ghost refresh is one point-to-point exchange per step with each neighbour rank, plus one",
-    "  MPI_Allreduce (the displacement check); on a loaded machine each wait costs scheduler time, which",
-    "  is where 2 ranks lose against 1 here. The speed-up target of issue 16 is not reached by this state.",
+    "  MPI_Allreduce (the displacement check). A migration rebuilds each rank's solver.",
 ]
+for shape in dict.fromkeys(r["shape"] for r in runs):
+    one = [r for r in runs if r["shape"] == shape and r["ranks"] == 1]
+    two = [r for r in runs if r["shape"] == shape and r["ranks"] == 2]
+    if not one or not two:
+        continue
+    m = lambda rs, k: statistics.median(r[k] for r in rs)
+    parts = {"DEM step": m(two, "dem_s_max"), "ghost refresh": m(two, "ghost_refresh_s_max"),
+             "migration": m(two, "migration_s_max")}
+    wall2 = m(two, "wall_s")
+    lines.append(f"- {shape}: 2 ranks {m(one, 'wall_s') / wall2:.2f}x of 1 rank; their DEM step alone "
+                 f"{m(one, 'dem_s_max') / parts['DEM step']:.2f}x; of the 2-rank wall time "
+                 + ", ".join(f"{k} {100 * v / wall2:.0f}%" for k, v in parts.items()) + ".")
+lines.append("- Issue 16's targets (2 ranks >= 1.6x on the settled AR-2 bed, spheres no slower) are met only "
+             "where the rows above say so.")
 open(out, "w").write("\n".join(lines) + "\n")
 print("bench/distributed: wrote " + out)
 PY
