@@ -4,6 +4,11 @@
 # 2a = 2b = 13.56 mm, 2c = 7.19 mm, 1338 kg/m^3, poured to about 0.43 m,
 # settled, then the orifice opens.
 # Run: scripts/run-cases hopper (or sqdem run cases/hopper-liu/ellipsoids.yaml --out runs/hopper-ellipsoids)
+# KNOWN PROBLEM (found 2026-12-22, bench/moving/NOTES.md): the orifice's rim edges are not
+# modelled (dem/walls.hpp), so a particle straddling the rim can end up inside the plate; since
+# the blow-up guard (dem.guard) this discharge stops with an overlap error soon after the orifice
+# opens (spheres ~0.05 s, ellipsoids ~0.14 s). reports/hopper predates the guard. A rim contact
+# (the plate edge as a convex wedge) is needed before this case runs to its end again.
 name: hopper-liu-ellipsoids
 description: Flat-bottom hopper discharge of 5500 oblate ellipsoids (Table 1)
 materials:
