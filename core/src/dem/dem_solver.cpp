@@ -800,7 +800,13 @@ DemSolver::Overlap DemSolver::max_overlap() const {
           const double gap = dot(pos(i) - walls(w).point, walls(w).normal);
           if (gap <= 0.0) {
           } else if (spheres) {
-            if (walls(w).covers(pos(i) - gap * walls(w).normal, time)) delta = radius(i) - gap;
+            const Vec3 foot = pos(i) - gap * walls(w).normal;
+            contact::ContactFrame rim;
+            if (walls(w).covers(foot, time))
+              delta = radius(i) - gap;
+            else if (walls(w).in_open_orifice(foot, time) &&
+                     contact_laws::sphere_rim_frame(pos(i), radius(i), walls(w), rim))
+              delta = rim.overlap;
           } else if (wall_geo.extent(0) > static_cast<std::size_t>(slot) && wall_geo(slot).in_contact) {
             delta = wall_geo(slot).overlap;
           }

@@ -3,3 +3,4 @@ sqdem_add_test(contact_equal_exponent SOURCES test_equal_exponent.cpp LABELS con
 sqdem_add_test(contact_narrow_phase_batch SOURCES test_narrow_phase_batch.cpp LABELS contact unit)
 sqdem_add_test(contact_solve4 SOURCES test_solve4.cpp LABELS contact unit)
 sqdem_add_test(contact_candidate_filter SOURCES test_candidate_filter.cpp LABELS contact unit)
+sqdem_add_test(contact_orifice_rim SOURCES test_orifice_rim.cpp LABELS contact unit)

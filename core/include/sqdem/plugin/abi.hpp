@@ -27,8 +27,10 @@ class Registrar;
 //    stored in the ELF section SQDEM_PLUGIN_ABI_SECTION (read before loading);
 // 6: Observer::check_scene and ObserverScene (new virtual: vtable layout);
 // 7: io::is_plain_name beside RunDirectory, CsvWriter rows flushed as written;
-// 8: Observer::resume (new virtual: vtable layout) and io::read_monitor_rows.
-inline constexpr std::uint32_t kPluginAbiVersion = 8;
+// 8: Observer::resume (new virtual: vtable layout) and io::read_monitor_rows;
+// 9: the orifice rim in sphere_wall_frame (an inline function's meaning),
+//    Wall::in_open_orifice and Wall::nearest_rim.
+inline constexpr std::uint32_t kPluginAbiVersion = 9;
 
 using Scalar = double;
 using Ordinal = std::int64_t;

@@ -53,13 +53,38 @@ KOKKOS_FORCEINLINE_FUNCTION contact::ContactGeometry sphere_pair_geometry(const 
   return contact::to_geometry(f);
 }
 
+// A sphere whose plane contact point lies in an open orifice, against the
+// orifice's rim: the wall is the half-space behind the plane less the
+// orifice's prism, so the nearest solid point is on the rim edge (centre
+// above the plane) or on the side face (centre below it, in the hole).
+// Exact for a sphere. Fills f and returns true on contact.
+KOKKOS_INLINE_FUNCTION bool sphere_rim_frame(const Vec3& x, double r, const dem::Wall& wall,
+                                             contact::ContactFrame& f) {
+  Vec3 towards;
+  double lateral = 0.0;
+  if (!wall.nearest_rim(x, towards, lateral)) return false;
+  const double height = dot(x - wall.point, wall.normal);
+  const Vec3 to_solid = lateral * towards - (height > 0.0 ? height : 0.0) * wall.normal;
+  const double distance = norm(to_solid);
+  if (!(distance < r) || !(distance > 0.0)) return false;
+  f.overlap = r - distance;
+  f.normal = (1.0 / distance) * to_solid;
+  f.point = x + (r - 0.5 * f.overlap) * f.normal;
+  f.lever_a = f.point - x;
+  f.lever_b = f.point - wall.point;
+  return true;
+}
+
 // Sphere-wall contact of particle i: wall_contact() of a sphere (the same
-// sphere_plane() and covers() test) without its super-quadric branch, so
-// that it inlines into the kernels. Fills f and returns true on contact.
+// sphere_plane(), covers() and rim test) without its super-quadric branch,
+// so that it inlines into the kernels. Fills f and returns true on contact.
 KOKKOS_FORCEINLINE_FUNCTION bool sphere_wall_frame(const ContactBodies& b, const dem::Wall& wall, double time,
                                                    int i, contact::ContactFrame& f) {
-  return contact::sphere_plane_frame(b.position(i), b.shapes(b.shape(i)).a, wall.point, wall.normal, f) &&
-         wall.covers(f.point, time);
+  const Vec3 x = b.position(i);
+  const double r = b.shapes(b.shape(i)).a;
+  if (!contact::sphere_plane_frame(x, r, wall.point, wall.normal, f)) return false;
+  if (wall.covers(f.point, time)) return true;
+  return wall.in_open_orifice(f.point, time) && sphere_rim_frame(x, r, wall, f);
 }
 
 // The same as a ContactGeometry record.
