@@ -4,11 +4,13 @@
 # 2a = 2b = 13.56 mm, 2c = 7.19 mm, 1338 kg/m^3, poured to about 0.43 m,
 # settled, then the orifice opens.
 # Run: scripts/run-cases hopper (or sqdem run cases/hopper-liu/ellipsoids.yaml --out runs/hopper-ellipsoids)
-# KNOWN PROBLEM (found 2026-12-22, bench/moving/NOTES.md): the orifice's rim edges are not
-# modelled (dem/walls.hpp), so a particle straddling the rim can end up inside the plate; since
-# the blow-up guard (dem.guard) this discharge stops with an overlap error soon after the orifice
-# opens (spheres ~0.05 s, ellipsoids ~0.14 s). reports/hopper predates the guard. A rim contact
-# (the plate edge as a convex wedge) is needed before this case runs to its end again.
+# NOTE (2026-12-22): the orifice's rim is modelled since b56db1c (dem/walls.hpp); before it a
+# particle straddling the rim sank into the plate and, since the blow-up guard, stopped this run
+# ~0.05 s after opening. With the rim both cases run their 12 s, but discharge much faster than
+# reports/hopper (written before the rim): from the same settled bed the spheres keep 0.421 of
+# their mass at 4 s against 0.617 without the rim (guard off); one run each gives 0.75 (spheres)
+# and 0.84 kg/s (ellipsoids) against Beverloo's 0.41. Not yet understood; reports/hopper is not
+# regenerated until it is.
 name: hopper-liu-spheres
 description: The same hopper with 5500 spheres of the ellipsoids' volume (d_v = 10.975 mm)
 materials:
