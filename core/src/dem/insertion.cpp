@@ -99,4 +99,25 @@ std::vector<InsertedParticle> insert_random(const InsertionRequest& req,
   return out;
 }
 
+void add_periodic_images(const Box& box, double largest_new_radius, std::vector<Vec3>& centres,
+                         std::vector<double>& radii) {
+  for (int d = 0; d < 3; ++d) {
+    if (!box.periodic[static_cast<std::size_t>(d)]) continue;
+    const double length = box.upper[d] - box.lower[d];
+    const std::size_t n = centres.size();  // the images of earlier directions too: corners
+    for (std::size_t i = 0; i < n; ++i) {
+      const double reach = radii[i] + largest_new_radius;
+      Vec3 image = centres[i];
+      if (centres[i][d] - box.lower[d] < reach)
+        image[d] += length;
+      else if (box.upper[d] - centres[i][d] < reach)
+        image[d] -= length;
+      else
+        continue;
+      centres.push_back(image);
+      radii.push_back(radii[i]);
+    }
+  }
+}
+
 }  // namespace sqdem::dem

@@ -142,10 +142,17 @@ void occupied(const dem::DemSolver* solver, const dem::ShapeTable& shapes, std::
   if (!solver) return;
   auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver->state().position);
   auto shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver->state().shape);
+  double largest = 0.0;
   for (std::size_t i = 0; i < pos.extent(0); ++i) {
     centres.push_back(pos(i));
     radii.push_back(shapes.properties[static_cast<std::size_t>(shape(i))].bounding_radius);
   }
+  for (const auto& p : shapes.properties) largest = std::max(largest, p.bounding_radius);
+  // Across a periodic face a particle near it is also near the other side.
+  // (Without its image, a pour into the paper's bed, periodic in y, placed
+  // an ellipsoid over the image of one that straddled the face; the pair was
+  // shot apart at 2.8 m/s and the guard stopped the run.)
+  dem::add_periodic_images(solver->options().box, largest, centres, radii);
 }
 
 // The gas solver, drag law and coupling options of a CFD-DEM scene. The gas

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sqdem/math/vec3.hpp"
+#include "sqdem/observer.hpp"
 
 namespace sqdem::dem {
 
@@ -43,6 +44,13 @@ std::vector<InsertedParticle> insert_random(const InsertionRequest& request,
                                             const std::vector<Vec3>& occupied_centres,
                                             const std::vector<double>& occupied_radii, std::mt19937_64& rng,
                                             bool require_all, int max_attempts_per_particle = 2000);
+
+// Adds to the occupied spheres the periodic images of those within their
+// radius plus `largest_new_radius` of a periodic face of `box` (corners of
+// two or three periodic directions included): across the face such a sphere
+// is near the other side too, where insert_random would not see it.
+void add_periodic_images(const Box& box, double largest_new_radius, std::vector<Vec3>& occupied_centres,
+                         std::vector<double>& occupied_radii);
 
 // Uniform random rotation (Shoemake 1992).
 Quat random_orientation(std::mt19937_64& rng);

@@ -1,0 +1,1 @@
+sqdem_add_test(insertion SOURCES test_insertion.cpp)
