@@ -78,11 +78,24 @@ struct CfdDemCoupler::Shapes {
 
 CfdDemCoupler::CfdDemCoupler(gas::GasSolver& gas, dem::DemSolver& dem, std::shared_ptr<const DragLaw> drag,
                              const CouplingOptions& options)
-    : gas_(gas), dem_(dem), drag_(std::move(drag)), options_(options), shapes_(std::make_unique<Shapes>()) {
+    : CfdDemCoupler(gas,
+                    DistributedParticles{[&dem]() -> dem::DemSolver& { return dem; }, [&dem] { dem.step(); },
+                                         [] { return Kokkos::View<const bool*>(); }, MPI_COMM_NULL},
+                    std::move(drag), options) {}
+
+CfdDemCoupler::CfdDemCoupler(gas::GasSolver& gas, DistributedParticles particles,
+                             std::shared_ptr<const DragLaw> drag, const CouplingOptions& options)
+    : gas_(gas),
+      particles_(std::move(particles)),
+      distributed_(particles_.comm != MPI_COMM_NULL),
+      drag_(std::move(drag)),
+      options_(options),
+      shapes_(std::make_unique<Shapes>()) {
+  const dem::DemSolver& solver = dem();
   if (!drag_) throw std::invalid_argument("coupling: no drag law");
   if (options_.dem_steps_per_gas_step < 1)
     throw std::invalid_argument("coupling: dem_steps_per_gas_step < 1");
-  const double dt_g = gas_.options().dt, dt_p = dem_.dt();
+  const double dt_g = gas_.options().dt, dt_p = solver.dt();
   if (gas_.options().adaptive_dt || std::abs(dt_g - options_.dem_steps_per_gas_step * dt_p) > 1e-9 * dt_g)
     throw std::invalid_argument(
         "coupling: the gas step must be fixed and equal dem_steps_per_gas_step x dem dt");
@@ -94,19 +107,19 @@ CfdDemCoupler::CfdDemCoupler(gas::GasSolver& gas, dem::DemSolver& dem, std::shar
     geometry_.periodic[d] =
         gas_.options().boundaries[static_cast<std::size_t>(2 * d)].type == gas::GasBoundaryType::periodic;
   }
-  map_ = std::make_unique<DpvmMap>(geometry_, dem_.shapes(), options_.sub_boxes);
-  const std::size_t ns = dem_.shapes().size();
+  map_ = std::make_unique<DpvmMap>(geometry_, solver.shapes(), options_.sub_boxes);
+  const std::size_t ns = solver.shapes().size();
   shapes_->dv = Kokkos::View<double*>("coupling_dv", ns);
   shapes_->sphericity = Kokkos::View<double*>("coupling_sphericity", ns);
   shapes_->volume = Kokkos::View<double*>("coupling_volume", ns);
   std::vector<double> dv(ns), phi(ns), vol(ns);
   for (std::size_t s = 0; s < ns; ++s) {
-    const auto& p = dem_.shapes().properties[s];
+    const auto& p = solver.shapes().properties[s];
     dv[s] = p.dv;
     phi[s] = p.sphericity;
     vol[s] = p.volume;
     shapes_->area.push_back(geometry::make_projected_area_table(
-        dem_.shapes().shapes[s], options_.projected_area_nodes, options_.projected_area_nodes));
+        solver.shapes().shapes[s], options_.projected_area_nodes, options_.projected_area_nodes));
   }
   copy_to_view(dv, shapes_->dv);
   copy_to_view(phi, shapes_->sphericity);
@@ -121,6 +134,18 @@ CfdDemCoupler::CfdDemCoupler(gas::GasSolver& gas, dem::DemSolver& dem, std::shar
 }
 
 CfdDemCoupler::~CfdDemCoupler() = default;
+
+template <class View>
+void CfdDemCoupler::sum_over_particle_ranks(const View& per_cell) const {
+  if (!distributed_) return;
+  using T = typename View::value_type;
+  static_assert(sizeof(T) % sizeof(double) == 0, "cell fields of doubles");
+  auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), per_cell);
+  MPI_Allreduce(MPI_IN_PLACE, reinterpret_cast<double*>(host.data()),
+                static_cast<int>(host.extent(0) * (sizeof(T) / sizeof(double))), MPI_DOUBLE, MPI_SUM,
+                particles_.comm);
+  Kokkos::deep_copy(per_cell, host);
+}
 
 void CfdDemCoupler::resize(std::size_t n) {
   if (K_.extent(0) == n) return;
@@ -138,9 +163,11 @@ void CfdDemCoupler::resize(std::size_t n) {
 
 void CfdDemCoupler::map_voidage(CouplingStepStats& st) {
   Lap lap;
-  map_->update(dem_.state());
+  map_->update(dem().state(), particles_.owned());
   st.outside_points = map_->outside_points();
+  if (distributed_) MPI_Allreduce(MPI_IN_PLACE, &st.outside_points, 1, MPI_LONG, MPI_SUM, particles_.comm);
   map_->solid_volume(solid_);
+  sum_over_particle_ranks(solid_);
   const double vc = geometry_.cell_volume(), floor = options_.voidage_floor;
   const auto solid = solid_;
   const auto eps = eps_;
@@ -164,7 +191,7 @@ void CfdDemCoupler::map_voidage(CouplingStepStats& st) {
 }
 
 void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
-  const dem::ParticleState& s = dem_.state();
+  const dem::ParticleState& s = dem().state();
   const std::size_t n = s.size();
   resize(n);
   // The cell velocities still hold the gas state of the last step (fetched
@@ -173,6 +200,19 @@ void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
   Lap lap;
   map_->gather(eps_, eps_p_);
   map_->gather(ug_, ug_p_);
+  const Kokkos::View<const bool*> owned = particles_.owned();
+  if (owned.extent(0) != 0) {
+    // Ghost copies are not mapped: clear gas at rest for them, so the drag
+    // law sees finite inputs (their drag is zeroed below and never used).
+    const auto eps_p = eps_p_;
+    const auto ug = ug_p_;
+    Kokkos::parallel_for(
+        "sqdem::coupling::ghost_inputs", n, KOKKOS_LAMBDA(const int i) {
+          if (owned(i)) return;
+          eps_p(i) = 1.0;
+          ug(i) = Vec3{};
+        });
+  }
   lap.to(timers_.interpolation);
   Shapes& sh = *shapes_;
   const auto rel = sh.relative;
@@ -223,6 +263,11 @@ void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
   drag_->compute(in, out);
   const double dt_g = gas_.options().dt;
   const auto K = K_;
+  if (owned.extent(0) != 0)
+    Kokkos::parallel_for(
+        "sqdem::coupling::ghost_drag", n, KOKKOS_LAMBDA(const int i) {
+          if (!owned(i)) K(i) = 0.0;
+        });
   const auto mass = s.mass;
   double worst = 0.0;
   Kokkos::parallel_reduce(
@@ -232,6 +277,7 @@ void CfdDemCoupler::evaluate_drag(CouplingStepStats& st) {
         m = x > m ? x : m;
       },
       Kokkos::Max<double>(worst));
+  if (distributed_) MPI_Allreduce(MPI_IN_PLACE, &worst, 1, MPI_DOUBLE, MPI_MAX, particles_.comm);
   lap.to(timers_.drag);
   st.max_drag_number = worst;
   last_drag_number_ = worst;
@@ -241,11 +287,13 @@ void CfdDemCoupler::set_gas_sources() {
   Lap lap;
   const auto K = K_;
   const auto kv = kv_;
-  const auto v = dem_.state().velocity;
+  const auto v = dem().state().velocity;
   Kokkos::parallel_for(
       "sqdem::coupling::kv", K.extent(0), KOKKOS_LAMBDA(const int i) { kv(i) = K(i) * v(i); });
   map_->spread(Kokkos::View<const double*>(K_), beta_);
   map_->spread(Kokkos::View<const Vec3*>(kv_), source_);
+  sum_over_particle_ranks(beta_);
+  sum_over_particle_ranks(source_);
   const double inv_vc = 1.0 / geometry_.cell_volume();
   const auto beta = beta_;
   const auto source = source_;
@@ -271,7 +319,7 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
   Lap lap;
   map_->gather(ug_, ug_p_);
   lap.to(timers_.interpolation);
-  const dem::ParticleState& s = dem_.state();
+  const dem::ParticleState& s = dem().state();
   const std::size_t n = s.size();
   const auto K = K_;
   const auto ug_p = ug_p_;
@@ -280,7 +328,7 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
   Kokkos::parallel_for(
       "sqdem::coupling::drag_force", n, KOKKOS_LAMBDA(const int i) { fd(i) = K(i) * (ug_p(i) - v(i)); });
   lap.to(timers_.drag);
-  const auto ext = dem_.external_force();
+  const auto ext = dem().external_force();
   if (options_.pressure_gradient_force) {
     copy_to_view(all_cells(g, gas_.pressure_gradient()), gradp_);
     lap = Lap();
@@ -299,7 +347,12 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
   // Momentum balance of the exchange: particles against gas cells.
   Vec3 particles{0.0, 0.0, 0.0}, cells{0.0, 0.0, 0.0};
   auto hf = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fd_);
-  for (std::size_t i = 0; i < n; ++i) particles += hf(i);
+  for (std::size_t i = 0; i < n; ++i) particles += hf(i);  // ghosts: zero
+  if (distributed_) {
+    double sum[3] = {particles.x, particles.y, particles.z};
+    MPI_Allreduce(MPI_IN_PLACE, sum, 3, MPI_DOUBLE, MPI_SUM, particles_.comm);
+    particles = {sum[0], sum[1], sum[2]};
+  }
   auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), beta_);
   auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), source_);
   auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ug_);
@@ -339,9 +392,10 @@ CouplingStepStats CfdDemCoupler::step() {
   t0 = Clock::now();
   const int n = options_.dem_steps_per_gas_step;
   if (options_.move_particles) {
-    for (int k = 0; k < n; ++k) dem_.step();
+    for (int k = 0; k < n; ++k) particles_.step();
   } else {
-    dem_.set_clock(dem_.time() + n * dem_.dt(), dem_.steps() + n);
+    dem::DemSolver& d = dem();
+    d.set_clock(d.time() + n * d.dt(), d.steps() + n);
   }
   st.dem_steps = n;
   st.seconds_dem = seconds_since(t0);

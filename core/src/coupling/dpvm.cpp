@@ -76,8 +76,12 @@ int DpvmMap::points_of_shape(int s) const {
   return ho(s + 1) - ho(s);
 }
 
-void DpvmMap::update(const dem::ParticleState& state) {
+void DpvmMap::update(const dem::ParticleState& state, Kokkos::View<const bool*> mapped) {
   const std::size_t n = state.size();
+  if (mapped.extent(0) != 0 && mapped.extent(0) != n)
+    throw std::invalid_argument("DPVM: " + std::to_string(mapped.extent(0)) + " flags for " +
+                                std::to_string(n) + " particles");
+  const bool all = mapped.extent(0) == 0;
   const auto shape = state.shape;
   const auto shape_offset = shape_offset_;
   if (particle_offset_.extent(0) != n + 1) {
@@ -91,7 +95,7 @@ void DpvmMap::update(const dem::ParticleState& state) {
   Kokkos::parallel_scan(
       "sqdem::dpvm::offsets", n + 1, KOKKOS_LAMBDA(const int i, std::int64_t& sum, const bool final) {
         if (final) particle_offset(i) = sum;
-        if (i < static_cast<int>(n)) sum += shape_offset(shape(i) + 1) - shape_offset(shape(i));
+        if (i < static_cast<int>(n) && (all || mapped(i))) sum += shape_offset(shape(i) + 1) - shape_offset(shape(i));
       });
   std::int64_t total = 0;
   Kokkos::deep_copy(total, Kokkos::subview(particle_offset_, n));
@@ -115,6 +119,11 @@ void DpvmMap::update(const dem::ParticleState& state) {
   Kokkos::parallel_reduce(
       "sqdem::dpvm::update", n,
       KOKKOS_LAMBDA(const int i, long& out) {
+        if (!(all || mapped(i))) {
+          entries(i) = 0;
+          pvol(i) = 0.0;
+          return;
+        }
         const int s = shape(i);
         const std::int64_t base = particle_offset(i);
         pvol(i) = volume(s);

@@ -18,6 +18,7 @@
 #include "sqdem/contact/candidate_filter.hpp"
 #include "sqdem/contact/narrow_phase.hpp"
 #include "sqdem/contact_laws/fused_contact.hpp"
+#include "sqdem/plugin/pair_contact_law.hpp"
 #include "sqdem/dem/integrator.hpp"
 
 namespace sqdem::dem {
@@ -89,14 +90,17 @@ struct DemSolver::Impl {
 };
 
 DemSolver::DemSolver(ParticleState state, ShapeTable shapes, std::vector<ContactMaterial> materials,
-                     std::shared_ptr<ContactLaw> law, std::vector<Wall> walls, const DemOptions& options)
+                     std::shared_ptr<ContactLaw> law, std::vector<Wall> walls, const DemOptions& options,
+                     double time, long steps)
     : state_(std::move(state)),
       shapes_(std::move(shapes)),
       materials_(std::move(materials)),
       law_(std::move(law)),
       walls_(std::move(walls)),
       options_(options),
-      impl_(std::make_unique<Impl>(options)) {
+      impl_(std::make_unique<Impl>(options)),
+      time_(time),
+      steps_(steps) {
   if (!(options_.dt > 0.0)) throw std::invalid_argument("DEM time step must be positive");
   if (!law_) throw std::invalid_argument("a DEM scene needs a contact law");
   shapes_.upload();
@@ -424,6 +428,7 @@ void DemSolver::reorder_particles(const std::vector<std::size_t>& source) {
   take(state_.colour);
   take(state_.id);
   take(external_force_);
+  if (counted_.extent(0) != 0) take(counted_);
   // Wall history rows follow their particle.
   if (!walls_.empty()) take(impl_->wall_spring, walls_.size());
   // The narrow phase's travel is keyed by index.
@@ -455,6 +460,10 @@ void DemSolver::add_particles(const ParticleState& more) {
   append(state_.colour, more.colour);
   append(state_.id, more.id);
   Kokkos::resize(external_force_, n + k);
+  if (counted_.extent(0) != 0) {  // new rows count
+    Kokkos::resize(counted_, n + k);
+    Kokkos::deep_copy(Kokkos::subview(counted_, std::make_pair(n, n + k)), true);
+  }
   Kokkos::resize(impl_->wall_spring, (n + k) * walls_.size());  // new rows are zero: no history
   rebuild_neighbours(true);
   compute_forces();
@@ -570,6 +579,7 @@ void DemSolver::compute_forces() {
   fused.force = force;
   fused.torque = torque;
   fused.wall_impulse = m.wall_impulse;
+  fused.counted = counted_;
   fused.dt = options_.dt;
   FusedContactCounts fused_counts;
   if (law_->compute_fused(fused, fused_counts)) {
@@ -634,6 +644,8 @@ void DemSolver::compute_forces() {
 
   // Scatter forces and torques (eq. 9) and store the springs back.
   const auto wall_impulse = m.wall_impulse;
+  const auto counted = counted_;
+  const bool all_counted = counted.extent(0) == 0;
   const double dt = options_.dt;
   const auto f_b = m.force;
   const auto m_b = m.rolling;
@@ -654,7 +666,7 @@ void DemSolver::compute_forces() {
         } else {
           const int slot = -s - 1, i = slot / num_walls;
           add_to(force(i), -F);
-          add_to(wall_impulse(slot % num_walls), dt * F);
+          if (all_counted || counted(i)) add_to(wall_impulse(slot % num_walls), dt * F);
           add_to(torque(i), cross(c.lever_a, -F) - Mr);
           wall_spring(slot) = xi;
         }
@@ -1098,13 +1110,78 @@ void DemSolver::restore_history(const io::CheckpointData& c) {
     m.broad.restore_reset_work(w->as_integers().at(0));
 }
 
+void DemSolver::set_counted(Kokkos::View<const bool*> counted) {
+  if (counted.extent(0) != 0 && counted.extent(0) != state_.size())
+    throw std::invalid_argument("DemSolver::set_counted: " + std::to_string(counted.extent(0)) +
+                                " flags for " + std::to_string(state_.size()) + " particles");
+  counted_ = Kokkos::View<bool*>("counted", counted.extent(0));
+  Kokkos::deep_copy(counted_, counted);
+}
+
+namespace {
+
+// Contacts of the pairs whose row i and of the wall slots whose particle is
+// counted, as the last force computation found them (the positions have
+// not moved since: it ends the step).
+template <bool kSpheres>
+std::pair<long, long> counted_contacts(const FusedContactBatch& b, Kokkos::View<const bool*> counted) {
+  const contact_laws::FusedGeometry<kSpheres> geometry{b};
+  int pairs = 0, walls = 0;
+  Kokkos::parallel_reduce(
+      "sqdem::dem::counted_pair_contacts", b.num_pairs,
+      KOKKOS_LAMBDA(const int s, int& n) {
+        if (counted(geometry.batch.pairs(s).i) && geometry.pair(s).in_contact) ++n;
+      },
+      pairs);
+  const int slots = static_cast<int>(counted.extent(0)) * b.num_walls;
+  Kokkos::parallel_reduce(
+      "sqdem::dem::counted_wall_contacts", slots,
+      KOKKOS_LAMBDA(const int slot, int& n) {
+        if (counted(slot / geometry.batch.num_walls) && geometry.wall(slot).in_contact) ++n;
+      },
+      walls);
+  return {pairs, walls};
+}
+
+}  // namespace
+
+std::pair<long, long> DemSolver::counted_contacts() const {
+  const Impl& m = *impl_;
+  FusedContactBatch b;
+  b.pairs = m.broad.pairs();
+  b.num_pairs = m.broad.num_pairs();
+  b.bodies = detail::GatherBodies{state_.position,         state_.velocity,      state_.angular_velocity,
+                                  state_.mass,             state_.material,      state_.shape,
+                                  shapes_.contact_radius,  shapes_.effective_radius,
+                                  shapes_.bounding_radius, shapes_.device_shapes};
+  b.box = periodic_box_of(options_);
+  b.walls = m.walls;
+  b.num_walls = static_cast<int>(walls_.size());
+  b.time = time_;
+  b.spheres = all_spheres_ && options_.newton.sphere_short_path;
+  b.pair_geometry = m.pair_geometry;
+  b.wall_geometry = m.wall_geometry;
+  return b.spheres ? dem::counted_contacts<true>(b, counted_) : dem::counted_contacts<false>(b, counted_);
+}
+
+long DemSolver::contacts() const { return counted_.extent(0) == 0 ? last_contacts_ : counted_contacts().first; }
+
+long DemSolver::wall_contacts() const {
+  return counted_.extent(0) == 0 ? last_wall_contacts_ : counted_contacts().second;
+}
+
 double DemSolver::translational_energy() const {
   double e = 0.0;
   const auto v = state_.velocity;
   const auto m = state_.mass;
+  const auto counted = counted_;
+  const bool all = counted.extent(0) == 0;
   Kokkos::parallel_reduce(
       "sqdem::dem::kinetic", state_.size(),
-      KOKKOS_LAMBDA(const int i, double& sum) { sum += 0.5 * m(i) * norm2(v(i)); }, e);
+      KOKKOS_LAMBDA(const int i, double& sum) {
+        if (all || counted(i)) sum += 0.5 * m(i) * norm2(v(i));
+      },
+      e);
   return e;
 }
 
@@ -1119,11 +1196,16 @@ Vec3 DemSolver::momentum() const {
   Vec3 total{0.0, 0.0, 0.0};
   const auto v = state_.velocity;
   const auto m = state_.mass;
+  const auto counted = counted_;
+  const bool all = counted.extent(0) == 0;
   for (int d = 0; d < 3; ++d) {
     double sum = 0.0;
     Kokkos::parallel_reduce(
         "sqdem::dem::momentum", state_.size(),
-        KOKKOS_LAMBDA(const int i, double& acc) { acc += m(i) * v(i)[d]; }, sum);
+        KOKKOS_LAMBDA(const int i, double& acc) {
+          if (all || counted(i)) acc += m(i) * v(i)[d];
+        },
+        sum);
     total[d] = sum;
   }
   return total;
@@ -1134,9 +1216,12 @@ double DemSolver::rotational_energy() const {
   const auto w = state_.angular_velocity;
   const auto q = state_.orientation;
   const auto inertia = state_.inertia;
+  const auto counted = counted_;
+  const bool all = counted.extent(0) == 0;
   Kokkos::parallel_reduce(
       "sqdem::dem::rotational", state_.size(),
       KOKKOS_LAMBDA(const int i, double& sum) {
+        if (!(all || counted(i))) return;
         const Vec3 wb = transpose_times(rotation_matrix(q(i)), w(i));
         sum += 0.5 * (inertia(i).x * wb.x * wb.x + inertia(i).y * wb.y * wb.y + inertia(i).z * wb.z * wb.z);
       },
@@ -1144,21 +1229,22 @@ double DemSolver::rotational_energy() const {
   return e;
 }
 
-ParticleFrameData DemSolver::frame() const {
-  const std::size_t n = state_.size();
+ParticleFrameData particle_frame(const ParticleState& state, const ShapeTable& shapes, const Box& box,
+                                 double time, long step) {
+  const std::size_t n = state.size();
   ParticleFrameData f(n);
-  f.time = time_;
-  f.step = steps_;
-  f.box = options_.box;
-  auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.position);
-  auto vel = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.velocity);
-  auto omega = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.angular_velocity);
-  auto q = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.orientation);
-  Kokkos::deep_copy(f.image, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.image));
-  Kokkos::deep_copy(f.shape, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.shape));
-  Kokkos::deep_copy(f.colour, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.colour));
-  Kokkos::deep_copy(f.id, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.id));
-  Kokkos::deep_copy(f.mass, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state_.mass));
+  f.time = time;
+  f.step = step;
+  f.box = box;
+  auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.position);
+  auto vel = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.velocity);
+  auto omega = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.angular_velocity);
+  auto q = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.orientation);
+  Kokkos::deep_copy(f.image, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.image));
+  Kokkos::deep_copy(f.shape, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.shape));
+  Kokkos::deep_copy(f.colour, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.colour));
+  Kokkos::deep_copy(f.id, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.id));
+  Kokkos::deep_copy(f.mass, Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.mass));
   for (std::size_t i = 0; i < n; ++i) {
     for (int d = 0; d < 3; ++d) {
       f.position(i, d) = pos(i)[d];
@@ -1170,8 +1256,10 @@ ParticleFrameData DemSolver::frame() const {
     f.orientation(i, 2) = q(i).y;
     f.orientation(i, 3) = q(i).z;
   }
-  for (const auto& p : shapes_.properties) f.shape_volume.push_back(p.volume);
+  for (const auto& p : shapes.properties) f.shape_volume.push_back(p.volume);
   return f;
 }
+
+ParticleFrameData DemSolver::frame() const { return particle_frame(state_, shapes_, options_.box, time_, steps_); }
 
 }  // namespace sqdem::dem

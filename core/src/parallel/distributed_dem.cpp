@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
-#include <map>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -16,49 +16,6 @@
 namespace sqdem::parallel {
 
 namespace {
-
-using IdPair = std::pair<std::int64_t, std::int64_t>;
-
-// DemSolver::history() stores each element of a view as its raw bytes in
-// ceil(sizeof / 8) int64 words; these read and write that format.
-template <class T>
-std::vector<T> from_words(const std::vector<std::int64_t>& words) {
-  const std::size_t per = (sizeof(T) + 7) / 8;
-  std::vector<T> out(words.size() / per);
-  for (std::size_t i = 0; i < out.size(); ++i)
-    std::memcpy(static_cast<void*>(&out[i]), &words[i * per], sizeof(T));
-  return out;
-}
-
-template <class T>
-std::vector<std::int64_t> to_words(const std::vector<T>& values) {
-  const std::size_t per = (sizeof(T) + 7) / 8;
-  std::vector<std::int64_t> out(values.size() * per, 0);
-  for (std::size_t i = 0; i < values.size(); ++i) std::memcpy(&out[i * per], &values[i], sizeof(T));
-  return out;
-}
-
-io::ExtraArray& extra(std::vector<io::ExtraArray>& arrays, const char* name) {
-  for (auto& a : arrays)
-    if (a.name == name) return a;
-  throw std::runtime_error(std::string("DEM history lacks '") + name + "'");
-}
-
-template <class T>
-void put(std::vector<char>& out, const T& value) {
-  const std::size_t at = out.size();
-  out.resize(at + sizeof(T));
-  std::memcpy(out.data() + at, &value, sizeof(T));
-}
-
-template <class T>
-T take(const std::vector<char>& in, std::size_t& at) {
-  T value;
-  if (at + sizeof(T) > in.size()) throw std::runtime_error("a migration message ends early");
-  std::memcpy(static_cast<void*>(&value), in.data() + at, sizeof(T));
-  at += sizeof(T);
-  return value;
-}
 
 // The rows of `state` in id order, as a new state.
 dem::ParticleState sorted_by_id(const dem::ParticleState& state) {
@@ -80,16 +37,11 @@ double bounding_diameter(const dem::ShapeTable& shapes) {
 
 }  // namespace
 
-// Contact history of the particles arriving at this rank, keyed by ids.
-struct DistributedDem::History {
-  std::map<IdPair, std::pair<contact::PairState, Vec3>> pairs;  // (id A < id B) -> state, spring
-  std::map<std::int64_t, std::vector<Vec3>> wall_springs;       // id -> one spring per wall
-};
-
 DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTable shapes,
                                std::vector<ContactMaterial> materials, std::shared_ptr<ContactLaw> law,
                                std::vector<dem::Wall> walls, dem::DemOptions options,
-                               DistributedDemOptions parallel)
+                               DistributedDemOptions parallel, const IdHistory* history, double time,
+                               long steps)
     : shapes_(std::move(shapes)),
       materials_(std::move(materials)),
       law_(std::move(law)),
@@ -98,8 +50,6 @@ DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTa
       parallel_(parallel) {
   MPI_Comm_rank(parallel_.comm, &rank_);
   MPI_Comm_size(parallel_.comm, &ranks_);
-  if (std::isfinite(options_.delete_below_z))
-    throw std::invalid_argument("distributed DEM: deleting particles below a height is not supported yet");
   if (!(parallel_.margin > 0.0))
     throw std::invalid_argument("distributed DEM: the migration margin must be > 0");
   // Local rows stay in id order: the roles of a pair are then the same on any rank count.
@@ -110,10 +60,10 @@ DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTa
   std::vector<Vec3> share;  // this rank's share of the points Zoltan2 balances
   for (std::size_t i = static_cast<std::size_t>(rank_); i < all.size(); i += static_cast<std::size_t>(ranks_))
     share.push_back(x(i));
-  partition_ = parallel_.domains.empty()
-                   ? std::make_unique<ParticlePartition>(
-                         ParticlePartition::from_centres(share, options_.box, parallel_.comm))
-                   : std::make_unique<ParticlePartition>(parallel_.domains, options_.box);
+  const auto& given = parallel_.domains.empty() ? parallel_.start_domains : parallel_.domains;
+  partition_ = given.empty() ? std::make_unique<ParticlePartition>(
+                                   ParticlePartition::from_centres(share, options_.box, parallel_.comm))
+                             : std::make_unique<ParticlePartition>(given, options_.box);
   if (partition_->parts() != ranks_)
     throw std::invalid_argument("distributed DEM: " + std::to_string(partition_->parts()) +
                                 " sub-domains for " + std::to_string(ranks_) + " ranks");
@@ -121,64 +71,82 @@ DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTa
   for (std::size_t i = 0; i < all.size(); ++i)
     if (partition_->owner(x(i)) == rank_ || partition_->distance(x(i), rank_) <= ghost_range_)
       rows.push_back(i);
-  build_solver(unpack_particles(pack_particles(all, rows), rows.size()), nullptr);
-  // The constructor computed every local force, the ghosts' without their
-  // partners beyond the ghost layer; the first half kick needs the owners'.
-  if (ranks_ > 1) refresh_ghosts();
+  // The wall impulse is a running sum over ranks: the one given is rank 0's start.
+  IdHistory mine;
+  if (history) {
+    mine = *history;
+    if (rank_ != 0) mine.wall_impulse.assign(walls_.size(), Vec3{});
+  }
+  build_solver(unpack_particles(pack_particles(all, rows), rows.size()), history ? &mine : nullptr, time, steps);
+  count_particles();
+  // Without a history the solver computed every local force, the ghosts'
+  // without their partners beyond the ghost layer; the first half kick needs
+  // the owners'. With one, every particle came with its owner's force.
+  if (ranks_ > 1 && !history) refresh_ghosts();
+}
+
+std::unique_ptr<DistributedDem> DistributedDem::adopt(const dem::DemSolver& replicated,
+                                                      DistributedDemOptions parallel) {
+  std::vector<std::size_t> rows(replicated.state().size());
+  std::iota(rows.begin(), rows.end(), std::size_t{0});
+  const IdHistory history = take_history(replicated, rows);
+  auto d = std::make_unique<DistributedDem>(replicated.state(), replicated.shapes(), replicated.materials(),
+                                            replicated.law(), replicated.walls(), replicated.options(),
+                                            parallel, &history, replicated.time(), replicated.steps());
+  // The work before (every rank did it alike) is counted once, on rank 0.
+  if (d->rank_ == 0) {
+    d->retired_counters_ += replicated.counters();
+    d->retired_timers_ = replicated.timers();
+    d->retired_rebuilds_ = replicated.rebuilds();
+  }
+  return d;
 }
 
 DistributedDem::~DistributedDem() = default;
 
-void DistributedDem::build_solver(const dem::ParticleState& local, const History* history) {
-  const double time = solver_ ? solver_->time() : 0.0;
-  const long steps = solver_ ? solver_->steps() : 0;
+void DistributedDem::build_solver(const dem::ParticleState& arrived, const IdHistory* history, double time,
+                                  long steps) {
+  // A new solver deletes the fallen particles as it builds its list (DemSolver):
+  // here first, by the same bits on every rank that holds them, counted by their owner.
+  dem::ParticleState local = arrived;
+  if (std::isfinite(options_.delete_below_z)) {
+    const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), arrived.position);
+    std::vector<std::size_t> kept;
+    for (std::size_t i = 0; i < x.extent(0); ++i) {
+      if (x(i).z >= options_.delete_below_z)
+        kept.push_back(i);
+      else if (partition_->owner(x(i)) == rank_)
+        ++deleted_;
+    }
+    if (kept.size() != x.extent(0)) local = unpack_particles(pack_particles(arrived, kept), kept.size());
+  }
+  if (solver_) {
+    retired_counters_ += solver_->counters();
+    retired_timers_.broad += solver_->timers().broad;
+    retired_timers_.narrow += solver_->timers().narrow;
+    retired_timers_.forces += solver_->timers().forces;
+    retired_timers_.integration += solver_->timers().integration;
+    retired_rebuilds_ += solver_->rebuilds();
+  }
   // The solver shares `local`'s views and its constructor computes forces
   // into them: the migrated forces are kept aside first.
   Kokkos::View<Vec3*> force("force", local.size()), torque("torque", local.size());
   Kokkos::deep_copy(force, local.force);
   Kokkos::deep_copy(torque, local.torque);
-  solver_ = std::make_unique<dem::DemSolver>(local, shapes_, materials_, law_, walls_, options_);
+  solver_ = std::make_unique<dem::DemSolver>(local, shapes_, materials_, law_, walls_, options_, time, steps);
   if (history) {
     // The constructor built the list and computed forces without history:
     // the carried entries go back by id pair, the forces are the owners'.
-    io::CheckpointData c;
-    c.extras = solver_->history();
-    const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), local.id);
-    const auto pairs = from_words<contact::CandidatePair>(extra(c.extras, "dem_pairs").as_integers());
-    std::vector<contact::PairState> state(pairs.size());
-    std::vector<Vec3> spring(pairs.size());
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto found = history->pairs.find(
-          {id(static_cast<std::size_t>(pairs[p].i)), id(static_cast<std::size_t>(pairs[p].j))});
-      if (found == history->pairs.end()) continue;
-      state[p] = found->second.first;
-      // Its carried gap was measured against the travel of the rank it came
-      // from; here travel starts again, so it is solved afresh.
-      state[p].gap_budget = -1.0;
-      spring[p] = found->second.second;
-    }
-    extra(c.extras, "dem_pair_state").values = to_words(state);
-    extra(c.extras, "dem_pair_spring").values = to_words(spring);
-    auto& wall_array = extra(c.extras, "dem_wall_spring");
-    std::vector<Vec3> wall = from_words<Vec3>(wall_array.as_integers());
-    for (std::size_t i = 0; i < local.size() && !walls_.empty(); ++i) {
-      const auto found = history->wall_springs.find(id(i));
-      if (found == history->wall_springs.end()) continue;
-      std::copy(found->second.begin(), found->second.end(),
-                wall.begin() + static_cast<std::ptrdiff_t>(i * walls_.size()));
-    }
-    wall_array.values = to_words(wall);
-    for (auto* a : {&extra(c.extras, "dem_pair_state"), &extra(c.extras, "dem_pair_spring"), &wall_array})
-      a->shape = {a->as_integers().size()};
-    solver_->restore_history(c);
+    apply_history(*solver_, *history);
     Kokkos::deep_copy(solver_->state().force, force);
     Kokkos::deep_copy(solver_->state().torque, torque);
-    solver_->set_clock(time, steps);
   }
   // Ownership and ghost maps from the centres as they are now (the same bits
   // on every rank that holds a particle, so both sides agree).
   const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver_->state().position);
   owned_rows_.clear();
+  owned_ids_.clear();
+  const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver_->state().id);
   ghost_send_.assign(static_cast<std::size_t>(ranks_), {});
   ghost_recv_.assign(static_cast<std::size_t>(ranks_), {});
   for (std::size_t i = 0; i < x.extent(0); ++i) {
@@ -188,6 +156,7 @@ void DistributedDem::build_solver(const dem::ParticleState& local, const History
       continue;
     }
     owned_rows_.push_back(i);
+    owned_ids_.push_back(id(i));
     for (int r = 0; r < ranks_; ++r)
       if (r != rank_ && partition_->distance(x(i), r) <= ghost_range_)
         ghost_send_[static_cast<std::size_t>(r)].push_back(i);
@@ -205,7 +174,38 @@ void DistributedDem::build_solver(const dem::ParticleState& local, const History
                              std::to_string(ghost_recv_[static_cast<std::size_t>(r)].size()) +
                              " ghosts of rank " + std::to_string(r) + ", which sends " +
                              std::to_string(expect[static_cast<std::size_t>(r)]));
+  set_owned_flags();
   record_reference();
+}
+
+void DistributedDem::set_owned_flags() {
+  owned_flag_ = Kokkos::View<bool*>("owned", solver_->state().size());
+  auto h = Kokkos::create_mirror_view(owned_flag_);
+  for (std::size_t i : owned_rows_) h(i) = true;
+  Kokkos::deep_copy(owned_flag_, h);
+  solver_->set_counted(owned_flag_);
+}
+
+// Deletion below a height keeps the survivors' order (DemSolver): the owned
+// rows are found again by id, with their reference centres.
+void DistributedDem::rows_after_deletion() {
+  const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver_->state().id);
+  std::vector<std::size_t> rows;
+  std::vector<std::int64_t> ids;
+  std::vector<Vec3> reference;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < id.extent(0); ++i) {
+    while (k < owned_ids_.size() && owned_ids_[k] < id(i)) ++k;
+    if (k == owned_ids_.size() || owned_ids_[k] != id(i)) continue;
+    rows.push_back(i);
+    ids.push_back(id(i));
+    reference.push_back(reference_[k]);
+  }
+  deleted_ += static_cast<long>(owned_ids_.size() - ids.size());
+  owned_rows_ = std::move(rows);
+  owned_ids_ = std::move(ids);
+  reference_ = std::move(reference);
+  set_owned_flags();
 }
 
 void DistributedDem::record_reference() {
@@ -239,12 +239,28 @@ double DistributedDem::max_displacement() const {
 void DistributedDem::step() {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
+  const std::size_t before = solver_->state().size();
   solver_->step();
+  counts_carried_ = false;
   const auto t1 = Clock::now();
   timers_.dem += std::chrono::duration<double>(t1 - t0).count();
-  if (ranks_ == 1) return;
-  refresh_ghosts();
-  const bool due = max_displacement() > 0.5 * parallel_.margin;
+  // Deletions: the owned rows are found again, and after one on any rank
+  // the ghost lists are stale, so the particles migrate at once (which sends
+  // the owners' whole state, as a refresh would).
+  const bool shrunk_here = solver_->state().size() != before;
+  if (shrunk_here) rows_after_deletion();
+  if (ranks_ == 1) {
+    particles_ = owned_rows_.size();
+    return;
+  }
+  int shrunk = shrunk_here ? 1 : 0;
+  if (std::isfinite(options_.delete_below_z))
+    MPI_Allreduce(MPI_IN_PLACE, &shrunk, 1, MPI_INT, MPI_MAX, parallel_.comm);
+  bool due = shrunk != 0;
+  if (!due) {
+    refresh_ghosts();
+    due = max_displacement() > 0.5 * parallel_.margin;
+  }
   const auto t2 = Clock::now();
   timers_.ghosts += std::chrono::duration<double>(t2 - t1).count();
   if (!due) return;
@@ -284,9 +300,13 @@ void DistributedDem::refresh_ghosts() {
 
 void DistributedDem::migrate() {
   ++migrations_;
+  if (!counts_carried_) {
+    carried_contacts_ = solver_->contacts();
+    carried_wall_contacts_ = solver_->wall_contacts();
+    counts_carried_ = true;
+  }
   const dem::ParticleState& s = solver_->state();
   const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.position);
-  const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.id);
   // A partition that lets one rank hold too many is redone first.
   {
     long long mine = static_cast<long long>(owned_rows_.size()), most = mine, total = mine;
@@ -305,13 +325,10 @@ void DistributedDem::migrate() {
   // Where each owned particle goes: its new owner and every rank whose
   // sub-domain it is a ghost of.
   std::vector<std::vector<std::size_t>> send(static_cast<std::size_t>(ranks_));
-  std::map<std::size_t, std::vector<int>> destinations;  // owned row -> ranks
   for (std::size_t i : owned_rows_) {
-    auto& to = destinations[i];
     const int owner = partition_->owner(x(i));
     for (int r = 0; r < ranks_; ++r)
-      if (r == owner || partition_->distance(x(i), r) <= ghost_range_) to.push_back(r);
-    for (int r : to) send[static_cast<std::size_t>(r)].push_back(i);
+      if (r == owner || partition_->distance(x(i), r) <= ghost_range_) send[static_cast<std::size_t>(r)].push_back(i);
   }
   const dem::ParticleState arrived = exchange_particles(s, send, parallel_.comm);
   {
@@ -320,64 +337,30 @@ void DistributedDem::migrate() {
       if (r != rank_)
         timers_.bytes_sent += static_cast<double>(per * send[static_cast<std::size_t>(r)].size());
   }
-  // History: each owned particle's wall springs, and every pair entry with an
-  // owned particle, go where that particle goes.
-  io::CheckpointData h;
-  h.extras = solver_->history();
-  const auto pairs = from_words<contact::CandidatePair>(extra(h.extras, "dem_pairs").as_integers());
-  const auto state = from_words<contact::PairState>(extra(h.extras, "dem_pair_state").as_integers());
-  const auto spring = from_words<Vec3>(extra(h.extras, "dem_pair_spring").as_integers());
-  const auto wall = from_words<Vec3>(extra(h.extras, "dem_wall_spring").as_integers());
+  // History: each owned particle's wall springs and external force, and
+  // every pair entry with an owned particle, go where that particle goes.
+  // The wall impulse is this rank's running sum and stays.
+  std::vector<IdHistory> leaving = take_histories(*solver_, send);
+  std::vector<Vec3> impulse = leaving.at(static_cast<std::size_t>(rank_)).wall_impulse;
   std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
-  for (const auto& [i, to] : destinations)
-    for (int r : to) {
-      auto& b = out[static_cast<std::size_t>(r)];
-      put(b, char{'w'});
-      put(b, id(i));
-      for (std::size_t w = 0; w < walls_.size(); ++w) put(b, wall[i * walls_.size() + w]);
-    }
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    std::vector<int> to;
-    for (int k : {pairs[p].i, pairs[p].j}) {
-      const auto d = destinations.find(static_cast<std::size_t>(k));
-      if (d != destinations.end()) to.insert(to.end(), d->second.begin(), d->second.end());
-    }
-    std::sort(to.begin(), to.end());
-    to.erase(std::unique(to.begin(), to.end()), to.end());
-    for (int r : to) {
-      auto& b = out[static_cast<std::size_t>(r)];
-      put(b, char{'p'});
-      put(b, id(static_cast<std::size_t>(pairs[p].i)));
-      put(b, id(static_cast<std::size_t>(pairs[p].j)));
-      put(b, state[p]);
-      put(b, spring[p]);
-    }
-  }
-  for (int r = 0; r < ranks_; ++r)
+  for (int r = 0; r < ranks_; ++r) {
+    auto& h = leaving[static_cast<std::size_t>(r)];
+    h.wall_impulse.clear();
+    out[static_cast<std::size_t>(r)] = pack_history(h);
     if (r != rank_) timers_.bytes_sent += static_cast<double>(out[static_cast<std::size_t>(r)].size());
-  const auto in = exchange_bytes(out, parallel_.comm);
-  History history;
-  for (const auto& b : in) {  // in rank order: the first copy of an entry is kept
-    std::size_t at = 0;
-    while (at < b.size()) {
-      const char kind = take<char>(b, at);
-      if (kind == 'w') {
-        const auto who = take<std::int64_t>(b, at);
-        std::vector<Vec3> rows(walls_.size());
-        for (auto& v : rows) v = take<Vec3>(b, at);
-        history.wall_springs.emplace(who, std::move(rows));
-      } else if (kind == 'p') {
-        const auto a = take<std::int64_t>(b, at);
-        const auto c = take<std::int64_t>(b, at);
-        const auto st = take<contact::PairState>(b, at);
-        const auto sp = take<Vec3>(b, at);
-        history.pairs.emplace(IdPair{a, c}, std::make_pair(st, sp));
-      } else {
-        throw std::runtime_error("a migration message is corrupt");
-      }
-    }
   }
-  build_solver(sorted_by_id(arrived), &history);
+  const auto in = exchange_bytes(out, parallel_.comm);
+  IdHistory history;
+  for (const auto& b : in) history.merge(unpack_history(b));  // in rank order: the first copy is kept
+  history.wall_impulse = std::move(impulse);
+  build_solver(sorted_by_id(arrived), &history, solver_->time(), solver_->steps());
+  count_particles();
+}
+
+void DistributedDem::count_particles() {
+  long long n = static_cast<long long>(owned_rows_.size());
+  MPI_Allreduce(MPI_IN_PLACE, &n, 1, MPI_LONG_LONG, MPI_SUM, parallel_.comm);
+  particles_ = static_cast<std::size_t>(n);
 }
 
 dem::ParticleState DistributedDem::gather(int root) const {
@@ -389,6 +372,82 @@ dem::ParticleState DistributedDem::gather(int root) const {
   std::vector<dem::ParticleState> parts;
   for (const auto& b : in) parts.push_back(unpack_particles(b, b.size() / per));
   return sorted_by_id(concatenate(parts));
+}
+
+GatheredParticles DistributedDem::gather_all(bool with_history) const {
+  IdHistory mine = with_history ? take_history(*solver_, owned_rows_) : IdHistory{};
+  std::vector<double> impulse(3 * mine.wall_impulse.size());
+  for (std::size_t w = 0; w < mine.wall_impulse.size(); ++w)
+    for (int d = 0; d < 3; ++d) impulse[3 * w + static_cast<std::size_t>(d)] = mine.wall_impulse[w][d];
+  MPI_Allreduce(MPI_IN_PLACE, impulse.data(), static_cast<int>(impulse.size()), MPI_DOUBLE, MPI_SUM,
+                parallel_.comm);
+  mine.wall_impulse.clear();
+  const std::vector<char> particles = pack_particles(solver_->state(), owned_rows_), history = pack_history(mine);
+  const auto got_particles = exchange_bytes(std::vector<std::vector<char>>(static_cast<std::size_t>(ranks_), particles),
+                                            parallel_.comm);
+  const auto got_history =
+      exchange_bytes(std::vector<std::vector<char>>(static_cast<std::size_t>(ranks_), history), parallel_.comm);
+  const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
+  std::vector<dem::ParticleState> parts;
+  for (const auto& b : got_particles) parts.push_back(unpack_particles(b, b.size() / per));
+  GatheredParticles g;
+  g.particles = sorted_by_id(concatenate(parts));
+  for (const auto& b : got_history) g.history.merge(unpack_history(b));
+  g.history.wall_impulse.resize(impulse.size() / 3);
+  for (std::size_t w = 0; w < g.history.wall_impulse.size(); ++w)
+    g.history.wall_impulse[w] = {impulse[3 * w], impulse[3 * w + 1], impulse[3 * w + 2]};
+  return g;
+}
+
+DistributedTotals DistributedDem::totals() const {
+  const dem::DemSolver& s = *solver_;
+  const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.state().velocity);
+  double speed2 = 0.0;
+  for (std::size_t i : owned_rows_) speed2 += norm2(v(i));
+  const Vec3 p = s.momentum(), w = s.wall_impulse();
+  double d[9] = {s.translational_energy(), s.rotational_energy(), p.x, p.y, p.z, w.x, w.y, w.z, speed2};
+  long long n[3] = {static_cast<long long>(owned_rows_.size()), counts_carried_ ? carried_contacts_ : s.contacts(),
+                    counts_carried_ ? carried_wall_contacts_ : s.wall_contacts()};
+  MPI_Allreduce(MPI_IN_PLACE, d, 9, MPI_DOUBLE, MPI_SUM, parallel_.comm);
+  MPI_Allreduce(MPI_IN_PLACE, n, 3, MPI_LONG_LONG, MPI_SUM, parallel_.comm);
+  DistributedTotals t;
+  t.particles = static_cast<std::size_t>(n[0]);
+  t.translational_energy = d[0];
+  t.rotational_energy = d[1];
+  t.momentum = {d[2], d[3], d[4]};
+  t.wall_impulse = {d[5], d[6], d[7]};
+  t.rms_speed = n[0] > 0 ? std::sqrt(d[8] / static_cast<double>(n[0])) : 0.0;
+  t.contacts = static_cast<long>(n[1]);
+  t.wall_contacts = static_cast<long>(n[2]);
+  return t;
+}
+
+contact::ContactCounters DistributedDem::counters() const {
+  static_assert(sizeof(contact::ContactCounters) % sizeof(long) == 0, "ContactCounters holds longs only");
+  contact::ContactCounters c = retired_counters_;
+  c += solver_->counters();
+  MPI_Allreduce(MPI_IN_PLACE, &c, static_cast<int>(sizeof c / sizeof(long)), MPI_LONG, MPI_SUM, parallel_.comm);
+  return c;
+}
+
+dem::DemTimers DistributedDem::dem_timers() const {
+  const dem::DemTimers& now = solver_->timers();
+  double t[4] = {retired_timers_.broad + now.broad, retired_timers_.narrow + now.narrow,
+                 retired_timers_.forces + now.forces, retired_timers_.integration + now.integration};
+  MPI_Allreduce(MPI_IN_PLACE, t, 4, MPI_DOUBLE, MPI_SUM, parallel_.comm);
+  return {t[0], t[1], t[2], t[3]};
+}
+
+long DistributedDem::rebuilds() const {
+  long n = retired_rebuilds_ + solver_->rebuilds();
+  MPI_Allreduce(MPI_IN_PLACE, &n, 1, MPI_LONG, MPI_SUM, parallel_.comm);
+  return n;
+}
+
+long DistributedDem::deleted() const {
+  long n = deleted_;
+  MPI_Allreduce(MPI_IN_PLACE, &n, 1, MPI_LONG, MPI_SUM, parallel_.comm);
+  return n;
 }
 
 Vec3 DistributedDem::momentum() const {

@@ -17,18 +17,6 @@ namespace sqdem::sim {
 
 namespace {
 
-// On several ranks the particles are replicated and only the gas is
-// distributed, so a particle scene without gas runs on one rank.
-void check_rank_count(const Params& root, const std::string& deck_file) {
-  int ranks = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  if (has_dem_scene(root) && ranks > 1 && !root.has("gas"))
-    throw std::runtime_error(deck_file + ": a particle scene without a gas section runs on one MPI rank (" +
-                             std::to_string(ranks) +
-                             " started): the particles are replicated on every rank, only the gas phase is "
-                             "distributed; run sqdem without mpirun");
-}
-
 namespace fs = std::filesystem;
 
 // A directory --restart may continue: one that a run wrote (its log and
@@ -43,15 +31,16 @@ void check_restart_directory(const std::string& out_dir) {
         " holds files but is not an sqdem run directory (no deck.resolved.yaml and log.txt)");
 }
 
-// The newest checkpoint that every rank can read (each its own slab); the
-// damaged ones passed over are described in `skipped`.
+// The newest checkpoint that every rank can read (with a gas, each rank its
+// own slab; without, every rank rank 0's file); the damaged ones passed
+// over are described in `skipped`.
 std::string newest_readable_checkpoint(const fs::path& out_dir, const fs::path& replica_dir, int rank,
-                                       int ranks, std::vector<std::string>& skipped) {
+                                       int ranks, bool own_slab, std::vector<std::string>& skipped) {
   // Every rank lists rank 0's folder (one file system), so all try the same names in the same order.
   const std::vector<fs::path> candidates = io::checkpoints_newest_first(out_dir);
   for (const fs::path& candidate : candidates) {
     const std::string name = candidate.filename().string();
-    const fs::path own = (rank == 0 ? out_dir : replica_dir) / "checkpoints" / name;
+    const fs::path own = (rank == 0 || !own_slab ? out_dir : replica_dir) / "checkpoints" / name;
     int readable = 1;
     std::string problem;
     try {
@@ -70,8 +59,7 @@ std::string newest_readable_checkpoint(const fs::path& out_dir, const fs::path& 
 
 }  // namespace
 
-void check_scene(const Params& root, const std::string& deck_file, Registry& registry) {
-  check_rank_count(root, deck_file);
+void check_scene(const Params& root, const std::string& /*deck_file*/, Registry& registry) {
   if (root.has("drag_study")) check_drag_study(root.section("drag_study"), registry);
   if (has_dem_scene(root)) prepare_dem_scene(root, registry);
 }
@@ -87,17 +75,17 @@ int run(const RunOptions& options, Registry& registry) {
   // Validation first: a bad deck throws here and no directory is touched.
   const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
   const Params& root = deck.root();
-  // On several MPI ranks the gas is distributed and the particles are
-  // replicated: every rank holds and advances all of them with the same
-  // arithmetic (see docs/coupling.md). Rank 0 writes the run directory; each
-  // other rank r writes its log and its part of the checkpoints (its gas
-  // slab) to <out>/.rank-r, where a restart on the same rank count finds them.
+  // On several MPI ranks the gas is distributed, and the particles are
+  // replicated while the bed fills and settles and distributed from the main
+  // phase on (docs/distributed-dem.md). Rank 0 writes the run directory; each
+  // other rank r writes its log and, with a gas, its part of the checkpoints
+  // (its gas slab) to <out>/.rank-r, where a restart on the same rank count
+  // finds them.
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   const std::filesystem::path replica_dir =
       std::filesystem::path(options.out_dir) / (".rank-" + std::to_string(rank));
-  check_rank_count(root, options.deck_file);
   if (root.has("drag_study")) check_drag_study(root.section("drag_study"), registry);
   // Scene construction checks what the schema cannot (regions, names) and
   // also fails before the output directory is created.
@@ -110,15 +98,16 @@ int run(const RunOptions& options, Registry& registry) {
     if (options.restart == "latest") {
       if (io::checkpoints_newest_first(options.out_dir).empty())
         throw std::runtime_error("--restart: no checkpoint in " + options.out_dir + "/checkpoints");
-      checkpoint = newest_readable_checkpoint(options.out_dir, replica_dir, rank, ranks, skipped);
+      checkpoint = newest_readable_checkpoint(options.out_dir, replica_dir, rank, ranks, root.has("gas"), skipped);
     } else {
       checkpoint = options.restart;
     }
   }
   std::shared_ptr<PreparedDemScene> dem_scene;
   if (has_dem_scene(root)) {
-    if (rank > 0 && !checkpoint.empty()) {
-      // The same checkpoint's slab of this rank.
+    if (rank > 0 && !checkpoint.empty() && root.has("gas")) {
+      // The same checkpoint's gas slab of this rank (without a gas, every
+      // rank reads rank 0's file: it restarts on any rank count).
       const std::filesystem::path own = std::filesystem::path(checkpoint).parent_path().parent_path() /
                                         replica_dir.filename() / "checkpoints" /
                                         std::filesystem::path(checkpoint).filename();

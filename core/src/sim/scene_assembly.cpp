@@ -20,6 +20,7 @@
 #include "sqdem/gas/gas_schema.hpp"
 #include "sqdem/io/memory_budget.hpp"
 #include "sqdem/io/run_directory.hpp"
+#include "sqdem/parallel/id_history.hpp"
 
 namespace sqdem::sim {
 
@@ -339,10 +340,18 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
     for (std::size_t i = 0; i < ids.extent(0); ++i)
       scene.next_id = std::max<std::int64_t>(scene.next_id, ids(i) + 1);
     auto law = registry.create<ContactLaw>("contact", root.section("contact"));
-    scene.solver = std::make_unique<dem::DemSolver>(saved, shapes, materials, std::move(law), walls, options);
+    scene.solver = std::make_unique<dem::DemSolver>(saved, shapes, materials, std::move(law), walls, options,
+                                                    from->time, from->step);
+    // A checkpoint of a distributed run keeps the history by particle id
+    // (restarts on any rank count); one of a single solver, by its rows.
+    if (parallel::has_id_history(*from)) {
+      parallel::check_history_layout(*from, *scene.solver);
+      parallel::apply_history(*scene.solver, parallel::history_from_arrays(*from));
+    } else {
+      scene.solver->restore_history(*from);
+    }
     Kokkos::deep_copy(scene.solver->state().force, force);
     Kokkos::deep_copy(scene.solver->state().torque, torque);
-    scene.solver->restore_history(*from);
     scene.solver->set_clock(from->time, from->step);
     if (restart) {
       std::istringstream rng(restart->rng_state);
@@ -442,10 +451,11 @@ namespace {
 // The first key path where two resolved decks differ, with both values, or
 // "" when they agree. Keys that do not change the physics of a continued
 // run are left out: the case name and description, output intervals,
-// observers, dem.end_time (a run may be extended) and the blow-up guard.
+// observers, dem.end_time (a run may be extended), the blow-up guard and
+// dem.parallel (how the particles are shared over ranks).
 std::string first_difference(const YAML::Node& a, const YAML::Node& b, const std::string& path) {
-  static const std::set<std::string> ignored = {"name",       "description",  "output",   "observers",
-                                                "drag_study", "dem.end_time", "dem.guard"};
+  static const std::set<std::string> ignored = {"name",         "description", "output",      "observers",
+                                                "drag_study",   "dem.end_time", "dem.guard", "dem.parallel"};
   if (ignored.count(path)) return "";
   auto shown = [](const YAML::Node& n) {
     if (!n.IsDefined() || n.IsNull()) return std::string("(absent)");

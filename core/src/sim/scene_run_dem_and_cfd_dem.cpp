@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "scene.hpp"
+#include "scene_particles.hpp"
 #include "sqdem/dem/integrator.hpp"
 #include "sqdem/gas/gas_output.hpp"
 #include "sqdem/io/checkpoint.hpp"
@@ -29,16 +30,6 @@
 namespace sqdem::sim {
 
 namespace {
-
-double rms_speed(const dem::DemSolver& solver) {
-  const auto v = solver.state().velocity;
-  const std::size_t n = v.extent(0);
-  if (n == 0) return 0.0;
-  double sum = 0.0;
-  Kokkos::parallel_reduce(
-      "sqdem::sim::rms_speed", n, KOKKOS_LAMBDA(const int i, double& s) { s += norm2(v(i)); }, sum);
-  return std::sqrt(sum / static_cast<double>(n));
-}
 
 // Replicated particles (several MPI ranks): every rank must hold the same
 // state bit for bit. A hash of the raw bits of positions and velocities,
@@ -253,11 +244,14 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const auto wall_start = Clock::now();
   Scene& scene = prepared.scene;
   auto& observers = prepared.observers;
-  dem::DemSolver& solver = *scene.solver;
+  SceneParticles particles(scene.solver);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   const Params dem_p = root.section("dem"), out_p = root.section("output");
-  const double dt = solver.dt();
+  const double dt = particles.dt();
   auto& log = run.log();
-  log.line("DEM: " + std::to_string(solver.state().size()) + " particles placed, dt = " +
+  log.line("DEM: " + std::to_string(particles.count()) + " particles placed, dt = " +
            io::CsvWriter::number(dt) + " s = " + fixed(dt / scene.rayleigh_time, 3) +
            " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)");
   if (dem_p.real("dt") > 0.5 * scene.rayleigh_time)
@@ -277,7 +271,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const double end_time = dem_p.real("end_time");
   const long main_steps = static_cast<long>(std::ceil(end_time / main_dt - 1e-9));
   if (main_schedule && static_cast<long>(main_schedule->as_doubles().at(1)) >= main_steps)
-    throw RunComplete("the checkpoint at step " + std::to_string(solver.steps()) +
+    throw RunComplete("the checkpoint at step " + std::to_string(particles.steps()) +
                       " is the end of the main phase (" + dem_p.where("end_time") + " = " +
                       io::CsvWriter::number(end_time) +
                       " s): nothing to continue; the run's results are left as they are");
@@ -285,19 +279,19 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
                         {"time", "phase", "particles", "kinetic_translational", "kinetic_rotational",
                          "contacts", "wall_contacts", "rms_speed", "momentum_z", "wall_impulse_z"},
                         {"s", "-", "-", "J", "J", "-", "-", "m/s", "kg m/s", "N s"}, restarting,
-                        restarting ? solver.time() + 0.5 * dt : std::numeric_limits<double>::infinity());
+                        restarting ? particles.time() + 0.5 * dt : std::numeric_limits<double>::infinity());
   const double monitor_interval = out_p.real("monitor_interval");
   const double progress_interval = out_p.real("progress_interval");
   double next_monitor = 0.0;
   auto last_progress = Clock::now();
   long particle_steps = 0;
   auto write_monitor = [&](const char* phase) {
-    check_replicas(solver, solver.time());
-    monitor.row({io::CsvWriter::number(solver.time()), phase, std::to_string(solver.state().size()),
-                 io::CsvWriter::number(solver.translational_energy()),
-                 io::CsvWriter::number(solver.rotational_energy()), std::to_string(solver.contacts()),
-                 std::to_string(solver.wall_contacts()), io::CsvWriter::number(rms_speed(solver)),
-                 io::CsvWriter::number(solver.momentum().z), io::CsvWriter::number(solver.wall_impulse().z)});
+    if (!particles.distributed()) check_replicas(particles.local(), particles.time());
+    const parallel::DistributedTotals t = particles.totals();
+    monitor.row({io::CsvWriter::number(particles.time()), phase, std::to_string(t.particles),
+                 io::CsvWriter::number(t.translational_energy), io::CsvWriter::number(t.rotational_energy),
+                 std::to_string(t.contacts), std::to_string(t.wall_contacts), io::CsvWriter::number(t.rms_speed),
+                 io::CsvWriter::number(t.momentum.z), io::CsvWriter::number(t.wall_impulse.z)});
   };
 
   // Checkpoints: the state at the top of a loop iteration of its phase, with
@@ -310,18 +304,16 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   std::unique_ptr<coupling::CfdDemCoupler> coupler;
   auto checkpoint_to = [&](const std::filesystem::path& path, io::ExtraArray schedule) {
     io::CheckpointData c;
-    c.particles = solver.state();
-    c.time = solver.time();
-    c.step = solver.steps();
+    particles.fill_checkpoint(c);
     std::ostringstream rng;
     rng << scene.rng;
     c.rng_state = rng.str();
     c.deck = deck_text;
-    c.extras = solver.history();
     c.extras.push_back(std::move(schedule));
     if (coupler)
       for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
-    io::write_checkpoint(path, c);
+    // Without a gas every rank's checkpoint would be the same file: rank 0 writes it.
+    if (scene.gas || rank == 0) io::write_checkpoint(path, c);
     return path;
   };
 
@@ -345,9 +337,12 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     else
       cause = "not the DEM step (" + cause + "); check the velocities, walls and materials of the deck";
     std::string saved;
-    try {
-      const auto path = run.path() / "checkpoints" / ("blown_up_" + std::to_string(solver.steps()) + ".h5");
-      checkpoint_to(path, io::ExtraArray::doubles("blown_up", {1}, {solver.time()}));
+    if (particles.distributed()) {
+      // Writing it needs every rank, and the others are not here.
+      saved = "; on several ranks its state is not saved";
+    } else try {
+      const auto path = run.path() / "checkpoints" / ("blown_up_" + std::to_string(particles.steps()) + ".h5");
+      checkpoint_to(path, io::ExtraArray::doubles("blown_up", {1}, {particles.time()}));
       saved = "; its state is in " + path.string();
     } catch (const std::exception& e) {
       saved = "; its state could not be saved: " + std::string(e.what());
@@ -364,7 +359,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const char* signal_env = std::getenv("SQDEM_TEST_SIGNAL_AT_STEP");
   long signal_at_step = signal_env ? std::atol(signal_env) : -1;
   auto guarded = [&](auto&& step, const char* phase) {
-    if (signal_at_step >= 0 && solver.steps() >= signal_at_step) {
+    if (signal_at_step >= 0 && particles.steps() >= signal_at_step) {
       signal_at_step = -1;
       std::raise(SIGINT);
     }
@@ -373,21 +368,21 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     } catch (const dem::BlowUpError& e) {
       blew_up(e.what(), phase, e.step());
     } catch (const dem::IntegratorError& e) {
-      blew_up(e.what(), phase, solver.steps() + 1);
+      blew_up(e.what(), phase, particles.steps() + 1);
     }
     steps_since_check +=
         scene.gas && std::string(phase) == "main" ? scene.coupling.dem_steps_per_gas_step : 1;
     if (steps_since_check >= guard.check_every) {
       steps_since_check = 0;
-      if (auto found = check_blow_up(solver, guard))
-        blew_up(found->what + " at t = " + io::CsvWriter::number(solver.time()) + " s", phase,
-                solver.steps());
+      if (auto found = check_blow_up(particles.local(), guard))
+        blew_up(found->what + " at t = " + io::CsvWriter::number(particles.time()) + " s", phase,
+                particles.steps());
     }
   };
   auto advance = [&](const char* phase) {
-    guarded([&] { solver.step(); }, phase);
-    particle_steps += static_cast<long>(solver.state().size());
-    if (solver.time() >= next_monitor) {
+    guarded([&] { particles.step(); }, phase);
+    particle_steps += static_cast<long>(particles.count());
+    if (particles.time() >= next_monitor) {
       write_monitor(phase);
       next_monitor += monitor_interval;
     }
@@ -411,15 +406,15 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       scene.pours[k].remaining = static_cast<std::size_t>(v[3 + 2 * k]);
       scene.pours[k].next = v[4 + 2 * k];
     }
-    log.line("restarted in the fill/settle phase from the checkpoint at t = " + fixed(solver.time(), 6) +
-             " s, step " + std::to_string(solver.steps()));
+    log.line("restarted in the fill/settle phase from the checkpoint at t = " + fixed(particles.time(), 6) +
+             " s, step " + std::to_string(particles.steps()));
   }
   for (const auto& p : scene.pours) pending += p.remaining;
   if (prepared.initial) {
-    settle_time = solver.time();
+    settle_time = particles.time();
     log.line("settled bed from " + dem_p.string("initial_state") + ": " +
-             std::to_string(solver.state().size()) + " particles at t = " + fixed(settle_time, 4) +
-             " s, rms speed " + io::CsvWriter::number(rms_speed(solver)) + " m/s");
+             std::to_string(particles.count()) + " particles at t = " + fixed(settle_time, 4) +
+             " s, rms speed " + io::CsvWriter::number(particles.totals().rms_speed) + " m/s");
   } else if (fill_schedule || (!restarting && (pending > 0 || settle.boolean("enabled")))) {
     const double max_time = settle.real("max_time");
     while (true) {
@@ -427,28 +422,28 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
         std::vector<double> v{next_monitor, next_check, settle_start};
         for (const auto& p : scene.pours) v.insert(v.end(), {static_cast<double>(p.remaining), p.next});
         const std::size_t size = v.size();
-        const auto path = checkpoint_to(io::checkpoint_path(run.path(), solver.steps()),
+        const auto path = checkpoint_to(io::checkpoint_path(run.path(), particles.steps()),
                                         io::ExtraArray::doubles("fill_schedule", {size}, std::move(v)));
         interrupted(log, run, path);
       }
       advance("fill");
       if (pending > 0) {
         pending = pour_due(scene);
-        if (pending == 0) settle_start = solver.time();
+        if (pending == 0) settle_start = particles.time();
       } else if (!std::isfinite(settle_start)) {
-        settle_start = solver.time();
+        settle_start = particles.time();
       }
-      const double t = solver.time();
+      const double t = particles.time();
       if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
         last_progress = Clock::now();
-        log.line("fill/settle: t = " + fixed(t, 4) + " s, " + std::to_string(solver.state().size()) +
+        log.line("fill/settle: t = " + fixed(t, 4) + " s, " + std::to_string(particles.count()) +
                  " particles (" + std::to_string(pending) + " to pour), rms speed " +
-                 fixed(rms_speed(solver), 5) + " m/s");
+                 fixed(particles.totals().rms_speed, 5) + " m/s");
       }
       if (pending > 0 || t < next_check) continue;
       next_check = t + settle.real("check_interval");
       if (!settle.boolean("enabled")) break;
-      const double v = rms_speed(solver);
+      const double v = particles.totals().rms_speed;
       if (v < settle.real("speed_threshold")) break;
       if (t - settle_start > max_time) {
         log.line("WARNING: " + settle.where("max_time") + ": not settled after " + fixed(max_time, 3) +
@@ -456,9 +451,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
         break;
       }
     }
-    settle_time = solver.time();
+    settle_time = particles.time();
     log.line("settled at t = " + fixed(settle_time, 4) + " s, rms speed " +
-             io::CsvWriter::number(rms_speed(solver)) + " m/s");
+             io::CsvWriter::number(particles.totals().rms_speed) + " m/s");
   }
 
   // Main phase: orifices open at their times; observers sample.
@@ -468,27 +463,44 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     return a->as_doubles().at(k);
   };
   const bool main_restart = main_schedule != nullptr;
-  const double t0 = main_restart ? restored("main_schedule", 0) : solver.time();
+  const double t0 = main_restart ? restored("main_schedule", 0) : particles.time();
   const long first_step = main_restart ? static_cast<long>(restored("main_schedule", 1)) : 0;
   if (main_restart) {
     next_monitor = restored("main_schedule", 2);
-    log.line("restarted from the checkpoint at t = " + fixed(solver.time(), 6) + " s, step " +
-             std::to_string(solver.steps()));
+    log.line("restarted from the checkpoint at t = " + fixed(particles.time(), 6) + " s, step " +
+             std::to_string(particles.steps()));
     // Earlier observer output is kept beside the new one, never overwritten,
     // up to the checkpoint's time (its first column is main-phase time).
     for (auto& o : observers) {
       const auto csv = run.monitor_path(o->name());
       if (std::filesystem::exists(csv))
-        keep_rows_until(csv, run.monitor_path(o->name() + ".before-step-" + std::to_string(solver.steps())),
-                        solver.time() - t0 + 0.5 * dt);
+        keep_rows_until(csv, run.monitor_path(o->name() + ".before-step-" + std::to_string(particles.steps())),
+                        particles.time() - t0 + 0.5 * dt);
     }
   }
-  for (const auto& [wall, open_at] : scene.orifices) solver.walls()[wall].orifice_open_time = t0 + open_at;
+  for (const auto& [wall, open_at] : scene.orifices)
+    particles.local().walls()[wall].orifice_open_time = t0 + open_at;
+  // On several ranks each takes its share of the particles from here on.
+  if (ranks > 1) {
+    const Params par = dem_p.section("parallel");
+    parallel::DistributedDemOptions o;
+    double bounding = 0.0;
+    for (const auto& p : particles.shapes().properties) bounding = std::max(bounding, 2.0 * p.bounding_radius);
+    o.margin = par.real("margin") > 0.0 ? par.real("margin") : 0.25 * bounding;
+    o.imbalance_threshold = par.real("imbalance_threshold");
+    if (main_restart) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
+    particles.distribute(o);
+    const parallel::DistributedDem& d = *particles.distributed_dem();
+    log.line("main phase on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
+             " particles and holds " + std::to_string(d.ghosts()) + " ghost copies (ghost range " +
+             io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(o.margin) +
+             " m)");
+  }
   for (auto& o : observers) o->start(run);
   if (main_restart) {
     std::string resumed, restarted;
     for (auto& o : observers)
-      (o->resume(earlier_monitors(run, o->name(), solver.steps())) ? resumed : restarted) += " " + o->name();
+      (o->resume(earlier_monitors(run, o->name(), particles.steps())) ? resumed : restarted) += " " + o->name();
     if (!resumed.empty()) log.line("observers continuing from their earlier rows:" + resumed);
     if (!restarted.empty()) log.line("observers starting again from the restart:" + restarted);
   }
@@ -504,7 +516,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       scene.gas->restore_state(*prepared.restart);
     else
       scene.gas->set_time(0.0);
-    coupler = std::make_unique<coupling::CfdDemCoupler>(*scene.gas, solver, scene.drag, scene.coupling);
+    coupler = particles.make_coupler(*scene.gas, scene.drag, scene.coupling);
     if (!main_restart) coupler->initialise();
     const auto& g = scene.gas->grid();
     log.line("CFD-DEM: grid " + std::to_string(g.nx()) + " x " + std::to_string(g.ny()) + " x " +
@@ -540,16 +552,14 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   std::vector<double> next_sample(observers.size(), 0.0);
   if (main_restart)
     for (std::size_t k = 0; k < observers.size(); ++k)
-      while (next_sample[k] <= solver.time() - t0 + 1e-12 * dt && observers[k]->interval() > 0.0)
+      while (next_sample[k] <= particles.time() - t0 + 1e-12 * dt && observers[k]->interval() > 0.0)
         next_sample[k] += observers[k]->interval();
   // Snapshots carry main-phase time, the clock observers see, so that
   // `sqdem analyze` on them reproduces the in-run observers.
   const double snapshot_interval = out_p.real("snapshot_interval");
   std::unique_ptr<io::SnapshotWriter> snapshots;
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   if (snapshot_interval > 0.0 && rank == 0)  // replicas: rank 0 writes the particles
-    snapshots = std::make_unique<io::SnapshotWriter>(run.path(), solver.shapes().shapes);
+    snapshots = std::make_unique<io::SnapshotWriter>(run.path(), particles.shapes().shapes);
   double next_snapshot = main_restart ? restored("main_schedule", 3) : 0.0;
   const double checkpoint_interval = out_p.real("checkpoint_interval");
   double next_checkpoint = checkpoint_interval;
@@ -557,23 +567,27 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   // The gas state in it includes how the pressure solver reuses its
   // multigrid hierarchy, so writing one changes nothing in the run.
   auto write_checkpoint = [&](long main_step) {
-    return checkpoint_to(io::checkpoint_path(run.path(), solver.steps()),
+    return checkpoint_to(io::checkpoint_path(run.path(), particles.steps()),
                          io::ExtraArray::doubles("main_schedule", {5},
                                                  {t0, static_cast<double>(main_step), next_monitor,
                                                   next_snapshot, next_checkpoint}));
   };
   auto sample_due = [&]() {
-    if (snapshot_interval > 0.0 && solver.time() - t0 >= next_snapshot - 1e-12 * dt) {
-      if (snapshots) snapshots->write(solver.state(), solver.time() - t0, solver.steps());
-      if (fields) fields->write(*scene.gas, solver.steps());  // collective: rank 0 writes
-      next_snapshot += snapshot_interval;
-    }
+    const bool snapshot_due = snapshot_interval > 0.0 && particles.time() - t0 >= next_snapshot - 1e-12 * dt;
     bool any = false;
     for (std::size_t k = 0; k < observers.size(); ++k)
-      any = any || solver.time() - t0 >= next_sample[k] - 1e-12 * dt;
+      any = any || particles.time() - t0 >= next_sample[k] - 1e-12 * dt;
+    if (!snapshot_due && !any) return;
+    const dem::ParticleState all = particles.all_particles();  // collective once distributed
+    if (snapshot_due) {
+      if (snapshots) snapshots->write(all, particles.time() - t0, particles.steps());
+      if (fields) fields->write(*scene.gas, particles.steps());  // collective: rank 0 writes
+      next_snapshot += snapshot_interval;
+    }
     if (!any) return;
-    ParticleFrameData data = solver.frame();
-    data.time = solver.time() - t0;
+    ParticleFrameData data = dem::particle_frame(all, particles.shapes(), particles.local().options().box,
+                                                 particles.time(), particles.steps());
+    data.time = particles.time() - t0;
     ParticleFrame frame = data.frame();
     GasFrame gas_frame;
     if (coupler) {
@@ -596,9 +610,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     coupling::CouplingStepStats st;
     guarded([&] { st = coupler->step(); }, "main");
     max_drag_number = std::max(max_drag_number, st.max_drag_number);
-    particle_steps += static_cast<long>(st.dem_steps) * static_cast<long>(solver.state().size());
+    particle_steps += static_cast<long>(st.dem_steps) * static_cast<long>(particles.count());
     totals.add(st);
-    if (solver.time() >= next_monitor) {
+    if (particles.time() >= next_monitor) {
       write_monitor("main");
       next_monitor += monitor_interval;
       const Vec3 u_in = coupler->inlet_superficial_velocity();
@@ -637,7 +651,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     else
       advance("main");
     sample_due();
-    if (checkpoint_interval > 0.0 && solver.time() - t0 >= next_checkpoint - 1e-12 * dt) {
+    if (checkpoint_interval > 0.0 && particles.time() - t0 >= next_checkpoint - 1e-12 * dt) {
       next_checkpoint += checkpoint_interval;
       log.line("checkpoint " + write_checkpoint(s + 1).string());
     }
@@ -649,9 +663,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       const double done = static_cast<double>(s + 1) / static_cast<double>(main_steps);
       const double elapsed = std::chrono::duration<double>(Clock::now() - main_start).count();
       const double rate = static_cast<double>(s + 1 - first_step) / elapsed;
-      log.line("main: t = " + fixed(solver.time() - t0, 4) + " / " + fixed(end_time, 4) + " s (" +
+      log.line("main: t = " + fixed(particles.time() - t0, 4) + " / " + fixed(end_time, 4) + " s (" +
                fixed(100.0 * done, 1) + "%), " + fixed(rate, 1) + " steps/s, " +
-               std::to_string(solver.state().size()) + " particles, about " +
+               std::to_string(particles.count()) + " particles, about " +
                fixed(static_cast<double>(main_steps - s - 1) / rate, 0) + " s left");
     }
   }
@@ -661,17 +675,17 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const double main_particle_steps =
       static_cast<double>(main_steps - first_step) *
       static_cast<double>(coupler ? scene.coupling.dem_steps_per_gas_step : 1) *
-      static_cast<double>(solver.state().size());
+      static_cast<double>(particles.count());
 
   YAML::Node summary(YAML::NodeType::Map);
   const double wall_time = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  summary["particles_final"] = static_cast<long>(solver.state().size());
-  summary["particles_deleted"] = solver.deleted();
-  summary["steps"] = solver.steps();
+  summary["particles_final"] = static_cast<long>(particles.count());
+  summary["particles_deleted"] = particles.deleted();
+  summary["steps"] = particles.steps();
   summary["dt_s"] = dt;
   summary["rayleigh_time_s"] = scene.rayleigh_time;
   summary["settle_time_s"] = settle_time;
-  summary["main_phase_s"] = solver.time() - t0;
+  summary["main_phase_s"] = particles.time() - t0;
   summary["particle_steps"] = particle_steps;
   summary["particle_steps_per_s"] = wall_time > 0.0 ? static_cast<double>(particle_steps) / wall_time : 0.0;
   // The main phase alone (what bench/dem compares): no insertion or settling.
@@ -679,8 +693,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   summary["main_particle_steps_per_s"] = main_wall > 0.0 ? main_particle_steps / main_wall : 0.0;
   summary["snapshots"] = snapshots ? static_cast<long>(snapshots->snapshots().size()) : 0L;
   // The final state's deepest contact (what the guard checks; bench/stability reads it).
-  summary["max_overlap_fraction"] = solver.max_overlap().fraction;
-  const auto& c = solver.counters();
+  summary["max_overlap_fraction"] = particles.max_overlap_fraction();
+  const contact::ContactCounters c = particles.counters();
   YAML::Node contact;
   contact["narrow_phase_pairs"] = c.pairs;
   contact["obb_rejects"] = c.obb_rejects;
@@ -692,25 +706,46 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   contact["carried_gaps"] = c.carried_gaps;
   contact["fallbacks"] = c.fallbacks;
   contact["failures"] = c.failures;
-  contact["neighbour_rebuilds"] = solver.rebuilds();
-  contact["trimmed_rebuilds"] = solver.trimmed_rebuilds();
-  contact["trimmed_pairs"] = solver.trimmed_pairs();
-  contact["mover_resets"] = solver.mover_resets();
-  contact["spatial_sorts"] = solver.spatial_sorts();
+  contact["neighbour_rebuilds"] = particles.rebuilds();
+  // On several ranks: of this rank's present solver only.
+  const dem::DemSolver& local = particles.local();
+  contact["trimmed_rebuilds"] = local.trimmed_rebuilds();
+  contact["trimmed_pairs"] = local.trimmed_pairs();
+  contact["mover_resets"] = local.mover_resets();
+  contact["spatial_sorts"] = local.spatial_sorts();
   summary["contact"] = contact;
-  const auto& tm = solver.timers();
+  const dem::DemTimers tm = particles.timers();
   YAML::Node timers;
   timers["broad_phase_s"] = tm.broad;
   timers["narrow_phase_s"] = tm.narrow;
   timers["forces_s"] = tm.forces;
   timers["integration_s"] = tm.integration;
   summary["timers"] = timers;
+  if (const parallel::DistributedDem* d = particles.distributed_dem()) {
+    // This rank's share and costs (rank 0's in the summary; each rank's log has its own).
+    YAML::Node n;
+    n["ranks"] = ranks;
+    n["owned"] = d->owned();
+    n["ghosts"] = d->ghosts();
+    n["ghost_range_m"] = d->ghost_range();
+    n["migrations"] = d->migrations();
+    n["repartitions"] = d->repartitions();
+    n["dem_step_s"] = d->timers().dem;
+    n["ghost_refresh_s"] = d->timers().ghosts;
+    n["migration_s"] = d->timers().migration;
+    n["bytes_sent"] = d->timers().bytes_sent;
+    summary["distributed"] = n;
+    log.line("distributed: " + std::to_string(d->migrations()) + " migrations (" +
+             fixed(d->timers().migration, 2) + " s), ghost refresh " + fixed(d->timers().ghosts, 2) +
+             " s, local DEM steps " + fixed(d->timers().dem, 2) + " s, " +
+             fixed(d->timers().bytes_sent / 1e6, 1) + " MB sent");
+  }
   if (coupler) {
     summary["coupling"] = totals.summary(*coupler, *scene.gas);
     log.line(CouplingTotals::gas_step_line(*scene.gas));
   }
   for (auto& o : observers) summary["observers"][o->name()] = o->finish();
-  log.line("DEM done: " + std::to_string(solver.steps()) + " steps, " +
+  log.line("DEM done: " + std::to_string(particles.steps()) + " steps, " +
            fixed(summary["particle_steps_per_s"].as<double>(), 0) + " particle-steps/s, " +
            std::to_string(c.fallbacks) + " narrow-phase fallbacks, " + std::to_string(c.failures) +
            " failures");

@@ -87,6 +87,21 @@ Schema domain_schema() {
   return s;
 }
 
+Schema parallel_schema() {
+  Schema s("parallel",
+           "the particles on several MPI ranks (docs/distributed-dem.md): from the main phase on, each rank "
+           "owns the particles of its sub-domain and holds ghost copies of their neighbours");
+  s.real("margin", 0.0, "m",
+         "extra ghost range; particles migrate to new owners when one has moved half of it (0 = a quarter of "
+         "the largest bounding diameter)")
+      .at_least(0.0);
+  s.real("imbalance_threshold", 1.25, "-",
+         "at a migration, the sub-domains are redrawn when the most particles a rank owns exceed this times "
+         "the mean")
+      .greater_than(1.0);
+  return s;
+}
+
 Schema settle_schema() {
   Schema s("settle", "after insertion, run until the bed is at rest before the main phase starts");
   s.boolean("enabled", true, "settle before the main phase");
@@ -122,6 +137,7 @@ Schema dem_schema() {
            "the same shapes and materials; the gas starts afresh")
       .required = false;
   s.section("guard", blow_up_guard_schema(), "the blow-up guard (on by default)").default_value = "{}";
+  s.section("parallel", parallel_schema(), "the particles on several MPI ranks").default_value = "{}";
   return s;
 }
 

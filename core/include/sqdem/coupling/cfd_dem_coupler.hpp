@@ -23,10 +23,15 @@
 //     while dt_g K_i / m_i < 2 and accurate while it is small (reported as
 //     max_drag_number; particle relaxation times m/K are ~0.1 s here).
 //
-// Multi-rank: the gas is distributed (k-slabs); the particle side is
-// replicated on every rank (same state, same arithmetic), and the cell
-// fields it needs are gathered to every rank.
+// Multi-rank: the gas is distributed (k-slabs) and its cell fields are
+// gathered to every rank. The particles are either replicated on every rank
+// (same state, same arithmetic) or distributed (parallel/distributed_dem.hpp):
+// then each rank maps its own particles, not its ghost copies, and the
+// particle-to-cell sums (solid volume, drag sources) are summed over ranks.
+#include <mpi.h>
+
 #include <array>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -70,11 +75,23 @@ struct CouplingTimers {
   double dpvm = 0.0, interpolation = 0.0, drag = 0.0;
 };
 
+// Where the coupler finds the particles of a distributed run: this rank's
+// solver (replaced at migrations, so asked for each time), one collective
+// DEM step, which rows this rank owns, and the communicator of the sums.
+struct DistributedParticles {
+  std::function<dem::DemSolver&()> solver;
+  std::function<void()> step;
+  std::function<Kokkos::View<const bool*>()> owned;
+  MPI_Comm comm = MPI_COMM_WORLD;
+};
+
 class CfdDemCoupler {
  public:
   // The gas solver's dt must equal dem_steps_per_gas_step x the DEM dt (the
   // scene builds it so); throws std::invalid_argument otherwise.
   CfdDemCoupler(gas::GasSolver& gas, dem::DemSolver& dem, std::shared_ptr<const DragLaw> drag,
+                const CouplingOptions& options);
+  CfdDemCoupler(gas::GasSolver& gas, DistributedParticles particles, std::shared_ptr<const DragLaw> drag,
                 const CouplingOptions& options);
   ~CfdDemCoupler();
 
@@ -107,8 +124,14 @@ class CfdDemCoupler {
   void resize(std::size_t n);
   void fetch_cell_velocity();
 
+  dem::DemSolver& dem() const { return particles_.solver(); }
+  // Sums this rank's part of per-cell (or scalar) particle sums over the particle ranks.
+  template <class View>
+  void sum_over_particle_ranks(const View& per_cell) const;
+
   gas::GasSolver& gas_;
-  dem::DemSolver& dem_;
+  DistributedParticles particles_;
+  bool distributed_ = false;
   std::shared_ptr<const DragLaw> drag_;
   CouplingOptions options_;
   GridGeometry geometry_;

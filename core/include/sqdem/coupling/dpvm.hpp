@@ -79,7 +79,10 @@ class DpvmMap {
   DpvmMap(const GridGeometry& grid, const dem::ShapeTable& shapes, std::array<int, 3> sub_boxes);
 
   // Sorts every particle's points into cells (call after particles moved).
-  void update(const dem::ParticleState& state);
+  // With `mapped` (one flag per particle; empty: all), only those particles
+  // are: the others have no cells (they spread nothing, gather zero). A rank
+  // of a distributed run maps its own particles, not its ghost copies.
+  void update(const dem::ParticleState& state, Kokkos::View<const bool*> mapped = {});
 
   // Per cell: sum_i w_ij V_p,i [m^3] (eq. 18 before dividing by V_cell).
   void solid_volume(Kokkos::View<double*> per_cell) const;

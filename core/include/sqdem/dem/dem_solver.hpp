@@ -65,10 +65,18 @@ class BlowUpError : public std::runtime_error {
   long step_;
 };
 
+// Host copy of particles for observers and output (DemSolver::frame() of
+// its own; a distributed run's gathered particles).
+ParticleFrameData particle_frame(const ParticleState& state, const ShapeTable& shapes, const Box& box,
+                                 double time, long step);
+
 class DemSolver {
  public:
+  // The clock starts at `time`, `steps` (a restart's or a migration's): the
+  // forces computed here see the walls as they are then (an orifice open).
   DemSolver(ParticleState state, ShapeTable shapes, std::vector<ContactMaterial> materials,
-            std::shared_ptr<ContactLaw> law, std::vector<Wall> walls, const DemOptions& options);
+            std::shared_ptr<ContactLaw> law, std::vector<Wall> walls, const DemOptions& options,
+            double time = 0.0, long steps = 0);
   ~DemSolver();
 
   void step();
@@ -80,14 +88,18 @@ class DemSolver {
   const ParticleState& state() const { return state_; }
   const ShapeTable& shapes() const { return shapes_; }
   std::vector<Wall>& walls() { return walls_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const std::vector<ContactMaterial>& materials() const { return materials_; }
+  const std::shared_ptr<ContactLaw>& law() const { return law_; }
   // Added to the contact forces every step until changed (drag, pressure gradient) [N].
   Kokkos::View<Vec3*> external_force() const { return external_force_; }
 
   // Kinetic energies [J]: translational and rotational.
   double translational_energy() const;
   double rotational_energy() const;
-  long contacts() const { return last_contacts_; }
-  long wall_contacts() const { return last_wall_contacts_; }
+  // Contacts of the last force computation: particle pairs and particle-wall.
+  long contacts() const;
+  long wall_contacts() const;
   const contact::ContactCounters& counters() const { return counters_; }
   long rebuilds() const { return rebuilds_; }
   // Rebuilds whose list was trimmed by shape, and the candidates it dropped
@@ -109,6 +121,12 @@ class DemSolver {
   Vec3 wall_impulse() const;
   // Total linear momentum of the particles [kg m/s].
   Vec3 momentum() const;
+  // The rows whose particle counts in the totals above (energies, momentum,
+  // contacts: a pair by its lower row; wall contacts and the wall impulse
+  // from now on): a rank's own particles, not its ghost copies of another
+  // rank's (parallel/distributed_dem.hpp). One flag per row, kept through
+  // deletions; an empty view (the default) counts every row.
+  void set_counted(Kokkos::View<const bool*> counted);
   long deleted() const { return deleted_; }
   // The largest overlap of the current contacts as a fraction of the
   // smaller volume-equivalent diameter, with the particles' ids (id_b = -1
@@ -153,6 +171,7 @@ class DemSolver {
   bool spatial_sort_due() const;
   std::vector<std::size_t> cell_order() const;  // new -> old index along a Morton curve of cells
   void reorder_particles(const std::vector<std::size_t>& source);
+  std::pair<long, long> counted_contacts() const;  // pairs, wall slots (set_counted)
   ParticleState state_;
   ShapeTable shapes_;
   std::vector<ContactMaterial> materials_;
@@ -160,6 +179,7 @@ class DemSolver {
   std::vector<Wall> walls_;
   DemOptions options_;
   Kokkos::View<Vec3*> external_force_;
+  Kokkos::View<bool*> counted_;  // empty: every row counts (set_counted)
   std::unique_ptr<Impl> impl_;
   double time_ = 0.0;
   long steps_ = 0;

@@ -10,19 +10,22 @@
 // overwrite the ghosts (forward communication). When any particle has moved
 // more than margin / 2 since the last migration, particles migrate to their
 // new owners with their whole state and every contact-history entry (keyed
-// by the id pair) and the ghost sets are rebuilt.
+// by the id pair, id_history.hpp) and the ghost sets are rebuilt.
 //
 // Local particles are kept in id order and the solver never renumbers them
 // (sort_every_rebuilds = 0), so the roles of a pair (A = the smaller id) are
 // the same on every rank count and a migrated warm start is used as it was.
-// Not yet: deletion below a height, insertion after the start, restart from
-// a checkpoint, coupling to the gas (see the design note).
+// Particles below DemOptions::delete_below_z are deleted on every rank that
+// holds them (the same bits decide), then the particles migrate. Not yet:
+// insertion after the start (a scene fills and settles on one solver per
+// rank, then hands it over: adopt()).
 #include <mpi.h>
 
 #include <memory>
 #include <vector>
 
 #include "sqdem/dem/dem_solver.hpp"
+#include "sqdem/parallel/id_history.hpp"
 #include "sqdem/parallel/particle_partition.hpp"
 
 namespace sqdem::parallel {
@@ -32,8 +35,11 @@ struct DistributedDemOptions {
   double margin = 0.0;
   // Repartition at a migration when max / mean owned particles exceeds this.
   double imbalance_threshold = 1.25;
-  // Sub-domains given (tests), one per rank; empty: Zoltan2 from the centres.
+  // Sub-domains given (tests), one per rank, kept; empty: Zoltan2 from the centres.
   std::vector<SubDomain> domains;
+  // The first sub-domains only (a restart's, so it continues as the run it
+  // came from), redrawn at migrations as Zoltan2's; empty: Zoltan2.
+  std::vector<SubDomain> start_domains;
   MPI_Comm comm = MPI_COMM_WORLD;
 };
 
@@ -46,21 +52,56 @@ struct DistributedDemTimers {
   double bytes_sent = 0.0;
 };
 
+// Sums over the owned particles of all ranks (collective; the same on every rank).
+struct DistributedTotals {
+  std::size_t particles = 0;
+  double translational_energy = 0.0, rotational_energy = 0.0;  // [J]
+  double rms_speed = 0.0;                                      // [m/s]
+  Vec3 momentum, wall_impulse;                                 // [kg m/s], [N s]
+  long contacts = 0, wall_contacts = 0;
+};
+
+// Every particle in id order with its contact history by id, on every rank:
+// what checkpoints, snapshots and observers read.
+struct GatheredParticles {
+  dem::ParticleState particles{0};
+  IdHistory history;
+};
+
 class DistributedDem {
  public:
   // `particles`: every particle, the same on every rank (as the insertion of
-  // a deck makes them from the global seed).
+  // a deck makes them from the global seed). `history` (optional) is theirs
+  // by id, e.g. from a checkpoint; the clock starts at `time`, `steps`, and
+  // with a history the forces in `particles` are kept.
   DistributedDem(const dem::ParticleState& particles, dem::ShapeTable shapes,
                  std::vector<ContactMaterial> materials, std::shared_ptr<ContactLaw> law,
-                 std::vector<dem::Wall> walls, dem::DemOptions options, DistributedDemOptions parallel);
+                 std::vector<dem::Wall> walls, dem::DemOptions options, DistributedDemOptions parallel,
+                 const IdHistory* history = nullptr, double time = 0.0, long steps = 0);
+  // Takes over a solver that every rank holds alike (a scene filled and
+  // settled on every rank): its particles, contact history, walls and clock.
+  static std::unique_ptr<DistributedDem> adopt(const dem::DemSolver& replicated, DistributedDemOptions parallel);
   ~DistributedDem();
 
   void step();  // collective
+  // Migrates now (collective): a checkpoint is written right after one, so
+  // that a restart, which builds its solvers as a migration does, continues
+  // bit for bit on the same rank count.
+  void migrate_now() {
+    if (ranks_ > 1) migrate();
+  }
   double time() const { return solver_->time(); }
   long steps() const { return solver_->steps(); }
+  double dt() const { return solver_->dt(); }
   // This rank's solver: owned and ghost particles (state().size() of them).
+  // It is replaced at every migration: do not keep the reference.
   const dem::DemSolver& local() const { return *solver_; }
+  dem::DemSolver& local() { return *solver_; }
+  // Per local row: owned here (the coupling maps only these to the gas).
+  Kokkos::View<const bool*> owned_flags() const { return owned_flag_; }
+  MPI_Comm comm() const { return parallel_.comm; }
   std::size_t owned() const { return owned_rows_.size(); }
+  std::size_t particles() const { return particles_; }  // over all ranks
   std::size_t ghosts() const { return solver_->state().size() - owned_rows_.size(); }
   const ParticlePartition& partition() const { return *partition_; }
   long migrations() const { return migrations_; }
@@ -69,16 +110,27 @@ class DistributedDem {
   const DistributedDemTimers& timers() const { return timers_; }
 
   // Every owned particle of every rank on `root`, in id order (collective;
-  // empty elsewhere): what snapshots and checkpoints write for now.
+  // empty elsewhere).
   dem::ParticleState gather(int root = 0) const;
+  // Every particle, and with `with_history` its contact history, on every
+  // rank (collective).
+  GatheredParticles gather_all(bool with_history = true) const;
   // Sum over the owned particles of all ranks [kg m/s] (collective).
   Vec3 momentum() const;
+  DistributedTotals totals() const;  // collective
+  // Over all ranks and every solver of the run so far (collective).
+  contact::ContactCounters counters() const;
+  dem::DemTimers dem_timers() const;  // summed over ranks
+  long rebuilds() const;
+  long deleted() const;  // particles deleted below delete_below_z
 
  private:
-  struct History;
   void migrate();
   void refresh_ghosts();
-  void build_solver(const dem::ParticleState& local, const History* history);
+  void build_solver(const dem::ParticleState& arrived, const IdHistory* history, double time, long steps);
+  void count_particles();  // particles_ from the owned counts (collective)
+  void rows_after_deletion();
+  void set_owned_flags();
   void record_reference();
   double max_displacement() const;
 
@@ -93,10 +145,22 @@ class DistributedDem {
   std::unique_ptr<ParticlePartition> partition_;
   std::unique_ptr<dem::DemSolver> solver_;
   std::vector<std::size_t> owned_rows_;               // local rows owned here, in id order
+  std::vector<std::int64_t> owned_ids_;               // their ids
+  Kokkos::View<bool*> owned_flag_;                    // per local row
   std::vector<std::vector<std::size_t>> ghost_send_;  // per rank: owned rows it holds as ghosts
   std::vector<std::vector<std::size_t>> ghost_recv_;  // per rank: local ghost rows it owns
   std::vector<Vec3> reference_;                       // unwrapped owned centres at the last migration
   long migrations_ = 0, repartitions_ = 0;
+  // A rebuilt solver knows no contacts until it steps: the counts of the
+  // one it replaced (the same particles, the same contacts) until then.
+  bool counts_carried_ = false;
+  long carried_contacts_ = 0, carried_wall_contacts_ = 0;
+  long deleted_ = 0;         // owned particles deleted on this rank
+  std::size_t particles_ = 0;  // over all ranks
+  // Of the solvers this rank replaced at migrations.
+  contact::ContactCounters retired_counters_;
+  dem::DemTimers retired_timers_;
+  long retired_rebuilds_ = 0;
   DistributedDemTimers timers_;
 };
 

@@ -29,8 +29,9 @@ class Registrar;
 // 7: io::is_plain_name beside RunDirectory, CsvWriter rows flushed as written;
 // 8: Observer::resume (new virtual: vtable layout) and io::read_monitor_rows;
 // 9: the orifice rim in sphere_wall_frame (an inline function's meaning),
-//    Wall::in_open_orifice and Wall::nearest_rim.
-inline constexpr std::uint32_t kPluginAbiVersion = 9;
+//    Wall::in_open_orifice and Wall::nearest_rim;
+// 10: FusedContactBatch::counted (the wall impulse of a rank's own particles).
+inline constexpr std::uint32_t kPluginAbiVersion = 10;
 
 using Scalar = double;
 using Ordinal = std::int64_t;

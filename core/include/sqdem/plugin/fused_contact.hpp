@@ -43,7 +43,10 @@ struct FusedContactBatch {
   Kokkos::View<Vec3*> force;         // per particle [N]
   Kokkos::View<Vec3*> torque;        // per particle [N m]
   Kokkos::View<Vec3*> wall_impulse;  // per wall: dt times the force the particles exert on it [N s]
-  double dt = 0.0;                   // DEM step [s]
+  // Per particle: whether its wall contacts add to wall_impulse (a rank's
+  // own particles, not its ghost copies); empty: every particle's do.
+  Kokkos::View<const bool*> counted;
+  double dt = 0.0;  // DEM step [s]
 };
 
 namespace contact_laws {

@@ -226,7 +226,7 @@ struct FusedWallKernel : FusedKernelBase<NormalModel> {
     const Vec3& F = r.force_on_b;
     const Vec3& Mr = r.rolling_torque_on_b;
     accumulate<ExecutionSpace>(b.force(i), -F);
-    accumulate<ExecutionSpace>(b.wall_impulse(w), b.dt * F);
+    if (b.counted.extent(0) == 0 || b.counted(i)) accumulate<ExecutionSpace>(b.wall_impulse(w), b.dt * F);
     accumulate<ExecutionSpace>(b.torque(i), cross(g.lever_a, -F) - Mr);
   }
 };

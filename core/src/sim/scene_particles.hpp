@@ -1,0 +1,70 @@
+#pragma once
+// The particles of a running scene as the run loop sees them (private to
+// core/src/sim). Until distribute(), the scene's own DemSolver, which every
+// rank holds alike (fill and settle, and whole runs on one rank). After it,
+// on several MPI ranks, a DistributedDem that took that solver over: each
+// rank advances its own particles and ghost copies, and what the loop reads
+// (monitor sums, particles for output and observers, checkpoints) is summed
+// or gathered over the ranks, so it is the same as on one rank.
+#include <memory>
+#include <vector>
+
+#include "sqdem/coupling/cfd_dem_coupler.hpp"
+#include "sqdem/dem/dem_solver.hpp"
+#include "sqdem/io/checkpoint.hpp"
+#include "sqdem/parallel/distributed_dem.hpp"
+
+namespace sqdem::sim {
+
+class SceneParticles {
+ public:
+  explicit SceneParticles(std::unique_ptr<dem::DemSolver>& replicated) : replicated_(replicated) {}
+
+  // Hands the particles to a DistributedDem over all ranks (collective; only
+  // on more than one rank). The scene's solver is released.
+  void distribute(const parallel::DistributedDemOptions& options);
+  bool distributed() const { return distributed_ != nullptr; }
+  const parallel::DistributedDem* distributed_dem() const { return distributed_.get(); }
+
+  // This rank's solver (all particles until distribute()). Replaced at
+  // migrations: ask again after every step.
+  dem::DemSolver& local() { return distributed_ ? distributed_->local() : *replicated_; }
+  const dem::DemSolver& local() const { return distributed_ ? distributed_->local() : *replicated_; }
+
+  void step();  // collective once distributed
+  std::size_t count() const {  // particles over all ranks
+    return distributed_ ? distributed_->particles() : replicated_->state().size();
+  }
+  double time() const { return local().time(); }
+  long steps() const { return local().steps(); }
+  double dt() const { return local().dt(); }
+  const dem::ShapeTable& shapes() const { return local().shapes(); }
+
+  // Sums over every particle of every rank (collective once distributed).
+  parallel::DistributedTotals totals() const;
+  // Every particle, in id order once distributed (collective then).
+  dem::ParticleState all_particles() const;
+  // Particles and contact history for a checkpoint (collective once
+  // distributed: then by id, after a migration, with the sub-domains; the
+  // file restarts on any rank count, on the same one bit for bit).
+  void fill_checkpoint(io::CheckpointData& c);
+  // The sub-domains a distributed checkpoint was written with, if it was
+  // written on `ranks` ranks (a restart starts from them).
+  static std::vector<parallel::SubDomain> checkpoint_domains(const io::CheckpointData& c, int ranks);
+  // What the coupler maps (collective steps once distributed).
+  std::unique_ptr<coupling::CfdDemCoupler> make_coupler(gas::GasSolver& gas, std::shared_ptr<const DragLaw> drag,
+                                                        const coupling::CouplingOptions& options);
+
+  // Run statistics over every rank (collective once distributed).
+  long deleted() const;
+  contact::ContactCounters counters() const;
+  dem::DemTimers timers() const;
+  long rebuilds() const;
+  double max_overlap_fraction() const;
+
+ private:
+  std::unique_ptr<dem::DemSolver>& replicated_;
+  std::unique_ptr<parallel::DistributedDem> distributed_;
+};
+
+}  // namespace sqdem::sim

@@ -1,0 +1,7 @@
+# `sqdem run` on 1-4 ranks with the particles distributed from the main
+# phase on (docs/distributed-dem.md): a DEM hopper and a CFD-DEM bed against
+# one rank, and checkpoints of 2 ranks restarted on 1 and 3.
+string(REPLACE ";" " " sqdem_launch_flags "${SQDEM_MPIEXEC_FLAGS}")
+add_test(NAME distributed_run COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/distributed_run_test.sh" $<TARGET_FILE:sqdem>
+  "${SQDEM_MPIEXEC}" "${sqdem_launch_flags}" "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work")
+set_tests_properties(distributed_run PROPERTIES LABELS "regression;mpi" TIMEOUT 900 PROCESSORS 2)
