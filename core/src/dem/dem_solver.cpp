@@ -1192,6 +1192,24 @@ Vec3 DemSolver::wall_impulse() const {
   return total;
 }
 
+std::vector<Vec3> DemSolver::wall_impulses() const {
+  auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), impl_->wall_impulse);
+  std::vector<Vec3> out(walls_.size());
+  for (std::size_t w = 0; w < h.extent(0) && w < out.size(); ++w) out[w] = h(w);
+  return out;
+}
+
+void DemSolver::set_wall_impulses(const std::vector<Vec3>& per_wall) {
+  if (per_wall.size() != walls_.size())
+    throw std::invalid_argument("DemSolver::set_wall_impulses: " + std::to_string(per_wall.size()) +
+                                " values for " + std::to_string(walls_.size()) + " walls");
+  Impl& m = *impl_;
+  if (m.wall_impulse.extent(0) != walls_.size()) m.wall_impulse = Kokkos::View<Vec3*>("wall_impulse", walls_.size());
+  auto h = Kokkos::create_mirror_view(m.wall_impulse);
+  for (std::size_t w = 0; w < per_wall.size(); ++w) h(w) = per_wall[w];
+  Kokkos::deep_copy(m.wall_impulse, h);
+}
+
 Vec3 DemSolver::momentum() const {
   Vec3 total{0.0, 0.0, 0.0};
   const auto v = state_.velocity;

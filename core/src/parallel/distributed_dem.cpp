@@ -363,6 +363,51 @@ void DistributedDem::count_particles() {
   particles_ = static_cast<std::size_t>(n);
 }
 
+void DistributedDem::add_particles(const dem::ParticleState& more) {
+  const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), more.position);
+  const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), more.id);
+  std::vector<std::size_t> mine;
+  for (std::size_t i = 0; i < x.extent(0); ++i)
+    if (partition_->owner(x(i)) == rank_) mine.push_back(i);
+  if (!mine.empty()) {
+    // Appended rows keep the id order (the new ids are the largest); the
+    // solver rebuilds its list and forces with them.
+    const std::size_t first = solver_->state().size();
+    solver_->add_particles(unpack_particles(pack_particles(more, mine), mine.size()));
+    for (std::size_t k = 0; k < mine.size(); ++k) {
+      owned_rows_.push_back(first + k);
+      owned_ids_.push_back(id(mine[k]));
+      reference_.push_back(x(mine[k]));
+    }
+    set_owned_flags();
+  }
+  // The new particles reach the ranks they are ghosts on, the ghost lists
+  // are rebuilt; with one rank the maps above are all there is.
+  if (ranks_ > 1)
+    migrate();
+  else
+    particles_ = owned_rows_.size();
+}
+
+void DistributedDem::migrate_now() {
+  if (ranks_ == 1) return;
+  migrate();
+  const std::vector<Vec3> mine = solver_->wall_impulses();
+  std::vector<double> sum(3 * mine.size());
+  for (std::size_t w = 0; w < mine.size(); ++w)
+    for (int d = 0; d < 3; ++d) sum[3 * w + static_cast<std::size_t>(d)] = mine[w][d];
+  MPI_Allreduce(MPI_IN_PLACE, sum.data(), static_cast<int>(sum.size()), MPI_DOUBLE, MPI_SUM, parallel_.comm);
+  std::vector<Vec3> gathered(mine.size());
+  if (rank_ == 0)
+    for (std::size_t w = 0; w < mine.size(); ++w) gathered[w] = {sum[3 * w], sum[3 * w + 1], sum[3 * w + 2]};
+  solver_->set_wall_impulses(gathered);
+}
+
+void DistributedDem::set_orifice_open_time(std::size_t wall, double time) {
+  walls_.at(wall).orifice_open_time = time;
+  solver_->walls().at(wall).orifice_open_time = time;
+}
+
 dem::ParticleState DistributedDem::gather(int root) const {
   std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
   out[static_cast<std::size_t>(root)] = pack_particles(solver_->state(), owned_rows_);

@@ -7,6 +7,7 @@
 // these sections is scene_schema.cpp; the public entry points are
 // sqdem/sim/dem_scene.hpp.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <random>
@@ -56,8 +57,13 @@ struct PreparedDemScene {
   std::optional<io::CheckpointData> initial;  // dem.initial_state: a bed settled by another run
 };
 
-// Inserts the pours that are due; returns how many particles are still to
-// come (scene_assembly.cpp, beside the first insertion).
-std::size_t pour_due(Scene& scene);
+// Inserts the pours due at `time`; returns how many particles are still to
+// come (scene_assembly.cpp, beside the first insertion). The particles the
+// new ones must miss come from `occupied_particles` (asked only when a pour
+// is due: on several ranks it gathers them), the new ones go to `add`; the
+// same on every rank (the insertion draws from the scene's one seed).
+std::size_t pour_due(Scene& scene, double time, const dem::ShapeTable& shapes, const Box& box,
+                     const std::function<dem::ParticleState()>& occupied_particles,
+                     const std::function<void(const dem::ParticleState&)>& add);
 
 }  // namespace sqdem::sim

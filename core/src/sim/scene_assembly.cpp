@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -136,13 +137,12 @@ dem::ParticleState new_particles(const std::vector<dem::InsertedParticle>& place
 }
 
 // Positions and bounding radii of the particles already placed (for insertion).
-void occupied(const dem::DemSolver* solver, const dem::ShapeTable& shapes, std::vector<Vec3>& centres,
-              std::vector<double>& radii) {
+void occupied(const dem::ParticleState& particles, const dem::ShapeTable& shapes, const Box& box,
+              std::vector<Vec3>& centres, std::vector<double>& radii) {
   centres.clear();
   radii.clear();
-  if (!solver) return;
-  auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver->state().position);
-  auto shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver->state().shape);
+  auto pos = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), particles.position);
+  auto shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), particles.shape);
   double largest = 0.0;
   for (std::size_t i = 0; i < pos.extent(0); ++i) {
     centres.push_back(pos(i));
@@ -153,7 +153,7 @@ void occupied(const dem::DemSolver* solver, const dem::ShapeTable& shapes, std::
   // (Without its image, a pour into the paper's bed, periodic in y, placed
   // an ellipsoid over the image of one that straddled the face; the pair was
   // shot apart at 2.8 m/s and the guard stopped the run.)
-  dem::add_periodic_images(solver->options().box, largest, centres, radii);
+  dem::add_periodic_images(box, largest, centres, radii);
 }
 
 // The gas solver, drag law and coupling options of a CFD-DEM scene. The gas
@@ -410,16 +410,17 @@ constexpr int kMaxIdlePours = 20;
 }  // namespace
 
 // Inserts the pours that are due; returns how many particles are still to come.
-std::size_t pour_due(Scene& scene) {
+std::size_t pour_due(Scene& scene, double time, const dem::ShapeTable& shapes, const Box& box,
+                     const std::function<dem::ParticleState()>& occupied_particles,
+                     const std::function<void(const dem::ParticleState&)>& add) {
   std::size_t pending = 0;
-  dem::DemSolver& solver = *scene.solver;
   std::vector<Vec3> centres;
   std::vector<double> radii;
   bool have_occupied = false;
   for (auto& pour : scene.pours) {
-    if (pour.remaining > 0 && solver.time() >= pour.next) {
+    if (pour.remaining > 0 && time >= pour.next) {
       if (!have_occupied) {
-        occupied(&solver, solver.shapes(), centres, radii);
+        occupied(occupied_particles(), shapes, box, centres, radii);
         have_occupied = true;
       }
       dem::InsertionRequest request = pour.request;
@@ -430,16 +431,16 @@ std::size_t pour_due(Scene& scene) {
         radii.push_back(request.bounding_radius);
       }
       pour.remaining -= placed.size();
-      pour.next = solver.time() + pour.interval;
+      pour.next = time + pour.interval;
       // A region that stays full would make the fill phase run for ever.
       pour.idle_rounds = placed.empty() ? pour.idle_rounds + 1 : 0;
       if (pour.idle_rounds >= kMaxIdlePours)
         throw ParamError(
             pour.group.where("count") + ": " + std::to_string(pour.remaining) + " of " +
             std::to_string(pour.request.count) + " particles could not be poured: the region took none in " +
-            std::to_string(kMaxIdlePours) + " pours in a row (t = " + std::to_string(solver.time()) +
+            std::to_string(kMaxIdlePours) + " pours in a row (t = " + std::to_string(time) +
             " s); enlarge the region or lower the count");
-      if (!placed.empty()) solver.add_particles(new_particles(placed, pour, request.velocity, scene.next_id));
+      if (!placed.empty()) add(new_particles(placed, pour, request.velocity, scene.next_id));
     }
     pending += pour.remaining;
   }

@@ -87,6 +87,20 @@ std::unique_ptr<coupling::CfdDemCoupler> SceneParticles::make_coupler(gas::GasSo
   return std::make_unique<coupling::CfdDemCoupler>(gas, std::move(p), std::move(drag), options);
 }
 
+void SceneParticles::add_particles(const dem::ParticleState& more) {
+  if (distributed_)
+    distributed_->add_particles(more);
+  else
+    replicated_->add_particles(more);
+}
+
+void SceneParticles::set_orifice_open_time(std::size_t wall, double time) {
+  if (distributed_)
+    distributed_->set_orifice_open_time(wall, time);
+  else
+    replicated_->walls().at(wall).orifice_open_time = time;
+}
+
 long SceneParticles::deleted() const { return distributed_ ? distributed_->deleted() : replicated_->deleted(); }
 
 contact::ContactCounters SceneParticles::counters() const {

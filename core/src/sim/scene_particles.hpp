@@ -21,7 +21,8 @@ class SceneParticles {
   explicit SceneParticles(std::unique_ptr<dem::DemSolver>& replicated) : replicated_(replicated) {}
 
   // Hands the particles to a DistributedDem over all ranks (collective; only
-  // on more than one rank). The scene's solver is released.
+  // on more than one rank), before the fill (a restart's: before its phase).
+  // The scene's solver is released.
   void distribute(const parallel::DistributedDemOptions& options);
   bool distributed() const { return distributed_ != nullptr; }
   const parallel::DistributedDem* distributed_dem() const { return distributed_.get(); }
@@ -54,6 +55,10 @@ class SceneParticles {
   // What the coupler maps (collective steps once distributed).
   std::unique_ptr<coupling::CfdDemCoupler> make_coupler(gas::GasSolver& gas, std::shared_ptr<const DragLaw> drag,
                                                         const coupling::CouplingOptions& options);
+
+  // New particles, the same on every rank (collective once distributed).
+  void add_particles(const dem::ParticleState& more);
+  void set_orifice_open_time(std::size_t wall, double time);
 
   // Run statistics over every rank (collective once distributed).
   long deleted() const;

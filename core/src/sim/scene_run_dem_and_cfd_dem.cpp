@@ -57,12 +57,18 @@ void check_replicas(const dem::DemSolver& solver, double time) {
                              " s (a rank-dependent code path; please report it); run on one rank");
 }
 
-// A checkpoint signal seen by any rank stops all of them at the same step.
-bool stop_requested() {
-  int flag = io::checkpoint_requested() ? 1 : 0, ranks = 1;
+// What a loop iteration asks of all ranks together, decided by any of them:
+// a checkpoint signal stops every rank at the same step, and a progress
+// line is written by every rank at the same step (it may sum over ranks,
+// and each rank's wall clock is its own).
+struct LoopSignals {
+  bool stop = false, progress = false;
+};
+LoopSignals poll_ranks(bool progress_due) {
+  int flags[2] = {io::checkpoint_requested() ? 1 : 0, progress_due ? 1 : 0}, ranks = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &flag, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
-  return flag != 0;
+  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  return {flags[0] != 0, flags[1] != 0};
 }
 
 // Stops the run after the checkpoint a signal asked for.
@@ -410,6 +416,23 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
              " s, step " + std::to_string(particles.steps()));
   }
   for (const auto& p : scene.pours) pending += p.remaining;
+  // On several ranks each takes its share of the particles from here on
+  // (a restart from the sub-domains its checkpoint was written with).
+  if (ranks > 1) {
+    const Params par = dem_p.section("parallel");
+    parallel::DistributedDemOptions o;
+    double bounding = 0.0;
+    for (const auto& p : particles.shapes().properties) bounding = std::max(bounding, 2.0 * p.bounding_radius);
+    o.margin = par.real("margin") > 0.0 ? par.real("margin") : 0.25 * bounding;
+    o.imbalance_threshold = par.real("imbalance_threshold");
+    if (restarting) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
+    particles.distribute(o);
+    const parallel::DistributedDem& d = *particles.distributed_dem();
+    log.line("particles on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
+             " particles and holds " + std::to_string(d.ghosts()) + " ghost copies (ghost range " +
+             io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(o.margin) +
+             " m)");
+  }
   if (prepared.initial) {
     settle_time = particles.time();
     log.line("settled bed from " + dem_p.string("initial_state") + ": " +
@@ -418,7 +441,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   } else if (fill_schedule || (!restarting && (pending > 0 || settle.boolean("enabled")))) {
     const double max_time = settle.real("max_time");
     while (true) {
-      if (stop_requested()) {
+      const LoopSignals signals =
+          poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval);
+      if (signals.stop) {
         std::vector<double> v{next_monitor, next_check, settle_start};
         for (const auto& p : scene.pours) v.insert(v.end(), {static_cast<double>(p.remaining), p.next});
         const std::size_t size = v.size();
@@ -428,13 +453,16 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       }
       advance("fill");
       if (pending > 0) {
-        pending = pour_due(scene);
+        pending = pour_due(
+            scene, particles.time(), particles.shapes(), particles.local().options().box,
+            [&] { return particles.all_particles(); },
+            [&](const dem::ParticleState& more) { particles.add_particles(more); });
         if (pending == 0) settle_start = particles.time();
       } else if (!std::isfinite(settle_start)) {
         settle_start = particles.time();
       }
       const double t = particles.time();
-      if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
+      if (signals.progress) {
         last_progress = Clock::now();
         log.line("fill/settle: t = " + fixed(t, 4) + " s, " + std::to_string(particles.count()) +
                  " particles (" + std::to_string(pending) + " to pour), rms speed " +
@@ -478,24 +506,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
                         particles.time() - t0 + 0.5 * dt);
     }
   }
-  for (const auto& [wall, open_at] : scene.orifices)
-    particles.local().walls()[wall].orifice_open_time = t0 + open_at;
-  // On several ranks each takes its share of the particles from here on.
-  if (ranks > 1) {
-    const Params par = dem_p.section("parallel");
-    parallel::DistributedDemOptions o;
-    double bounding = 0.0;
-    for (const auto& p : particles.shapes().properties) bounding = std::max(bounding, 2.0 * p.bounding_radius);
-    o.margin = par.real("margin") > 0.0 ? par.real("margin") : 0.25 * bounding;
-    o.imbalance_threshold = par.real("imbalance_threshold");
-    if (main_restart) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
-    particles.distribute(o);
-    const parallel::DistributedDem& d = *particles.distributed_dem();
-    log.line("main phase on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
-             " particles and holds " + std::to_string(d.ghosts()) + " ghost copies (ghost range " +
-             io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(o.margin) +
-             " m)");
-  }
+  for (const auto& [wall, open_at] : scene.orifices) particles.set_orifice_open_time(wall, t0 + open_at);
   for (auto& o : observers) o->start(run);
   if (main_restart) {
     std::string resumed, restarted;
@@ -655,8 +666,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       next_checkpoint += checkpoint_interval;
       log.line("checkpoint " + write_checkpoint(s + 1).string());
     }
-    if (stop_requested()) interrupted(log, run, write_checkpoint(s + 1));
-    if (std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval) {
+    const LoopSignals signals =
+        poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval);
+    if (signals.stop) interrupted(log, run, write_checkpoint(s + 1));
+    if (signals.progress) {
       last_progress = Clock::now();
       // Rate and time left from the steps this process made (a restart
       // starts at first_step).

@@ -119,6 +119,9 @@ class DemSolver {
   // wall load, which closes momentum balances (accumulated in the contact
   // scatter; read on demand).
   Vec3 wall_impulse() const;
+  // The same per wall, and set (a distributed run gathers the ranks' sums).
+  std::vector<Vec3> wall_impulses() const;
+  void set_wall_impulses(const std::vector<Vec3>& per_wall);
   // Total linear momentum of the particles [kg m/s].
   Vec3 momentum() const;
   // The rows whose particle counts in the totals above (energies, momentum,

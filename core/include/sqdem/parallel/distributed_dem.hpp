@@ -16,9 +16,9 @@
 // (sort_every_rebuilds = 0), so the roles of a pair (A = the smaller id) are
 // the same on every rank count and a migrated warm start is used as it was.
 // Particles below DemOptions::delete_below_z are deleted on every rank that
-// holds them (the same bits decide), then the particles migrate. Not yet:
-// insertion after the start (a scene fills and settles on one solver per
-// rank, then hands it over: adopt()).
+// holds them (the same bits decide), then the particles migrate. Pours:
+// add_particles(). A scene builds one solver per rank alike and hands it
+// over (adopt()).
 #include <mpi.h>
 
 #include <memory>
@@ -84,12 +84,18 @@ class DistributedDem {
   ~DistributedDem();
 
   void step();  // collective
+  // New particles, the same on every rank (a pour decided from the global
+  // seed; ids new and above every id present): each rank takes the ones it
+  // owns, and they migrate to where they are ghosts (collective).
+  void add_particles(const dem::ParticleState& more);
+  // An orifice of wall `wall` opens at `time` (every solver from now on).
+  void set_orifice_open_time(std::size_t wall, double time);
   // Migrates now (collective): a checkpoint is written right after one, so
   // that a restart, which builds its solvers as a migration does, continues
   // bit for bit on the same rank count.
-  void migrate_now() {
-    if (ranks_ > 1) migrate();
-  }
+  // The wall impulse, a running sum per rank, is gathered on rank 0, as a
+  // restart starts it.
+  void migrate_now();
   double time() const { return solver_->time(); }
   long steps() const { return solver_->steps(); }
   double dt() const { return solver_->dt(); }
