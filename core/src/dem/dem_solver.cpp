@@ -50,6 +50,12 @@ contact::BroadPhaseOptions broad_options(const DemOptions& o) {
   return b;
 }
 
+// A pair entry with something a new list should carry: a converged warm
+// start, a separation certificate or a tangential spring.
+bool carries_history(const contact::PairState& state, const Vec3& spring) {
+  return state.valid || state.has_separation || norm2(spring) > 0.0;
+}
+
 }  // namespace
 
 struct DemSolver::Impl {
@@ -115,41 +121,79 @@ DemSolver::DemSolver(ParticleState state, ShapeTable shapes, std::vector<Contact
   compute_forces();
 }
 
+void DemSolver::replace_particles(ParticleState state, const ContactHistory& history) {
+  if (history.state.size() != history.pairs.size() || history.spring.size() != history.pairs.size())
+    throw std::invalid_argument("DEM contact history: one state and one spring per pair");
+  const std::size_t rows = state.size() * walls_.size();
+  if (!history.wall_spring.empty() && history.wall_spring.size() != rows)
+    throw std::invalid_argument("DEM contact history: one wall spring per particle and wall");
+  Impl& m = *impl_;
+  state_ = std::move(state);
+  external_force_ = Kokkos::View<Vec3*>("external_force", state_.size());
+  m.wall_spring = Kokkos::View<Vec3*>("wall_spring", rows);
+  if (!history.wall_spring.empty()) {
+    const Kokkos::View<const Vec3*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> given(
+        history.wall_spring.data(), rows);
+    Kokkos::deep_copy(m.wall_spring, given);
+  }
+  // The narrow phase's travel is by the old numbering (the old list is not
+  // read: the rebuild carries `history` instead).
+  m.narrow.forget_motion();
+  rebuild_neighbours(false, &history);
+}
+
 DemSolver::~DemSolver() = default;
 
-void DemSolver::rebuild_neighbours(const bool may_sort) {
+void DemSolver::rebuild_neighbours(const bool may_sort, const ContactHistory* carried) {
   Impl& m = *impl_;
   const auto t0 = Clock::now();
-  // Old history with something to carry, as rows per old particle index:
-  // the broad phase lists each pair once as (i, j), i < j by index, and
-  // deletion and appending keep the order of the survivors, so a pair keeps
-  // its roles and is found again by its (old i, old j). This matches by
-  // particle identity, as an id-keyed map would, without hashing.
-  const int old_count = m.broad.num_pairs();
+  // History with something to carry, as rows per old particle index: the
+  // old list's entries, or `carried`'s (replace_particles()). The broad phase
+  // lists each pair once as (i, j), i < j by index, and deletion and
+  // appending keep the order of the survivors, so a pair keeps its roles
+  // and is found again by its (old i, old j). This matches by particle
+  // identity, as an id-keyed map would, without hashing.
   const std::size_t old_n = state_.size();
   std::vector<int> row_start, row_j, row_pair;
   Kokkos::View<contact::PairState*, Kokkos::HostSpace> old_state;
   Kokkos::View<Vec3*, Kokkos::HostSpace> old_spring;
-  if (old_count > 0) {
+  const contact::PairState* from_state = nullptr;  // entry row_pair[k] of row_j[k]
+  const Vec3* from_spring = nullptr;
+  // Rows of the entries p < count with carry(p), pair(p) their (i, j).
+  const auto index_rows = [&](int count, const auto& pair, const auto& carry) {
+    row_start.assign(old_n + 1, 0);
+    for (int p = 0; p < count; ++p)
+      if (carry(p)) ++row_start[static_cast<std::size_t>(pair(p).i) + 1];
+    for (std::size_t i = 0; i < old_n; ++i) row_start[i + 1] += row_start[i];
+    std::vector<int> fill(row_start.begin(), row_start.end() - 1);
+    row_j.assign(static_cast<std::size_t>(row_start[old_n]), 0);
+    row_pair.assign(row_j.size(), 0);
+    for (int p = 0; p < count; ++p)
+      if (carry(p)) {
+        const auto k = static_cast<std::size_t>(fill[static_cast<std::size_t>(pair(p).i)]++);
+        row_j[k] = pair(p).j;
+        row_pair[k] = p;
+      }
+  };
+  if (carried) {
+    for (const auto& pair : carried->pairs)
+      if (pair.i < 0 || pair.i >= pair.j || static_cast<std::size_t>(pair.j) >= old_n)
+        throw std::invalid_argument("DEM contact history: a pair (" + std::to_string(pair.i) + ", " +
+                                    std::to_string(pair.j) + ") is not i < j < " + std::to_string(old_n));
+    index_rows(
+        static_cast<int>(carried->pairs.size()),
+        [&](int p) { return carried->pairs[static_cast<std::size_t>(p)]; }, [](int) { return true; });
+    from_state = carried->state.data();
+    from_spring = carried->spring.data();
+  } else if (const int old_count = m.broad.num_pairs(); old_count > 0) {
     const auto old_pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.broad.pairs());
     old_state = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_state);
     old_spring = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_spring);
-    auto carried = [&](int p) {
-      return old_state(p).valid || old_state(p).has_separation || norm2(old_spring(p)) > 0.0;
-    };
-    row_start.assign(old_n + 1, 0);
-    for (int p = 0; p < old_count; ++p)
-      if (carried(p)) ++row_start[static_cast<std::size_t>(old_pairs(p).i) + 1];
-    for (std::size_t i = 0; i < old_n; ++i) row_start[i + 1] += row_start[i];
-    std::vector<int> fill(row_start.begin(), row_start.end() - 1);
-    row_j.resize(static_cast<std::size_t>(row_start[old_n]));
-    row_pair.resize(row_j.size());
-    for (int p = 0; p < old_count; ++p)
-      if (carried(p)) {
-        const auto k = static_cast<std::size_t>(fill[static_cast<std::size_t>(old_pairs(p).i)]++);
-        row_j[k] = old_pairs(p).j;
-        row_pair[k] = p;
-      }
+    index_rows(
+        old_count, [&](int p) { return old_pairs(p); },
+        [&](int p) { return carries_history(old_state(p), old_spring(p)); });
+    from_state = old_state.data();
+    from_spring = old_spring.data();
   }
 
   std::vector<std::size_t> kept;  // new index -> old index, when particles were deleted or sorted
@@ -216,11 +260,13 @@ void DemSolver::rebuild_neighbours(const bool may_sort) {
               // A relative to B, so it changes sign exactly; the narrow
               // phase's state is in A's and B's frames, so it starts cold.
               if (swapped) {
-                spring = -old_spring(old);
+                spring = -from_spring[old];
               } else {
-                state = old_state(old);
-                spring = old_spring(old);
+                state = from_state[old];
+                spring = from_spring[old];
               }
+              // A carried gap is measured against the travel its solver tracked.
+              if (carried) state.gap_budget = -1.0;
               break;
             }
       }
@@ -1031,6 +1077,27 @@ std::vector<io::ExtraArray> DemSolver::history() const {
           words_array("dem_rebuilds", {rebuilds_, deleted_, trimmed_rebuilds_, trimmed_pairs_, mover_resets_,
                                        spatial_sorts_}),
           words_array("dem_history_layout", history_layout())};
+}
+
+void DemSolver::contact_history(ContactHistory& h) const {
+  const Impl& m = *impl_;
+  h.pairs.clear();
+  h.state.clear();
+  h.spring.clear();
+  const int count = m.broad.num_pairs();
+  if (count > 0) {
+    const auto pairs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.broad.pairs());
+    const auto state = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_state);
+    const auto spring = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.pair_spring);
+    for (int p = 0; p < count; ++p)
+      if (carries_history(state(p), spring(p))) {
+        h.pairs.push_back(pairs(p));
+        h.state.push_back(state(p));
+        h.spring.push_back(spring(p));
+      }
+  }
+  const auto wall = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.wall_spring);
+  h.wall_spring.assign(wall.data(), wall.data() + wall.extent(0));
 }
 
 void DemSolver::restore_history(const io::CheckpointData& c) {

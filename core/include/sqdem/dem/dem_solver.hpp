@@ -21,6 +21,7 @@
 #include "sqdem/dem/walls.hpp"
 #include "sqdem/io/checkpoint.hpp"
 #include "sqdem/observer.hpp"
+#include "sqdem/plugin/candidate_pair.hpp"
 
 namespace sqdem::dem {
 
@@ -67,6 +68,19 @@ class BlowUpError : public std::runtime_error {
 
 class DemSolver {
  public:
+  // Contact history by particle index (contact_history(),
+  // replace_particles()): the pair entries with something to carry (a
+  // converged warm start, a separation certificate or a tangential spring)
+  // and the wall springs. A pair listed twice: its first entry counts.
+  struct ContactHistory {
+    std::vector<contact::CandidatePair> pairs;  // particle indices i < j
+    std::vector<contact::PairState> state;      // per pair
+    std::vector<Vec3> spring;                   // per pair: tangential spring of A relative to B
+    std::vector<Vec3> wall_spring;              // per particle and wall, index i * walls + w; empty: none
+  };
+
+  // Builds the neighbour list and computes the forces of the state (the
+  // first half kick uses them).
   DemSolver(ParticleState state, ShapeTable shapes, std::vector<ContactMaterial> materials,
             std::shared_ptr<ContactLaw> law, std::vector<Wall> walls, const DemOptions& options);
   ~DemSolver();
@@ -133,6 +147,21 @@ class DemSolver {
   // restored solver continues bit for bit as an uninterrupted one.
   std::vector<io::ExtraArray> history() const;
   void restore_history(const io::CheckpointData& checkpoint);
+  // The entries of the current list a rebuild would carry, and the wall
+  // springs, into `into` (host copies; its vectors keep their capacity, so
+  // a caller that asks often keeps one).
+  void contact_history(ContactHistory& into) const;
+  // Replaces every particle by `state`, whose forces and torques are the
+  // ones the next step's first half kick uses (none are computed here), with
+  // `history` by index into it: particles migrated between MPI ranks
+  // (parallel/distributed_dem.cpp). Builds a new neighbour list as a rebuild
+  // does (same buffers, same trim schedule, no spatial sort) and gives each
+  // listed pair its entry of `history`; the others start cold and entries
+  // of pairs not listed are dropped. A carried gap (PairState::gap_budget)
+  // was measured against the travel of the particles as numbered before, so
+  // it is cleared. External forces are zeroed. Clock, counters, timers and
+  // the wall impulse go on; contacts() counts from the next step.
+  void replace_particles(ParticleState state, const ContactHistory& history);
 
   // Restores time and step (restart); the state is set through state().
   void set_clock(double time, long steps) {
@@ -143,8 +172,11 @@ class DemSolver {
  private:
   struct Impl;
   void compute_forces();
-  void upload_walls();                     // the device copy of walls_ (an orifice may have opened)
-  void rebuild_neighbours(bool may_sort);  // may_sort: not at construction (restarts restore on its order)
+  void upload_walls();  // the device copy of walls_ (an orifice may have opened)
+  // may_sort: not at construction (restarts restore on its order). The
+  // history carried into the new list is the old list's, or `carried`
+  // (replace_particles()).
+  void rebuild_neighbours(bool may_sort, const ContactHistory* carried = nullptr);
   std::vector<std::int64_t> gap_travel_words() const;
   void restore_gap_travel(const io::CheckpointData& checkpoint);
   void trim_candidates();              // after a build, scenes with non-spheres (candidate_filter.hpp)
