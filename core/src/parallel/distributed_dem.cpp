@@ -2,11 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstring>
-#include <map>
 #include <numeric>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "sqdem/contact/contact_geometry.hpp"
@@ -17,51 +18,35 @@ namespace sqdem::parallel {
 
 namespace {
 
-using IdPair = std::pair<std::int64_t, std::int64_t>;
-
-// DemSolver::history() stores each element of a view as its raw bytes in
-// ceil(sizeof / 8) int64 words; these read and write that format.
-template <class T>
-std::vector<T> from_words(const std::vector<std::int64_t>& words) {
-  const std::size_t per = (sizeof(T) + 7) / 8;
-  std::vector<T> out(words.size() / per);
-  for (std::size_t i = 0; i < out.size(); ++i)
-    std::memcpy(static_cast<void*>(&out[i]), &words[i * per], sizeof(T));
-  return out;
-}
+// A pair entry of the contact history in a migration message, by the
+// particles' ids (a < b: a pair's roles follow the id order on every rank).
+struct PairRecord {
+  std::int64_t a = 0, b = 0;
+  contact::PairState state;
+  Vec3 spring;
+};
+static_assert(std::is_trivially_copyable_v<PairRecord>);
 
 template <class T>
-std::vector<std::int64_t> to_words(const std::vector<T>& values) {
-  const std::size_t per = (sizeof(T) + 7) / 8;
-  std::vector<std::int64_t> out(values.size() * per, 0);
-  for (std::size_t i = 0; i < values.size(); ++i) std::memcpy(&out[i * per], &values[i], sizeof(T));
-  return out;
-}
-
-io::ExtraArray& extra(std::vector<io::ExtraArray>& arrays, const char* name) {
-  for (auto& a : arrays)
-    if (a.name == name) return a;
-  throw std::runtime_error(std::string("DEM history lacks '") + name + "'");
-}
-
-template <class T>
-void put(std::vector<char>& out, const T& value) {
+void put(std::vector<char>& out, const T* values, std::size_t count) {
+  static_assert(std::is_trivially_copyable_v<T>);
   const std::size_t at = out.size();
-  out.resize(at + sizeof(T));
-  std::memcpy(out.data() + at, &value, sizeof(T));
+  out.resize(at + count * sizeof(T));
+  if (count) std::memcpy(out.data() + at, values, count * sizeof(T));
 }
 
 template <class T>
-T take(const std::vector<char>& in, std::size_t& at) {
-  T value;
-  if (at + sizeof(T) > in.size()) throw std::runtime_error("a migration message ends early");
-  std::memcpy(static_cast<void*>(&value), in.data() + at, sizeof(T));
-  at += sizeof(T);
-  return value;
+std::vector<T> take(const std::vector<char>& in, std::size_t& at, std::size_t count) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  if (count > (in.size() - at) / sizeof(T)) throw std::runtime_error("a migration message ends early");
+  std::vector<T> values(count);
+  if (count) std::memcpy(static_cast<void*>(values.data()), in.data() + at, count * sizeof(T));
+  at += count * sizeof(T);
+  return values;
 }
 
-// The rows of `state` in id order, as a new state.
-dem::ParticleState sorted_by_id(const dem::ParticleState& state) {
+// The rows of `state` in id order (ids must be unique).
+std::vector<std::size_t> id_order(const dem::ParticleState& state) {
   const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.id);
   std::vector<std::size_t> order(state.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -69,6 +54,12 @@ dem::ParticleState sorted_by_id(const dem::ParticleState& state) {
   for (std::size_t k = 1; k < order.size(); ++k)
     if (id(order[k]) == id(order[k - 1]))
       throw std::runtime_error("particle id " + std::to_string(id(order[k])) + " arrived twice on one rank");
+  return order;
+}
+
+// The rows of `state` in id order, as a new state.
+dem::ParticleState sorted_by_id(const dem::ParticleState& state) {
+  const std::vector<std::size_t> order = id_order(state);
   return unpack_particles(pack_particles(state, order), order.size());
 }
 
@@ -79,12 +70,6 @@ double bounding_diameter(const dem::ShapeTable& shapes) {
 }
 
 }  // namespace
-
-// Contact history of the particles arriving at this rank, keyed by ids.
-struct DistributedDem::History {
-  std::map<IdPair, std::pair<contact::PairState, Vec3>> pairs;  // (id A < id B) -> state, spring
-  std::map<std::int64_t, std::vector<Vec3>> wall_springs;       // id -> one spring per wall
-};
 
 DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTable shapes,
                                std::vector<ContactMaterial> materials, std::shared_ptr<ContactLaw> law,
@@ -129,51 +114,14 @@ DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTa
 
 DistributedDem::~DistributedDem() = default;
 
-void DistributedDem::build_solver(const dem::ParticleState& local, const History* history) {
-  const double time = solver_ ? solver_->time() : 0.0;
-  const long steps = solver_ ? solver_->steps() : 0;
-  // The solver shares `local`'s views and its constructor computes forces
-  // into them: the migrated forces are kept aside first.
-  Kokkos::View<Vec3*> force("force", local.size()), torque("torque", local.size());
-  Kokkos::deep_copy(force, local.force);
-  Kokkos::deep_copy(torque, local.torque);
-  solver_ = std::make_unique<dem::DemSolver>(local, shapes_, materials_, law_, walls_, options_);
+void DistributedDem::build_solver(const dem::ParticleState& local,
+                                  const dem::DemSolver::ContactHistory* history) {
   if (history) {
-    // The constructor built the list and computed forces without history:
-    // the carried entries go back by id pair, the forces are the owners'.
-    io::CheckpointData c;
-    c.extras = solver_->history();
-    const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), local.id);
-    const auto pairs = from_words<contact::CandidatePair>(extra(c.extras, "dem_pairs").as_integers());
-    std::vector<contact::PairState> state(pairs.size());
-    std::vector<Vec3> spring(pairs.size());
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto found = history->pairs.find(
-          {id(static_cast<std::size_t>(pairs[p].i)), id(static_cast<std::size_t>(pairs[p].j))});
-      if (found == history->pairs.end()) continue;
-      state[p] = found->second.first;
-      // Its carried gap was measured against the travel of the rank it came
-      // from; here travel starts again, so it is solved afresh.
-      state[p].gap_budget = -1.0;
-      spring[p] = found->second.second;
-    }
-    extra(c.extras, "dem_pair_state").values = to_words(state);
-    extra(c.extras, "dem_pair_spring").values = to_words(spring);
-    auto& wall_array = extra(c.extras, "dem_wall_spring");
-    std::vector<Vec3> wall = from_words<Vec3>(wall_array.as_integers());
-    for (std::size_t i = 0; i < local.size() && !walls_.empty(); ++i) {
-      const auto found = history->wall_springs.find(id(i));
-      if (found == history->wall_springs.end()) continue;
-      std::copy(found->second.begin(), found->second.end(),
-                wall.begin() + static_cast<std::ptrdiff_t>(i * walls_.size()));
-    }
-    wall_array.values = to_words(wall);
-    for (auto* a : {&extra(c.extras, "dem_pair_state"), &extra(c.extras, "dem_pair_spring"), &wall_array})
-      a->shape = {a->as_integers().size()};
-    solver_->restore_history(c);
-    Kokkos::deep_copy(solver_->state().force, force);
-    Kokkos::deep_copy(solver_->state().torque, torque);
-    solver_->set_clock(time, steps);
+    // Forces and torques are the owners' (the first half kick of the next
+    // step uses them), and the history goes to the pairs of the new list.
+    solver_->replace_particles(local, *history);
+  } else {
+    solver_ = std::make_unique<dem::DemSolver>(local, shapes_, materials_, law_, walls_, options_);
   }
   // Ownership and ghost maps from the centres as they are now (the same bits
   // on every rank that holds a particle, so both sides agree).
@@ -285,14 +233,16 @@ void DistributedDem::refresh_ghosts() {
 void DistributedDem::migrate() {
   ++migrations_;
   const dem::ParticleState& s = solver_->state();
+  const std::size_t n = s.size();
   const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.position);
   const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.id);
   // A partition that lets one rank hold too many is redone first.
   {
-    long long mine = static_cast<long long>(owned_rows_.size()), most = mine, total = mine;
-    MPI_Allreduce(MPI_IN_PLACE, &most, 1, MPI_LONG_LONG, MPI_MAX, parallel_.comm);
-    MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_LONG_LONG, MPI_SUM, parallel_.comm);
-    const double mean = static_cast<double>(total) / ranks_;
+    long long mine = static_cast<long long>(owned_rows_.size());
+    std::vector<long long> counts(static_cast<std::size_t>(ranks_));
+    MPI_Allgather(&mine, 1, MPI_LONG_LONG, counts.data(), 1, MPI_LONG_LONG, parallel_.comm);
+    const long long most = *std::max_element(counts.begin(), counts.end());
+    const double mean = static_cast<double>(std::accumulate(counts.begin(), counts.end(), 0LL)) / ranks_;
     if (parallel_.domains.empty() && mean > 0.0 &&
         static_cast<double>(most) / mean > parallel_.imbalance_threshold) {
       std::vector<Vec3> centres;
@@ -302,82 +252,136 @@ void DistributedDem::migrate() {
       ++repartitions_;
     }
   }
+  // Who holds each local row until now: its owner, and for an owned row the
+  // ranks that hold it as a ghost (ascending).
+  std::vector<int> owner_of(n, rank_);
+  std::vector<std::vector<int>> ghost_on(n);
+  for (int r = 0; r < ranks_; ++r) {
+    for (std::size_t i : ghost_recv_[static_cast<std::size_t>(r)]) owner_of[i] = r;
+    for (std::size_t i : ghost_send_[static_cast<std::size_t>(r)]) ghost_on[i].push_back(r);
+  }
   // Where each owned particle goes: its new owner and every rank whose
-  // sub-domain it is a ghost of.
+  // sub-domain it is a ghost of (ascending).
+  std::vector<std::vector<int>> to(n);
   std::vector<std::vector<std::size_t>> send(static_cast<std::size_t>(ranks_));
-  std::map<std::size_t, std::vector<int>> destinations;  // owned row -> ranks
   for (std::size_t i : owned_rows_) {
-    auto& to = destinations[i];
     const int owner = partition_->owner(x(i));
     for (int r = 0; r < ranks_; ++r)
-      if (r == owner || partition_->distance(x(i), r) <= ghost_range_) to.push_back(r);
-    for (int r : to) send[static_cast<std::size_t>(r)].push_back(i);
-  }
-  const dem::ParticleState arrived = exchange_particles(s, send, parallel_.comm);
-  {
-    const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
-    for (int r = 0; r < ranks_; ++r)
-      if (r != rank_)
-        timers_.bytes_sent += static_cast<double>(per * send[static_cast<std::size_t>(r)].size());
-  }
-  // History: each owned particle's wall springs, and every pair entry with an
-  // owned particle, go where that particle goes.
-  io::CheckpointData h;
-  h.extras = solver_->history();
-  const auto pairs = from_words<contact::CandidatePair>(extra(h.extras, "dem_pairs").as_integers());
-  const auto state = from_words<contact::PairState>(extra(h.extras, "dem_pair_state").as_integers());
-  const auto spring = from_words<Vec3>(extra(h.extras, "dem_pair_spring").as_integers());
-  const auto wall = from_words<Vec3>(extra(h.extras, "dem_wall_spring").as_integers());
-  std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
-  for (const auto& [i, to] : destinations)
-    for (int r : to) {
-      auto& b = out[static_cast<std::size_t>(r)];
-      put(b, char{'w'});
-      put(b, id(i));
-      for (std::size_t w = 0; w < walls_.size(); ++w) put(b, wall[i * walls_.size() + w]);
-    }
-  for (std::size_t p = 0; p < pairs.size(); ++p) {
-    std::vector<int> to;
-    for (int k : {pairs[p].i, pairs[p].j}) {
-      const auto d = destinations.find(static_cast<std::size_t>(k));
-      if (d != destinations.end()) to.insert(to.end(), d->second.begin(), d->second.end());
-    }
-    std::sort(to.begin(), to.end());
-    to.erase(std::unique(to.begin(), to.end()), to.end());
-    for (int r : to) {
-      auto& b = out[static_cast<std::size_t>(r)];
-      put(b, char{'p'});
-      put(b, id(static_cast<std::size_t>(pairs[p].i)));
-      put(b, id(static_cast<std::size_t>(pairs[p].j)));
-      put(b, state[p]);
-      put(b, spring[p]);
-    }
-  }
-  for (int r = 0; r < ranks_; ++r)
-    if (r != rank_) timers_.bytes_sent += static_cast<double>(out[static_cast<std::size_t>(r)].size());
-  const auto in = exchange_bytes(out, parallel_.comm);
-  History history;
-  for (const auto& b : in) {  // in rank order: the first copy of an entry is kept
-    std::size_t at = 0;
-    while (at < b.size()) {
-      const char kind = take<char>(b, at);
-      if (kind == 'w') {
-        const auto who = take<std::int64_t>(b, at);
-        std::vector<Vec3> rows(walls_.size());
-        for (auto& v : rows) v = take<Vec3>(b, at);
-        history.wall_springs.emplace(who, std::move(rows));
-      } else if (kind == 'p') {
-        const auto a = take<std::int64_t>(b, at);
-        const auto c = take<std::int64_t>(b, at);
-        const auto st = take<contact::PairState>(b, at);
-        const auto sp = take<Vec3>(b, at);
-        history.pairs.emplace(IdPair{a, c}, std::make_pair(st, sp));
-      } else {
-        throw std::runtime_error("a migration message is corrupt");
+      if (r == owner || partition_->distance(x(i), r) <= ghost_range_) {
+        to[i].push_back(r);
+        send[static_cast<std::size_t>(r)].push_back(i);
       }
+  }
+  // History: each owned particle's wall springs go with it, and every
+  // carried pair entry with an owned particle goes where that particle goes,
+  // except to a rank that owns the other particle and holds this one as a
+  // ghost: that rank computed the pair itself, from the same bits.
+  solver_->contact_history(leaving_);
+  const dem::DemSolver::ContactHistory& h = leaving_;
+  const std::size_t walls = walls_.size();
+  std::vector<std::vector<PairRecord>> records(static_cast<std::size_t>(ranks_));
+  std::vector<std::size_t> kept_here;  // entries of h this rank keeps
+  std::vector<int> targets;
+  for (std::size_t p = 0; p < h.pairs.size(); ++p) {
+    const auto i = static_cast<std::size_t>(h.pairs[p].i), j = static_cast<std::size_t>(h.pairs[p].j);
+    targets.clear();
+    for (const auto& [k, other] : {std::make_pair(i, j), std::make_pair(j, i)}) {
+      if (owner_of[k] != rank_) continue;
+      for (int r : to[k])
+        if (r == rank_ || owner_of[other] != r ||
+            !std::binary_search(ghost_on[k].begin(), ghost_on[k].end(), r))
+          targets.push_back(r);
+    }
+    std::sort(targets.begin(), targets.end());
+    targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
+    for (int r : targets) {
+      if (r == rank_)
+        kept_here.push_back(p);
+      else
+        records[static_cast<std::size_t>(r)].push_back({id(i), id(j), h.state[p], h.spring[p]});
     }
   }
-  build_solver(sorted_by_id(arrived), &history);
+  // One message per other rank: the counts, its particles (every field),
+  // their wall springs, the pair entries. What stays here is not sent.
+  const auto wall_springs_of = [&](const std::vector<std::size_t>& rows) {
+    std::vector<Vec3> out;
+    out.reserve(rows.size() * walls);
+    for (std::size_t i : rows)
+      out.insert(out.end(), h.wall_spring.begin() + static_cast<std::ptrdiff_t>(i * walls),
+                 h.wall_spring.begin() + static_cast<std::ptrdiff_t>((i + 1) * walls));
+    return out;
+  };
+  std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_));
+  for (int r = 0; r < ranks_; ++r) {
+    const auto k = static_cast<std::size_t>(r);
+    if (r == rank_ || (send[k].empty() && records[k].empty())) continue;
+    const std::uint64_t counts[2] = {send[k].size(), records[k].size()};
+    put(out[k], counts, 2);
+    const std::vector<char> particles = pack_particles(s, send[k]);
+    put(out[k], particles.data(), particles.size());
+    const std::vector<Vec3> wall = wall_springs_of(send[k]);
+    put(out[k], wall.data(), wall.size());
+    put(out[k], records[k].data(), records[k].size());
+    timers_.bytes_sent += static_cast<double>(out[k].size());
+  }
+  const auto in = exchange_bytes(out, parallel_.comm);
+  // What this rank holds next: its own first, then what arrived, in rank order.
+  const auto self = static_cast<std::size_t>(rank_);
+  std::vector<dem::ParticleState> parts{unpack_particles(pack_particles(s, send[self]), send[self].size())};
+  std::vector<Vec3> wall = wall_springs_of(send[self]);
+  std::vector<PairRecord> pairs;
+  static const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
+  for (int r = 0; r < ranks_; ++r) {
+    const auto& b = in[static_cast<std::size_t>(r)];
+    if (r == rank_ || b.empty()) continue;
+    std::size_t at = 0;
+    const auto counts = take<std::uint64_t>(b, at, 2);
+    const auto bytes = take<char>(b, at, counts[0] * per);
+    parts.push_back(unpack_particles(bytes, counts[0]));
+    const auto w = take<Vec3>(b, at, counts[0] * walls);
+    wall.insert(wall.end(), w.begin(), w.end());
+    const auto p = take<PairRecord>(b, at, counts[1]);
+    pairs.insert(pairs.end(), p.begin(), p.end());
+    if (at != b.size()) throw std::runtime_error("a migration message is corrupt");
+  }
+  // In id order, the wall springs with their particles.
+  const dem::ParticleState arrived = concatenate(parts);
+  const std::vector<std::size_t> order = id_order(arrived);
+  const dem::ParticleState local = unpack_particles(pack_particles(arrived, order), order.size());
+  dem::DemSolver::ContactHistory& carried = arriving_;
+  carried.wall_spring.resize(order.size() * walls);
+  for (std::size_t k = 0; k < order.size(); ++k)
+    std::copy_n(wall.begin() + static_cast<std::ptrdiff_t>(order[k] * walls), walls,
+                carried.wall_spring.begin() + static_cast<std::ptrdiff_t>(k * walls));
+  // Pair entries by the new rows (ids ascend with the rows, old and new);
+  // the first copy of an entry counts (DemSolver::ContactHistory), this
+  // rank's own first.
+  const auto new_id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), local.id);
+  const std::size_t m = new_id.extent(0);
+  std::vector<int> new_row(n, -1);  // old row -> new row, -1: gone
+  for (std::size_t i = 0, k = 0; i < n; ++i) {
+    while (k < m && new_id(k) < id(i)) ++k;
+    if (k < m && new_id(k) == id(i)) new_row[i] = static_cast<int>(k);
+  }
+  const auto row_of = [&](std::int64_t who) {
+    const std::int64_t* first = new_id.data();
+    const std::int64_t* at = std::lower_bound(first, first + m, who);
+    return at != first + m && *at == who ? static_cast<int>(at - first) : -1;
+  };
+  carried.pairs.clear();
+  carried.state.clear();
+  carried.spring.clear();
+  const auto carry = [&](int a, int b, const contact::PairState& st, const Vec3& sp) {
+    if (a < 0 || b < 0) return;
+    carried.pairs.push_back({a, b});
+    carried.state.push_back(st);
+    carried.spring.push_back(sp);
+  };
+  for (std::size_t p : kept_here)
+    carry(new_row[static_cast<std::size_t>(h.pairs[p].i)], new_row[static_cast<std::size_t>(h.pairs[p].j)],
+          h.state[p], h.spring[p]);
+  for (const PairRecord& rec : pairs) carry(row_of(rec.a), row_of(rec.b), rec.state, rec.spring);
+  build_solver(local, &arriving_);
 }
 
 dem::ParticleState DistributedDem::gather(int root) const {

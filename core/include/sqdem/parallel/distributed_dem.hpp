@@ -75,10 +75,11 @@ class DistributedDem {
   Vec3 momentum() const;
 
  private:
-  struct History;
   void migrate();
   void refresh_ghosts();
-  void build_solver(const dem::ParticleState& local, const History* history);
+  // history: the migrated contact history, forces and torques in `local`
+  // (nullptr: computed, at the start).
+  void build_solver(const dem::ParticleState& local, const dem::DemSolver::ContactHistory* history);
   void record_reference();
   double max_displacement() const;
 
@@ -96,6 +97,8 @@ class DistributedDem {
   std::vector<std::vector<std::size_t>> ghost_send_;  // per rank: owned rows it holds as ghosts
   std::vector<std::vector<std::size_t>> ghost_recv_;  // per rank: local ghost rows it owns
   std::vector<Vec3> reference_;                       // unwrapped owned centres at the last migration
+  // A migration's outgoing and incoming history, kept for their vectors' capacity.
+  dem::DemSolver::ContactHistory leaving_, arriving_;
   long migrations_ = 0, repartitions_ = 0;
   DistributedDemTimers timers_;
 };
