@@ -201,9 +201,10 @@ void DistributedDem::step() {
 }
 
 // Point to point with the ranks that share ghosts only: the sizes are known
-// from the ghost lists (fixed between migrations), so no counts travel.
+// from the ghost lists (fixed between migrations), so no counts travel. Only
+// the fields a step writes: a ghost keeps the others from its migration.
 void DistributedDem::refresh_ghosts() {
-  static const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
+  const std::size_t per = packed_size(PackedFields::stepped);
   std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_)), in(static_cast<std::size_t>(ranks_));
   std::vector<MPI_Request> requests;
   for (int r = 0; r < ranks_; ++r) {
@@ -217,7 +218,7 @@ void DistributedDem::refresh_ghosts() {
   for (int r = 0; r < ranks_; ++r) {
     const auto k = static_cast<std::size_t>(r);
     if (ghost_send_[k].empty()) continue;
-    out[k] = pack_particles(solver_->state(), ghost_send_[k]);
+    out[k] = pack_particles(solver_->state(), ghost_send_[k], PackedFields::stepped);
     timers_.bytes_sent += static_cast<double>(out[k].size());
     requests.emplace_back();
     MPI_Isend(out[k].data(), static_cast<int>(out[k].size()), MPI_CHAR, r, 16, parallel_.comm,
@@ -227,7 +228,7 @@ void DistributedDem::refresh_ghosts() {
   for (int r = 0; r < ranks_; ++r)
     if (!ghost_recv_[static_cast<std::size_t>(r)].empty())
       unpack_particles_into(in[static_cast<std::size_t>(r)], solver_->state(),
-                            ghost_recv_[static_cast<std::size_t>(r)]);
+                            ghost_recv_[static_cast<std::size_t>(r)], PackedFields::stepped);
 }
 
 void DistributedDem::migrate() {
@@ -330,7 +331,7 @@ void DistributedDem::migrate() {
   std::vector<dem::ParticleState> parts{unpack_particles(pack_particles(s, send[self]), send[self].size())};
   std::vector<Vec3> wall = wall_springs_of(send[self]);
   std::vector<PairRecord> pairs;
-  static const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
+  const std::size_t per = packed_size();
   for (int r = 0; r < ranks_; ++r) {
     const auto& b = in[static_cast<std::size_t>(r)];
     if (r == rank_ || b.empty()) continue;

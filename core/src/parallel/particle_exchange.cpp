@@ -8,10 +8,20 @@
 
 namespace sqdem::parallel {
 
-std::vector<char> pack_particles(const dem::ParticleState& state, const std::vector<std::size_t>& rows) {
+namespace {
+
+bool packed(const dem::ParticleFieldInfo& f, PackedFields fields) {
+  return fields == PackedFields::all || f.stepped;
+}
+
+}  // namespace
+
+std::vector<char> pack_particles(const dem::ParticleState& state, const std::vector<std::size_t>& rows,
+                                 PackedFields fields) {
   std::vector<char> out;
   dem::for_each_particle_field(
-      [&](const dem::ParticleFieldInfo&, const auto& view) {
+      [&](const dem::ParticleFieldInfo& f, const auto& view) {
+        if (!packed(f, fields)) return;
         const auto values = dem::field_rows(view, rows);
         const std::size_t bytes = values.size() * sizeof(values[0]);
         const std::size_t at = out.size();
@@ -22,14 +32,22 @@ std::vector<char> pack_particles(const dem::ParticleState& state, const std::vec
   return out;
 }
 
+std::size_t packed_size(PackedFields fields) {
+  static const std::size_t all = pack_particles(dem::ParticleState(1), {0}, PackedFields::all).size();
+  static const std::size_t stepped = pack_particles(dem::ParticleState(1), {0}, PackedFields::stepped).size();
+  return fields == PackedFields::all ? all : stepped;
+}
+
 namespace {
 
 // Reads field after field from `bytes` into host vectors and hands each to `use`.
 template <class Use>
-void read_fields(const std::vector<char>& bytes, std::size_t count, dem::ParticleState& shape_of, Use&& use) {
+void read_fields(const std::vector<char>& bytes, std::size_t count, dem::ParticleState& shape_of,
+                 PackedFields fields, Use&& use) {
   std::size_t at = 0;
   dem::for_each_particle_field(
       [&](const dem::ParticleFieldInfo& f, auto& view) {
+        if (!packed(f, fields)) return;
         using View = std::decay_t<decltype(view)>;
         using Scalar = dem::ParticleFieldScalar<View>;
         std::vector<Scalar> values(count * static_cast<std::size_t>(dem::particle_field_components<View>));
@@ -48,13 +66,14 @@ void read_fields(const std::vector<char>& bytes, std::size_t count, dem::Particl
 
 dem::ParticleState unpack_particles(const std::vector<char>& bytes, std::size_t count) {
   dem::ParticleState state(count);
-  read_fields(bytes, count, state, [](auto& view, const auto& values) { dem::set_field_rows(view, values); });
+  read_fields(bytes, count, state, PackedFields::all,
+              [](auto& view, const auto& values) { dem::set_field_rows(view, values); });
   return state;
 }
 
 void unpack_particles_into(const std::vector<char>& bytes, dem::ParticleState& state,
-                           const std::vector<std::size_t>& rows) {
-  read_fields(bytes, rows.size(), state, [&](auto& view, const auto& values) {
+                           const std::vector<std::size_t>& rows, PackedFields fields) {
+  read_fields(bytes, rows.size(), state, fields, [&](auto& view, const auto& values) {
     using View = std::decay_t<decltype(view)>;
     using Traits = dem::ParticleFieldTraits<View>;
     auto h = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), view);
@@ -132,7 +151,7 @@ dem::ParticleState exchange_particles(const dem::ParticleState& state,
   const auto in = exchange_bytes(out, comm);
   std::vector<dem::ParticleState> parts;
   // Each packed particle has the same byte size: the count follows from it.
-  const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
+  const std::size_t per = packed_size();
   for (const auto& bytes : in) parts.push_back(unpack_particles(bytes, bytes.size() / per));
   return concatenate(parts);
 }

@@ -6,10 +6,13 @@
 //  - the periodic distance to a sub-domain is the minimum over images
 //    (reference: hand-computed distances);
 //  - packing a particle and sending it to another rank carries every field
-//    of the particle list bit for bit (reference: the sent values).
+//    of the particle list bit for bit (reference: the sent values);
+//  - the ghost refresh's packing (PackedFields::stepped) overwrites the
+//    fields a DEM step writes, bit for bit, and leaves the others.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -143,6 +146,33 @@ TEST(ParticleExchange, EveryFieldArrivesBitForBit) {
     }
   }
   EXPECT_EQ(row, got.size());
+}
+
+TEST(ParticleExchange, SteppedFieldsOverwriteOnlyThemselves) {
+  const dem::ParticleState from = awkward_state(4, 0), before = awkward_state(3, 1000);
+  dem::ParticleState into = awkward_state(3, 1000);
+  const std::vector<std::size_t> rows{3, 0}, at{2, 0};
+  const std::vector<char> bytes = parallel::pack_particles(from, rows, parallel::PackedFields::stepped);
+  ASSERT_EQ(bytes.size(), rows.size() * parallel::packed_size(parallel::PackedFields::stepped));
+  EXPECT_LT(parallel::packed_size(parallel::PackedFields::stepped), parallel::packed_size());
+  parallel::unpack_particles_into(bytes, into, at, parallel::PackedFields::stepped);
+  int stepped = 0;
+  dem::for_each_particle_field(
+      [&](const dem::ParticleFieldInfo& f, const auto& src, const auto& old, const auto& now) {
+        stepped += f.stepped ? 1 : 0;
+        for (std::size_t k = 0; k < 3; ++k) {
+          // Row at[m] takes row rows[m] of `from` if the field is stepped; others keep their values.
+          const auto m = static_cast<std::size_t>(std::find(at.begin(), at.end(), k) - at.begin());
+          const auto expect =
+              f.stepped && m < at.size() ? dem::field_rows(src, rows[m], 1) : dem::field_rows(old, k, 1);
+          const auto got = dem::field_rows(now, k, 1);
+          ASSERT_EQ(expect.size(), got.size());
+          EXPECT_EQ(std::memcmp(expect.data(), got.data(), got.size() * sizeof(got[0])), 0)
+              << f.name << " of row " << k;
+        }
+      },
+      from, before, into);
+  EXPECT_EQ(stepped, 7) << "position, velocity, angular velocity, force, torque, orientation, image";
 }
 
 }  // namespace

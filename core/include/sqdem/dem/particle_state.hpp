@@ -13,6 +13,10 @@ namespace sqdem::dem {
 struct ParticleFieldInfo {
   const char* name;           // checkpoint dataset /particles/<name>; migration key
   const char* snapshot_name;  // snapshot dataset name, or nullptr: not in snapshots
+  // Written by a DEM step (DemSolver::step); the others change only where
+  // particles are made, deleted or renumbered. The ghost refresh between MPI
+  // ranks sends these alone.
+  bool stepped;
 };
 
 // Calls f(info, view_of_state...) for every field, with that field's view
@@ -25,19 +29,19 @@ struct ParticleFieldInfo {
 // particle_fields.hpp.
 template <class F, class... States>
 void for_each_particle_field(F&& f, States&... state) {
-  f(ParticleFieldInfo{"position", "position"}, state.position...);
-  f(ParticleFieldInfo{"velocity", "velocity"}, state.velocity...);
-  f(ParticleFieldInfo{"angular_velocity", "angular_velocity"}, state.angular_velocity...);
-  f(ParticleFieldInfo{"force", nullptr}, state.force...);
-  f(ParticleFieldInfo{"torque", nullptr}, state.torque...);
-  f(ParticleFieldInfo{"inertia", nullptr}, state.inertia...);
-  f(ParticleFieldInfo{"orientation", "quaternion"}, state.orientation...);
-  f(ParticleFieldInfo{"image", "image"}, state.image...);
-  f(ParticleFieldInfo{"mass", nullptr}, state.mass...);
-  f(ParticleFieldInfo{"shape", "shape"}, state.shape...);
-  f(ParticleFieldInfo{"material", nullptr}, state.material...);
-  f(ParticleFieldInfo{"colour", "colour"}, state.colour...);
-  f(ParticleFieldInfo{"id", "id"}, state.id...);
+  f(ParticleFieldInfo{"position", "position", true}, state.position...);
+  f(ParticleFieldInfo{"velocity", "velocity", true}, state.velocity...);
+  f(ParticleFieldInfo{"angular_velocity", "angular_velocity", true}, state.angular_velocity...);
+  f(ParticleFieldInfo{"force", nullptr, true}, state.force...);
+  f(ParticleFieldInfo{"torque", nullptr, true}, state.torque...);
+  f(ParticleFieldInfo{"inertia", nullptr, false}, state.inertia...);
+  f(ParticleFieldInfo{"orientation", "quaternion", true}, state.orientation...);
+  f(ParticleFieldInfo{"image", "image", true}, state.image...);
+  f(ParticleFieldInfo{"mass", nullptr, false}, state.mass...);
+  f(ParticleFieldInfo{"shape", "shape", false}, state.shape...);
+  f(ParticleFieldInfo{"material", nullptr, false}, state.material...);
+  f(ParticleFieldInfo{"colour", "colour", false}, state.colour...);
+  f(ParticleFieldInfo{"id", "id", false}, state.id...);
 }
 
 struct ParticleState {

@@ -12,13 +12,21 @@
 
 namespace sqdem::parallel {
 
+// Which fields are packed: all, or those a DEM step writes
+// (ParticleFieldInfo::stepped): the ghost refresh, whose copies keep the
+// others from the migration that made them.
+enum class PackedFields { all, stepped };
+
 // The given rows of `state`, field by field in the list's order.
-std::vector<char> pack_particles(const dem::ParticleState& state, const std::vector<std::size_t>& rows);
-// `count` particles from pack_particles' bytes (throws on a size mismatch).
+std::vector<char> pack_particles(const dem::ParticleState& state, const std::vector<std::size_t>& rows,
+                                 PackedFields fields = PackedFields::all);
+// Bytes of one packed particle.
+std::size_t packed_size(PackedFields fields = PackedFields::all);
+// `count` particles from pack_particles' bytes of all fields (throws on a size mismatch).
 dem::ParticleState unpack_particles(const std::vector<char>& bytes, std::size_t count);
 // Overwrites rows `rows` of `state` with packed particles (ghost refresh).
 void unpack_particles_into(const std::vector<char>& bytes, dem::ParticleState& state,
-                           const std::vector<std::size_t>& rows);
+                           const std::vector<std::size_t>& rows, PackedFields fields = PackedFields::all);
 
 // send[r] goes to rank r (collective over comm, itself included); returns
 // what each rank sent here, indexed by source rank.
