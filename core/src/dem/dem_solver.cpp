@@ -68,6 +68,9 @@ struct DemSolver::Impl {
   // rotation-aware rebuild test needs (zero: rotation not counted).
   Kokkos::View<int*> may_drop;
   Kokkos::View<Vec3*> turn_extent;
+  // Per particle, 1: no pairs with other passive ones (set_passive); empty:
+  // none. keep_pair: drop_passive_pairs()'s flags per candidate.
+  Kokkos::View<int*> passive, keep_pair;
   // The trim pays when lists live long: it costs one OBB test per candidate
   // at the build and saves the dropped candidates' narrow-phase rejects and
   // force-kernel visits at every step the list lives (trim_candidates()).
@@ -121,7 +124,8 @@ DemSolver::DemSolver(ParticleState state, ShapeTable shapes, std::vector<Contact
   compute_forces();
 }
 
-void DemSolver::replace_particles(ParticleState state, const ContactHistory& history) {
+void DemSolver::replace_particles(ParticleState state, const ContactHistory& history,
+                                  const std::vector<char>& passive) {
   if (history.state.size() != history.pairs.size() || history.spring.size() != history.pairs.size())
     throw std::invalid_argument("DEM contact history: one state and one spring per pair");
   const std::size_t rows = state.size() * walls_.size();
@@ -136,10 +140,51 @@ void DemSolver::replace_particles(ParticleState state, const ContactHistory& his
         history.wall_spring.data(), rows);
     Kokkos::deep_copy(m.wall_spring, given);
   }
+  upload_passive(passive);
   // The narrow phase's travel is by the old numbering (the old list is not
   // read: the rebuild carries `history` instead).
   m.narrow.forget_motion();
   rebuild_neighbours(false, &history);
+}
+
+void DemSolver::set_passive(const std::vector<char>& passive) {
+  upload_passive(passive);
+  rebuild_neighbours(false);
+}
+
+void DemSolver::upload_passive(const std::vector<char>& passive) {
+  Impl& m = *impl_;
+  if (passive.empty()) {
+    m.passive = Kokkos::View<int*>();
+    return;
+  }
+  if (passive.size() != state_.size())
+    throw std::invalid_argument("DEM passive flags: one per particle (" + std::to_string(passive.size()) +
+                                " for " + std::to_string(state_.size()) + ")");
+  m.passive = Kokkos::View<int*>("passive", passive.size());
+  auto h = Kokkos::create_mirror_view(m.passive);
+  for (std::size_t i = 0; i < passive.size(); ++i) h(i) = passive[i] ? 1 : 0;
+  Kokkos::deep_copy(m.passive, h);
+}
+
+void DemSolver::drop_passive_pairs() {
+  Impl& m = *impl_;
+  const int count = m.broad.num_pairs();
+  if (m.passive.extent(0) == 0 || count == 0) return;
+  if (static_cast<int>(m.keep_pair.extent(0)) < count)
+    m.keep_pair = Kokkos::View<int*>("keep_pair", static_cast<std::size_t>(count + count / 4 + 16));
+  const auto pairs = m.broad.pairs();
+  const auto passive = m.passive;
+  const auto keep = m.keep_pair;
+  int dropped = 0;
+  Kokkos::parallel_reduce(
+      "sqdem::dem::drop_passive_pairs", count,
+      KOKKOS_LAMBDA(const int p, int& d) {
+        keep(p) = passive(pairs(p).i) && passive(pairs(p).j) ? 0 : 1;
+        d += 1 - keep(p);
+      },
+      dropped);
+  if (dropped > 0) m.broad.retain(keep);
 }
 
 DemSolver::~DemSolver() = default;
@@ -220,6 +265,7 @@ void DemSolver::rebuild_neighbours(const bool may_sort, const ContactHistory* ca
   Kokkos::parallel_for(
       "sqdem::dem::radii", n, KOKKOS_LAMBDA(const int i) { radius(i) = bounding(shape(i)); });
   m.broad.build(state_.position, m.radius);
+  drop_passive_pairs();
   if (m.last_build_step >= 0) m.list_lifetime = steps_ - m.last_build_step;
   m.last_build_step = steps_;
   if (!all_spheres_) trim_candidates();
@@ -472,6 +518,7 @@ void DemSolver::reorder_particles(const std::vector<std::size_t>& source) {
   take(external_force_);
   // Wall history rows follow their particle.
   if (!walls_.empty()) take(impl_->wall_spring, walls_.size());
+  if (impl_->passive.extent(0) > 0) take(impl_->passive);
   // The narrow phase's travel is keyed by index.
   impl_->narrow.forget_motion();
 }
@@ -502,6 +549,8 @@ void DemSolver::add_particles(const ParticleState& more) {
   append(state_.id, more.id);
   Kokkos::resize(external_force_, n + k);
   Kokkos::resize(impl_->wall_spring, (n + k) * walls_.size());  // new rows are zero: no history
+  // New flags are zero: not passive.
+  if (impl_->passive.extent(0) > 0) Kokkos::resize(impl_->passive, n + k);
   rebuild_neighbours(true);
   compute_forces();
 }

@@ -116,16 +116,9 @@ DistributedDem::~DistributedDem() = default;
 
 void DistributedDem::build_solver(const dem::ParticleState& local,
                                   const dem::DemSolver::ContactHistory* history) {
-  if (history) {
-    // Forces and torques are the owners' (the first half kick of the next
-    // step uses them), and the history goes to the pairs of the new list.
-    solver_->replace_particles(local, *history);
-  } else {
-    solver_ = std::make_unique<dem::DemSolver>(local, shapes_, materials_, law_, walls_, options_);
-  }
   // Ownership and ghost maps from the centres as they are now (the same bits
   // on every rank that holds a particle, so both sides agree).
-  const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver_->state().position);
+  const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), local.position);
   owned_rows_.clear();
   ghost_send_.assign(static_cast<std::size_t>(ranks_), {});
   ghost_recv_.assign(static_cast<std::size_t>(ranks_), {});
@@ -139,6 +132,19 @@ void DistributedDem::build_solver(const dem::ParticleState& local,
     for (int r = 0; r < ranks_; ++r)
       if (r != rank_ && partition_->distance(x(i), r) <= ghost_range_)
         ghost_send_[static_cast<std::size_t>(r)].push_back(i);
+  }
+  // Pairs of two ghosts are not computed here: their owners' states
+  // overwrite both after every step, and their history here is never sent.
+  std::vector<char> passive(ranks_ > 1 ? local.size() : 0, 1);
+  for (std::size_t i : owned_rows_)
+    if (!passive.empty()) passive[i] = 0;
+  if (history) {
+    // Forces and torques are the owners' (the first half kick of the next
+    // step uses them), and the history goes to the pairs of the new list.
+    solver_->replace_particles(local, *history, passive);
+  } else {
+    solver_ = std::make_unique<dem::DemSolver>(local, shapes_, materials_, law_, walls_, options_);
+    if (!passive.empty()) solver_->set_passive(passive);
   }
   // Every ghost list must match its owner's send list.
   std::vector<long long> send(static_cast<std::size_t>(ranks_)), expect(static_cast<std::size_t>(ranks_));

@@ -8,7 +8,9 @@
 //  - a super-quadric sphere through Newton equals the sphere short path;
 //  - a settled packing is static;
 //  - renumbering the particles (spatial sort) leaves every particle's
-//    trajectory as it was, contact history included.
+//    trajectory as it was, contact history included;
+//  - passive particles (set_passive) do not touch each other, and the
+//    forces on the others are those of the full scene, bit for bit.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -382,6 +384,48 @@ TEST(DemDynamics, SpatialSortKeepsTrajectoriesOfEllipsoids) {
   // 2.0e-8 rad/s after 400 steps; bounds about 40x that.
   const geometry::SuperQuadric sphere{0.001, 0.001, 0.001, 2, 2};
   expect_sort_keeps_trajectories(ellipsoid, sphere, {1e-10, 1e-6, 1e-12});
+}
+
+// A row of 8 bodies, each pressed 0.5% into the next, the last 4 passive:
+// after a step the active bodies' forces equal the full scene's bit for bit
+// (their pairs, passive partners included, are all computed, in the same
+// order), and the passive ones miss only their pairs with each other.
+void expect_passive_pairs_left_out(const geometry::SuperQuadric& q) {
+  const ContactMaterial m{2500.0, 1.0e7, 0.25, 0.7, 0.4, 0.0};
+  std::vector<Body> bodies;
+  for (int k = 0; k < 8; ++k)
+    bodies.push_back(
+        {q, {0.995 * 2 * q.a * k, 0.0, 0.0}, {0.0, 0.01 * k, -0.02 * (k % 3)}, {0, 0, 1.0 * k}, Quat{}});
+  const double t_ray = dem::rayleigh_time(2 * q.a, m.density, m.young, m.poisson);
+  auto full = make_solver(bodies, m, "hertz-mindlin", {}, 0.1 * t_ray, {0, 0, -9.81}, big_box());
+  auto part = make_solver(bodies, m, "hertz-mindlin", {}, 0.1 * t_ray, {0, 0, -9.81}, big_box());
+  part->set_passive({0, 0, 0, 0, 1, 1, 1, 1});
+  EXPECT_THROW(part->set_passive({0, 1}), std::invalid_argument);
+  full->step();
+  part->step();
+  EXPECT_EQ(full->contacts(), 7);
+  EXPECT_EQ(part->contacts(), 4);  // 0-1, 1-2, 2-3, 3-4
+  const auto f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), full->state().force);
+  const auto g = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), part->state().force);
+  const auto t = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), full->state().torque);
+  const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), part->state().torque);
+  for (int i = 0; i < 4; ++i)
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(f(i)[d], g(i)[d]) << "body " << i;
+      EXPECT_EQ(t(i)[d], u(i)[d]) << "body " << i;
+    }
+  // Body 5 lost both its partners (4 and 6): no contact force is left
+  // (gravity is applied by the kicks, not summed into the force).
+  EXPECT_GT(norm(f(5)), 0.0);
+  EXPECT_EQ(norm(g(5)), 0.0);
+}
+
+TEST(DemDynamics, PassiveSpheresDoNotTouchEachOther) {
+  expect_passive_pairs_left_out({0.001, 0.001, 0.001, 2, 2});
+}
+
+TEST(DemDynamics, PassiveEllipsoidsDoNotTouchEachOther) {
+  expect_passive_pairs_left_out({0.0016, 0.0008, 0.0008, 2, 2});
 }
 
 }  // namespace

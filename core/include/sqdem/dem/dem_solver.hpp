@@ -160,8 +160,18 @@ class DemSolver {
   // of pairs not listed are dropped. A carried gap (PairState::gap_budget)
   // was measured against the travel of the particles as numbered before, so
   // it is cleared. External forces are zeroed. Clock, counters, timers and
-  // the wall impulse go on; contacts() counts from the next step.
-  void replace_particles(ParticleState state, const ContactHistory& history);
+  // the wall impulse go on; contacts() counts from the next step. `passive`:
+  // the new particles' flags (set_passive), empty: none passive.
+  void replace_particles(ParticleState state, const ContactHistory& history,
+                         const std::vector<char>& passive = {});
+  // One flag per particle (empty: none): pairs of two passive particles are
+  // left out of the neighbour list, so their contacts are not computed and
+  // the passive particles' forces lack them. For ghost copies of particles
+  // owned on other MPI ranks, whose state the owners overwrite after every
+  // step: only their pairs with the particles owned here matter. Rebuilds
+  // the list (carrying its history). Flags follow renumbering; appended
+  // particles are not passive.
+  void set_passive(const std::vector<char>& passive);
 
   // Restores time and step (restart); the state is set through state().
   void set_clock(double time, long steps) {
@@ -179,6 +189,8 @@ class DemSolver {
   void rebuild_neighbours(bool may_sort, const ContactHistory* carried = nullptr);
   std::vector<std::int64_t> gap_travel_words() const;
   void restore_gap_travel(const io::CheckpointData& checkpoint);
+  void upload_passive(const std::vector<char>& passive);
+  void drop_passive_pairs();           // after a build (set_passive)
   void trim_candidates();              // after a build, scenes with non-spheres (candidate_filter.hpp)
   void extend_pair_arrays(int added);  // after the broad phase appended `added` pairs
   void delete_fallen(std::vector<std::size_t>& kept);  // kept: new -> old index, empty if none deleted
