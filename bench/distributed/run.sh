@@ -74,8 +74,10 @@ for shape in dict.fromkeys(r["shape"] for r in runs):
 lines += [
     "",
     "Notes (from the figures above, not edited by hand beyond this script):",
-    "- The ghost refresh is one point-to-point exchange per step with each neighbour rank, plus one",
-    "  MPI_Allreduce (the displacement check). A migration rebuilds each rank's solver.",
+    "- The ghost refresh is one point-to-point exchange per step with each neighbour rank (the fields a",
+    "  step writes), plus one MPI_Allreduce (the displacement check). A migration hands each rank's solver",
+    "  its new particles, forces and history (DemSolver::replace_particles: a list rebuild, no forces",
+    "  computed); pairs of two ghosts are not computed (DemSolver::set_passive).",
 ]
 for shape in dict.fromkeys(r["shape"] for r in runs):
     one = [r for r in runs if r["shape"] == shape and r["ranks"] == 1]
@@ -89,6 +91,10 @@ for shape in dict.fromkeys(r["shape"] for r in runs):
     lines.append(f"- {shape}: 2 ranks {m(one, 'wall_s') / wall2:.2f}x of 1 rank; their DEM step alone "
                  f"{m(one, 'dem_s_max') / parts['DEM step']:.2f}x; of the 2-rank wall time "
                  + ", ".join(f"{k} {100 * v / wall2:.0f}%" for k, v in parts.items()) + ".")
+    per_migration = statistics.median(r["migration_s_max"] / r["migrations"] for r in two if r["migrations"])
+    per_step = statistics.median(r["dem_s_max"] / r["steps"] for r in two)
+    lines.append(f"  A migration took {1e3 * per_migration:.3g} ms (median of migration s / migrations), "
+                 f"{per_migration / per_step:.3g} 2-rank DEM steps' worth.")
 lines.append("- Issue 16's targets (2 ranks >= 1.6x on the settled AR-2 bed, spheres no slower) are met only "
              "where the rows above say so.")
 open(out, "w").write("\n".join(lines) + "\n")

@@ -6,11 +6,13 @@
 // (largest bounding diameter + skin + margin, periodic images included). A
 // rank's DemSolver advances owned and ghost particles together, so a pair
 // across a boundary is computed by both owners with the same inputs (no
-// reverse communication of forces); after each step the owners' states
-// overwrite the ghosts (forward communication). When any particle has moved
-// more than margin / 2 since the last migration, particles migrate to their
-// new owners with their whole state and every contact-history entry (keyed
-// by the id pair) and the ghost sets are rebuilt.
+// reverse communication of forces; pairs of two ghosts are not computed);
+// after each step the owners' states overwrite the ghosts (forward
+// communication). When any particle has moved more than margin / 2 since
+// the last migration, particles migrate to their new owners with their
+// whole state and the contact-history entries the receiver lacks (keyed by
+// the id pair), and each rank's solver takes its new particles
+// (DemSolver::replace_particles).
 //
 // Local particles are kept in id order and the solver never renumbers them
 // (sort_every_rebuilds = 0), so the roles of a pair (A = the smaller id) are
