@@ -105,7 +105,7 @@ std::unique_ptr<DistributedDem> DistributedDem::adopt(const dem::DemSolver& repl
 DistributedDem::~DistributedDem() = default;
 
 void DistributedDem::build_solver(const dem::ParticleState& arrived, const IdHistory* history, double time,
-                                  long steps) {
+                                  long steps, bool fresh) {
   // A new solver deletes the fallen particles as it builds its list (DemSolver):
   // here first, by the same bits on every rank that holds them, counted by their owner.
   dem::ParticleState local = arrived;
@@ -120,33 +120,12 @@ void DistributedDem::build_solver(const dem::ParticleState& arrived, const IdHis
     }
     if (kept.size() != x.extent(0)) local = unpack_particles(pack_particles(arrived, kept), kept.size());
   }
-  if (solver_) {
-    retired_counters_ += solver_->counters();
-    retired_timers_.broad += solver_->timers().broad;
-    retired_timers_.narrow += solver_->timers().narrow;
-    retired_timers_.forces += solver_->timers().forces;
-    retired_timers_.integration += solver_->timers().integration;
-    retired_rebuilds_ += solver_->rebuilds();
-  }
-  // The solver shares `local`'s views and its constructor computes forces
-  // into them: the migrated forces are kept aside first.
-  Kokkos::View<Vec3*> force("force", local.size()), torque("torque", local.size());
-  Kokkos::deep_copy(force, local.force);
-  Kokkos::deep_copy(torque, local.torque);
-  solver_ = std::make_unique<dem::DemSolver>(local, shapes_, materials_, law_, walls_, options_, time, steps);
-  if (history) {
-    // The constructor built the list and computed forces without history:
-    // the carried entries go back by id pair, the forces are the owners'.
-    apply_history(*solver_, *history);
-    Kokkos::deep_copy(solver_->state().force, force);
-    Kokkos::deep_copy(solver_->state().torque, torque);
-  }
   // Ownership and ghost maps from the centres as they are now (the same bits
   // on every rank that holds a particle, so both sides agree).
-  const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver_->state().position);
+  const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), local.position);
+  const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), local.id);
   owned_rows_.clear();
   owned_ids_.clear();
-  const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver_->state().id);
   ghost_send_.assign(static_cast<std::size_t>(ranks_), {});
   ghost_recv_.assign(static_cast<std::size_t>(ranks_), {});
   for (std::size_t i = 0; i < x.extent(0); ++i) {
@@ -160,6 +139,40 @@ void DistributedDem::build_solver(const dem::ParticleState& arrived, const IdHis
     for (int r = 0; r < ranks_; ++r)
       if (r != rank_ && partition_->distance(x(i), r) <= ghost_range_)
         ghost_send_[static_cast<std::size_t>(r)].push_back(i);
+  }
+  // Pairs of two ghosts are not computed here: their owners' states
+  // overwrite both after every step, and their history here is never sent.
+  std::vector<char> passive(ranks_ > 1 ? local.size() : 0, 1);
+  for (std::size_t i : owned_rows_)
+    if (!passive.empty()) passive[i] = 0;
+  if (solver_ && history && !fresh) {
+    // A migration: the solver takes the new particles, whose forces and
+    // torques are the owners' (the next first half kick uses them), with the
+    // carried history by row, and the external forces held over the gas
+    // step's DEM sub-steps (CFD-DEM).
+    solver_->replace_particles(local, contact_history_by_row(local, *history, walls_.size()), passive);
+    set_external_forces(*solver_, *history);
+  } else {
+    if (solver_) {
+      retired_counters_ += solver_->counters();
+      retired_timers_.broad += solver_->timers().broad;
+      retired_timers_.narrow += solver_->timers().narrow;
+      retired_timers_.forces += solver_->timers().forces;
+      retired_timers_.integration += solver_->timers().integration;
+      retired_rebuilds_ += solver_->rebuilds();
+    }
+    // A new solver, built as a restart builds it. It shares `local`'s views
+    // and its constructor computes forces into them: migrated forces are kept aside.
+    Kokkos::View<Vec3*> force("force", local.size()), torque("torque", local.size());
+    Kokkos::deep_copy(force, local.force);
+    Kokkos::deep_copy(torque, local.torque);
+    solver_ = std::make_unique<dem::DemSolver>(local, shapes_, materials_, law_, walls_, options_, time, steps);
+    if (history) {
+      apply_history(*solver_, *history);
+      Kokkos::deep_copy(solver_->state().force, force);
+      Kokkos::deep_copy(solver_->state().torque, torque);
+    }
+    if (!passive.empty()) solver_->set_passive(passive);
   }
   // Every ghost list must match its owner's send list.
   std::vector<long long> send(static_cast<std::size_t>(ranks_)), expect(static_cast<std::size_t>(ranks_));
@@ -271,7 +284,7 @@ void DistributedDem::step() {
 // Point to point with the ranks that share ghosts only: the sizes are known
 // from the ghost lists (fixed between migrations), so no counts travel.
 void DistributedDem::refresh_ghosts() {
-  static const std::size_t per = pack_particles(dem::ParticleState(1), {0}).size();
+  const std::size_t per = packed_size(PackedFields::stepped);
   std::vector<std::vector<char>> out(static_cast<std::size_t>(ranks_)), in(static_cast<std::size_t>(ranks_));
   std::vector<MPI_Request> requests;
   for (int r = 0; r < ranks_; ++r) {
@@ -285,7 +298,7 @@ void DistributedDem::refresh_ghosts() {
   for (int r = 0; r < ranks_; ++r) {
     const auto k = static_cast<std::size_t>(r);
     if (ghost_send_[k].empty()) continue;
-    out[k] = pack_particles(solver_->state(), ghost_send_[k]);
+    out[k] = pack_particles(solver_->state(), ghost_send_[k], PackedFields::stepped);
     timers_.bytes_sent += static_cast<double>(out[k].size());
     requests.emplace_back();
     MPI_Isend(out[k].data(), static_cast<int>(out[k].size()), MPI_CHAR, r, 16, parallel_.comm,
@@ -295,10 +308,10 @@ void DistributedDem::refresh_ghosts() {
   for (int r = 0; r < ranks_; ++r)
     if (!ghost_recv_[static_cast<std::size_t>(r)].empty())
       unpack_particles_into(in[static_cast<std::size_t>(r)], solver_->state(),
-                            ghost_recv_[static_cast<std::size_t>(r)]);
+                            ghost_recv_[static_cast<std::size_t>(r)], PackedFields::stepped);
 }
 
-void DistributedDem::migrate() {
+void DistributedDem::migrate(bool fresh) {
   ++migrations_;
   if (!counts_carried_) {
     carried_contacts_ = solver_->contacts();
@@ -353,7 +366,7 @@ void DistributedDem::migrate() {
   IdHistory history;
   for (const auto& b : in) history.merge(unpack_history(b));  // in rank order: the first copy is kept
   history.wall_impulse = std::move(impulse);
-  build_solver(sorted_by_id(arrived), &history, solver_->time(), solver_->steps());
+  build_solver(sorted_by_id(arrived), &history, solver_->time(), solver_->steps(), fresh);
   count_particles();
 }
 
@@ -391,7 +404,7 @@ void DistributedDem::add_particles(const dem::ParticleState& more) {
 
 void DistributedDem::migrate_now() {
   if (ranks_ == 1) return;
-  migrate();
+  migrate(true);
   const std::vector<Vec3> mine = solver_->wall_impulses();
   std::vector<double> sum(3 * mine.size());
   for (std::size_t w = 0; w < mine.size(); ++w)

@@ -80,37 +80,70 @@ void IdHistory::merge(IdHistory&& other) {
 
 std::vector<IdHistory> take_histories(const dem::DemSolver& solver,
                                       const std::vector<std::vector<std::size_t>>& row_sets) {
-  io::CheckpointData h;
-  h.extras = solver.history();
+  dem::DemSolver::ContactHistory h;
+  solver.contact_history(h);  // the entries with something to carry
   const auto id = ids_of(solver);
   const std::size_t walls = solver.walls().size();
-  const auto pairs = from_words<contact::CandidatePair>(extra(h.extras, "dem_pairs").as_integers());
-  const auto state = from_words<contact::PairState>(extra(h.extras, "dem_pair_state").as_integers());
-  const auto spring = from_words<Vec3>(extra(h.extras, "dem_pair_spring").as_integers());
-  const auto wall = from_words<Vec3>(extra(h.extras, "dem_wall_spring").as_integers());
-  const auto external = from_words<Vec3>(extra(h.extras, "dem_external_force").as_integers());
-  const auto impulse = from_words<Vec3>(extra(h.extras, "dem_wall_impulse").as_integers());
+  const auto external = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver.external_force());
+  const std::vector<Vec3> impulse = solver.wall_impulses();
   std::vector<IdHistory> out(row_sets.size());
   std::vector<char> wanted(id.size(), 0);
   for (std::size_t k = 0; k < row_sets.size(); ++k) {
     IdHistory& o = out[k];
     for (std::size_t i : row_sets[k]) wanted.at(i) = 1;
-    for (std::size_t p = 0; p < pairs.size(); ++p) {
-      const auto i = static_cast<std::size_t>(pairs[p].i), j = static_cast<std::size_t>(pairs[p].j);
-      if (wanted[i] || wanted[j])
-        o.pairs.emplace_hint(o.pairs.end(), IdPair{id[i], id[j]}, std::make_pair(state[p], spring[p]));
+    for (std::size_t p = 0; p < h.pairs.size(); ++p) {
+      const auto i = static_cast<std::size_t>(h.pairs[p].i), j = static_cast<std::size_t>(h.pairs[p].j);
+      if (wanted[i] || wanted[j]) o.pairs.emplace(IdPair{id[i], id[j]}, std::make_pair(h.state[p], h.spring[p]));
     }
     for (std::size_t i : row_sets[k]) {
       wanted[i] = 0;
-      o.external_force.emplace(id[i], external[i]);
-      if (walls > 0)
+      o.external_force.emplace(id[i], external(i));
+      if (walls > 0 && h.wall_spring.size() >= (i + 1) * walls)
         o.wall_springs.emplace(id[i],
-                               std::vector<Vec3>(wall.begin() + static_cast<std::ptrdiff_t>(i * walls),
-                                                 wall.begin() + static_cast<std::ptrdiff_t>((i + 1) * walls)));
+                               std::vector<Vec3>(h.wall_spring.begin() + static_cast<std::ptrdiff_t>(i * walls),
+                                                 h.wall_spring.begin() + static_cast<std::ptrdiff_t>((i + 1) * walls)));
     }
     o.wall_impulse = impulse;
   }
   return out;
+}
+
+dem::DemSolver::ContactHistory contact_history_by_row(const dem::ParticleState& particles, const IdHistory& history,
+                                                      std::size_t walls) {
+  const auto id_view = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), particles.id);
+  const std::int64_t* first = id_view.data();
+  const std::int64_t* last = first + id_view.extent(0);
+  auto row_of = [&](std::int64_t who) -> long {
+    const std::int64_t* at = std::lower_bound(first, last, who);
+    return at != last && *at == who ? static_cast<long>(at - first) : -1;
+  };
+  dem::DemSolver::ContactHistory out;
+  for (const auto& [key, value] : history.pairs) {
+    const long i = row_of(key.first), j = row_of(key.second);
+    if (i < 0 || j < 0) continue;
+    out.pairs.push_back({static_cast<int>(std::min(i, j)), static_cast<int>(std::max(i, j))});
+    out.state.push_back(value.first);
+    out.spring.push_back(value.second);
+  }
+  if (walls > 0) {
+    out.wall_spring.assign(id_view.extent(0) * walls, Vec3{});
+    for (std::size_t i = 0; i < id_view.extent(0); ++i) {
+      const auto w = history.wall_springs.find(first[i]);
+      if (w != history.wall_springs.end())
+        std::copy(w->second.begin(), w->second.end(), out.wall_spring.begin() + static_cast<std::ptrdiff_t>(i * walls));
+    }
+  }
+  return out;
+}
+
+void set_external_forces(dem::DemSolver& solver, const IdHistory& history) {
+  const auto id = ids_of(solver);
+  auto external = Kokkos::create_mirror_view(solver.external_force());
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    const auto f = history.external_force.find(id[i]);
+    external(i) = f != history.external_force.end() ? f->second : Vec3{};
+  }
+  Kokkos::deep_copy(solver.external_force(), external);
 }
 
 IdHistory take_history(const dem::DemSolver& solver, const std::vector<std::size_t>& rows) {

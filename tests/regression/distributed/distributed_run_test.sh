@@ -10,15 +10,15 @@
 #  1. small_hopper.yaml (pours, settling, an orifice opening, deletion) from
 #     its settled bed (dem.initial_state of the 1-rank run): 0.02 s after the
 #     orifice opened every particle by id within 1e-9 m (5e-7 of its
-#     d_v = 2 mm; measured 0.4-1.4e-10 m on 2-4 ranks).
+#     d_v = 2 mm; measured 3.6-4.7e-12 m on 2-4 ranks).
 #  2. The whole hopper run (fill, settle, 0.3 s of discharge) on 2 ranks: the
 #     fill's monitor rows agree with one rank's to 1e-6 relative while
-#     particles fall and first collide (t <= 0.15 s; measured <= 1e-9) with
+#     particles fall and first collide (t <= 0.15 s; measured 2.8e-10) with
 #     the same contact counts; the particles that left in 0.3 s are within
-#     10% of one rank's (a statistic of the discharge; measured 231 and 231).
+#     10% of one rank's (a statistic of the discharge; measured 231 and 234).
 #  3. A checkpoint written on 2 ranks restarts on 1 and on 3 ranks: 0.02 s
 #     later every particle within 1e-9 m of the uninterrupted 2-rank run
-#     (measured 5-9e-12 m; on 2 ranks a restart is bit for bit:
+#     (measured 1.8-2.5e-12 m; on 2 ranks a restart is bit for bit:
 #     restart_bit_exact_coupled.mpirun=2).
 #  4. ../restart/coupled_bed.yaml (CFD-DEM, 400 spheres bubbling) from a
 #     settled bed: 0.05 s into the main phase every particle within 1e-10 m of

@@ -6,11 +6,13 @@
 // (largest bounding diameter + skin + margin, periodic images included). A
 // rank's DemSolver advances owned and ghost particles together, so a pair
 // across a boundary is computed by both owners with the same inputs (no
-// reverse communication of forces); after each step the owners' states
-// overwrite the ghosts (forward communication). When any particle has moved
-// more than margin / 2 since the last migration, particles migrate to their
-// new owners with their whole state and every contact-history entry (keyed
-// by the id pair, id_history.hpp) and the ghost sets are rebuilt.
+// reverse communication of forces; pairs of two ghosts are not computed);
+// after each step the owners' states overwrite the ghosts (forward
+// communication). When any particle has moved more than margin / 2 since
+// the last migration, particles migrate to their new owners with their
+// whole state and every contact-history entry (keyed by the id pair,
+// id_history.hpp), and each rank's solver takes its new particles
+// (DemSolver::replace_particles).
 //
 // Local particles are kept in id order and the solver never renumbers them
 // (sort_every_rebuilds = 0), so the roles of a pair (A = the smaller id) are
@@ -131,9 +133,12 @@ class DistributedDem {
   long deleted() const;  // particles deleted below delete_below_z
 
  private:
-  void migrate();
+  // fresh: a new solver, as a restart builds it (at checkpoints), instead of
+  // the present one taking the particles.
+  void migrate(bool fresh = false);
   void refresh_ghosts();
-  void build_solver(const dem::ParticleState& arrived, const IdHistory* history, double time, long steps);
+  void build_solver(const dem::ParticleState& arrived, const IdHistory* history, double time, long steps,
+                    bool fresh = false);
   void count_particles();  // particles_ from the owned counts (collective)
   void rows_after_deletion();
   void set_owned_flags();
@@ -163,7 +168,7 @@ class DistributedDem {
   long carried_contacts_ = 0, carried_wall_contacts_ = 0;
   long deleted_ = 0;         // owned particles deleted on this rank
   std::size_t particles_ = 0;  // over all ranks
-  // Of the solvers this rank replaced at migrations.
+  // Of the solvers this rank replaced (adopt's, and at checkpoints).
   contact::ContactCounters retired_counters_;
   dem::DemTimers retired_timers_;
   long retired_rebuilds_ = 0;

@@ -38,6 +38,12 @@ std::vector<IdHistory> take_histories(const dem::DemSolver& solver,
 // afresh), the wall springs and external forces by id, the wall impulse.
 void apply_history(dem::DemSolver& solver, const IdHistory& history);
 
+// `history` by row of `particles` (in id order), for DemSolver::replace_particles.
+dem::DemSolver::ContactHistory contact_history_by_row(const dem::ParticleState& particles, const IdHistory& history,
+                                                      std::size_t walls);
+// The external forces of `history` by id (zero for the particles it lacks).
+void set_external_forces(dem::DemSolver& solver, const IdHistory& history);
+
 // Bytes for MPI messages, and back.
 std::vector<char> pack_history(const IdHistory& history);
 IdHistory unpack_history(const std::vector<char>& bytes);
