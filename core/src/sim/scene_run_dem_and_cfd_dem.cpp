@@ -423,7 +423,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     parallel::DistributedDemOptions o;
     double bounding = 0.0;
     for (const auto& p : particles.shapes().properties) bounding = std::max(bounding, 2.0 * p.bounding_radius);
-    o.margin = par.real("margin") > 0.0 ? par.real("margin") : 0.25 * bounding;
+    // Half the largest bounding diameter: on the paper bed (35,000 AR-2
+    // ellipsoids, 2 ranks, bench/distributed/paper_bed.sh) a quarter migrated
+    // 6 times in 0.01 s (1.9 of 13.2 s), a half 3 times (0.8 of 12.4 s).
+    o.margin = par.real("margin") > 0.0 ? par.real("margin") : 0.5 * bounding;
     o.imbalance_threshold = par.real("imbalance_threshold");
     if (restarting) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
     particles.distribute(o);

@@ -92,7 +92,7 @@ Schema parallel_schema() {
            "the particles on several MPI ranks (docs/distributed-dem.md): from the main phase on, each rank "
            "owns the particles of its sub-domain and holds ghost copies of their neighbours");
   s.real("margin", 0.0, "m",
-         "extra ghost range; particles migrate to new owners when one has moved half of it (0 = a quarter of "
+         "extra ghost range; particles migrate to new owners when one has moved half of it (0 = half "
          "the largest bounding diameter)")
       .at_least(0.0);
   s.real("imbalance_threshold", 1.25, "-",
