@@ -55,7 +55,8 @@ for ranks in (1, 2):
         rows_ = [l.split(",") for l in open(f"{work}/r{ranks}-{k}/monitors/bed_height.csv") if l[0].isdigit()]
         return float(rows_[-1][1])
     height = [last_height(k) for k in range(1, repeats + 1)]
-    rows.append((ranks, len(runs), med(w), med(rate),
+    peak = [max(d.get("peak_memory_mb_per_rank", [float("nan")])) for d in dem]
+    rows.append((ranks, len(runs), med(w), med(rate), med(peak),
                  f"{100 * split('dem_s') / total:.0f} / {100 * split('coupling_s') / total:.0f} / {100 * split('gas_s') / total:.0f}",
                  med([x.get("migrations", 0) for x in dist]) if dist[0] else "-",
                  med([x.get("migration_s", 0.0) for x in dist]) if dist[0] else "-",
@@ -68,8 +69,8 @@ with open(out, "w") as f:
     f.write(f"cases/paper-bed/bubbling.yaml from the settled bed of {settled} (U_mf {float(umf):.4g} m/s), "
             f"inlet U = {u} m/s, {seconds} s of main phase per run, {repeats} runs per rank count, alternating; "
             "medians with (min-max). Main phase only (no settling: the bed is the ramp's).\n\n")
-    f.write("| ranks | runs | main wall s | particle-steps/s | DEM / coupling / gas [%] | migrations | migration s | ghost refresh s | MB sent (rank 0) | particles | bed height at end [m] |\n")
-    f.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
+    f.write("| ranks | runs | main wall s | particle-steps/s | peak memory of the largest rank [MB] | DEM / coupling / gas [%] | migrations | migration s | ghost refresh s | MB sent (rank 0) | particles | bed height at end [m] |\n")
+    f.write("|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     for r in rows:
         f.write("| " + " | ".join(str(x) for x in r) + " |\n")
     f.write(f"\nSpeed-up of 2 ranks over 1 (median main wall time): {wall[1] / wall[2]:.2f}x. "

@@ -5,6 +5,7 @@
 // the signal checkpoints; and the run's summary. The scene it advances is
 // built by scene_assembly.cpp (scene.hpp).
 #include <mpi.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -737,6 +738,16 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   timers["forces_s"] = tm.forces;
   timers["integration_s"] = tm.integration;
   summary["timers"] = timers;
+  {
+    // The peak resident memory of every rank (getrusage: kB on Linux), so a
+    // run shows whether adding ranks lowers what one rank needs.
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    std::vector<long> peak(static_cast<std::size_t>(ranks));
+    long mine = usage.ru_maxrss;
+    MPI_Allgather(&mine, 1, MPI_LONG, peak.data(), 1, MPI_LONG, MPI_COMM_WORLD);
+    for (long kb : peak) summary["peak_memory_mb_per_rank"].push_back(static_cast<double>(kb) / 1024.0);
+  }
   if (const parallel::DistributedDem* d = particles.distributed_dem()) {
     // This rank's share and costs (rank 0's in the summary; each rank's log has its own).
     YAML::Node n;
