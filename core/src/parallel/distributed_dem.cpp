@@ -359,12 +359,15 @@ void DistributedDem::migrate(bool fresh) {
   for (int r = 0; r < ranks_; ++r) {
     auto& h = leaving[static_cast<std::size_t>(r)];
     h.wall_impulse.clear();
+    if (r == rank_) continue;  // what stays here is not sent to itself
     out[static_cast<std::size_t>(r)] = pack_history(h);
-    if (r != rank_) timers_.bytes_sent += static_cast<double>(out[static_cast<std::size_t>(r)].size());
+    timers_.bytes_sent += static_cast<double>(out[static_cast<std::size_t>(r)].size());
   }
   const auto in = exchange_bytes(out, parallel_.comm);
   IdHistory history;
-  for (const auto& b : in) history.merge(unpack_history(b));  // in rank order: the first copy is kept
+  for (int r = 0; r < ranks_; ++r)  // in rank order: the first copy of an entry is kept
+    history.merge(r == rank_ ? std::move(leaving[static_cast<std::size_t>(r)])
+                             : unpack_history(in[static_cast<std::size_t>(r)]));
   history.wall_impulse = std::move(impulse);
   build_solver(sorted_by_id(arrived), &history, solver_->time(), solver_->steps(), fresh);
   count_particles();
