@@ -321,19 +321,15 @@ void DistributedDem::migrate(bool fresh) {
   const dem::ParticleState& s = solver_->state();
   const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.position);
   // A partition that lets one rank hold too many is redone first.
-  {
-    long long mine = static_cast<long long>(owned_rows_.size()), most = mine, total = mine;
-    MPI_Allreduce(MPI_IN_PLACE, &most, 1, MPI_LONG_LONG, MPI_MAX, parallel_.comm);
-    MPI_Allreduce(MPI_IN_PLACE, &total, 1, MPI_LONG_LONG, MPI_SUM, parallel_.comm);
-    const double mean = static_cast<double>(total) / ranks_;
-    if (parallel_.domains.empty() && mean > 0.0 &&
-        static_cast<double>(most) / mean > parallel_.imbalance_threshold) {
-      std::vector<Vec3> centres;
-      for (std::size_t i : owned_rows_) centres.push_back(x(i));
-      partition_ = std::make_unique<ParticlePartition>(
-          ParticlePartition::from_centres(centres, options_.box, parallel_.comm));
-      ++repartitions_;
-    }
+  double before = imbalance();
+  bool redrawn = false;
+  if (parallel_.domains.empty() && before > parallel_.imbalance_threshold) {
+    std::vector<Vec3> centres;
+    for (std::size_t i : owned_rows_) centres.push_back(x(i));
+    partition_ = std::make_unique<ParticlePartition>(
+        ParticlePartition::from_centres(centres, options_.box, parallel_.comm));
+    ++repartitions_;
+    redrawn = true;
   }
   // Where each owned particle goes: its new owner and every rank whose
   // sub-domain it is a ghost of.
@@ -371,6 +367,15 @@ void DistributedDem::migrate(bool fresh) {
   history.wall_impulse = std::move(impulse);
   build_solver(sorted_by_id(arrived), &history, solver_->time(), solver_->steps(), fresh);
   count_particles();
+  if (redrawn) repartition_log_.push_back({solver_->time(), before, imbalance()});
+}
+
+double DistributedDem::imbalance() const {
+  long long counts[2] = {static_cast<long long>(owned_rows_.size()), static_cast<long long>(owned_rows_.size())};
+  MPI_Allreduce(MPI_IN_PLACE, &counts[0], 1, MPI_LONG_LONG, MPI_MAX, parallel_.comm);
+  MPI_Allreduce(MPI_IN_PLACE, &counts[1], 1, MPI_LONG_LONG, MPI_SUM, parallel_.comm);
+  const double mean = static_cast<double>(counts[1]) / ranks_;
+  return mean > 0.0 ? static_cast<double>(counts[0]) / mean : 1.0;
 }
 
 void DistributedDem::count_particles() {

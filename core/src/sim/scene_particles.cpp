@@ -101,6 +101,15 @@ void SceneParticles::set_orifice_open_time(std::size_t wall, double time) {
     replicated_->walls().at(wall).orifice_open_time = time;
 }
 
+std::vector<parallel::DistributedDem::Repartition> SceneParticles::new_repartitions() {
+  if (!distributed_) return {};
+  const auto& all = distributed_->repartition_log();
+  std::vector<parallel::DistributedDem::Repartition> fresh(all.begin() + static_cast<std::ptrdiff_t>(repartitions_logged_),
+                                                           all.end());
+  repartitions_logged_ = all.size();
+  return fresh;
+}
+
 long SceneParticles::deleted() const { return distributed_ ? distributed_->deleted() : replicated_->deleted(); }
 
 contact::ContactCounters SceneParticles::counters() const {

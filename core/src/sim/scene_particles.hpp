@@ -60,6 +60,9 @@ class SceneParticles {
   void add_particles(const dem::ParticleState& more);
   void set_orifice_open_time(std::size_t wall, double time);
 
+  // The repartitions since the last call (the same on every rank).
+  std::vector<parallel::DistributedDem::Repartition> new_repartitions();
+
   // Run statistics over every rank (collective once distributed).
   long deleted() const;
   contact::ContactCounters counters() const;
@@ -70,6 +73,7 @@ class SceneParticles {
  private:
   std::unique_ptr<dem::DemSolver>& replicated_;
   std::unique_ptr<parallel::DistributedDem> distributed_;
+  std::size_t repartitions_logged_ = 0;
 };
 
 }  // namespace sqdem::sim

@@ -386,8 +386,16 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
                 particles.steps());
     }
   };
+  auto log_repartitions = [&] {
+    for (const auto& r : particles.new_repartitions())
+      log.line("repartition at t = " + fixed(r.time, 4) + " s: the most particles a rank owns over the mean " +
+               fixed(r.imbalance_before, 3) + " -> " + fixed(r.imbalance_after, 3) + " (" +
+               dem_p.section("parallel").where("imbalance_threshold") + " = " +
+               io::CsvWriter::number(dem_p.section("parallel").real("imbalance_threshold")) + ")");
+  };
   auto advance = [&](const char* phase) {
     guarded([&] { particles.step(); }, phase);
+    log_repartitions();
     particle_steps += static_cast<long>(particles.count());
     if (particles.time() >= next_monitor) {
       write_monitor(phase);
@@ -661,10 +669,12 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
   };
   for (long s = first_step; s < main_steps; ++s) {
-    if (coupler)
+    if (coupler) {
       coupled_step();
-    else
+      log_repartitions();
+    } else {
       advance("main");
+    }
     sample_due();
     if (checkpoint_interval > 0.0 && particles.time() - t0 >= next_checkpoint - 1e-12 * dt) {
       next_checkpoint += checkpoint_interval;

@@ -10,12 +10,17 @@
 #  1. small_hopper.yaml (pours, settling, an orifice opening, deletion) from
 #     its settled bed (dem.initial_state of the 1-rank run): 0.02 s after the
 #     orifice opened every particle by id within 1e-9 m (5e-7 of its
-#     d_v = 2 mm; measured 3.6-4.7e-12 m on 2-4 ranks).
+#     d_v = 2 mm; measured 3.5-8.1e-12 m on 2-4 ranks).
 #  2. The whole hopper run (fill, settle, 0.3 s of discharge) on 2 ranks: the
 #     fill's monitor rows agree with one rank's to 1e-6 relative while
-#     particles fall and first collide (t <= 0.15 s; measured 2.8e-10) with
+#     particles fall and first collide (t <= 0.15 s; measured 2.1e-10) with
 #     the same contact counts; the particles that left in 0.3 s are within
 #     10% of one rank's (a statistic of the discharge; measured 231 and 234).
+#  2b. The same with the orifice off the centre (x = 13 mm): the rank over it
+#     empties, the sub-domains are redrawn (the log says so, imbalance
+#     before and after) and every particle is kept or counted as discharged;
+#     the discharge within 10% of one rank's (measured 227 and 229, two
+#     repartitions 1.26 -> 1.00).
 #  3. A checkpoint written on 2 ranks restarts on 1 and on 3 ranks: 0.02 s
 #     later every particle within 1e-9 m of the uninterrupted 2-rank run
 #     (measured 1.8-2.5e-12 m; on 2 ranks a restart is bit for bit:
@@ -30,6 +35,9 @@ on() { local n="$1"; shift; "$mpiexec" "${flags[@]}" -n "$n" "$sqdem" run "$@" >
 hopper="$decks/small_hopper.yaml"
 on 1 "$hopper" --out "$work/h1"
 on 2 "$hopper" --out "$work/h2"
+aside=(--set "walls.4.orifice.centre=[0.013, 0]" --set "walls.4.orifice.half_extents=[0.006, 0.01]")
+on 1 "$hopper" --out "$work/o1" "${aside[@]}"
+on 2 "$hopper" --out "$work/o2" "${aside[@]}"
 from=(--set "dem.initial_state=$work/h1" --set output.checkpoint_interval=0.02)
 for n in 1 2 3 4; do on "$n" "$hopper" --out "$work/s$n" "${from[@]}" --set dem.end_time=0.02; done
 # 3. The 2-rank run to 0.04 s, restarted from its checkpoint at 0.02 s on 1 and 3 ranks.
@@ -77,6 +85,13 @@ print(f"fill on 2 ranks, t <= 0.15 s: counts equal, energies within {rel:.3g} re
 left = [json.load(open(f"{work}/{r}/summary.json"))["dem"]["particles_deleted"] for r in ("h1", "h2")]
 assert left[0] > 100 and abs(left[1] - left[0]) <= 0.1 * left[0], f"discharged on 1 and 2 ranks: {left}"
 print(f"discharged after 0.3 s: {left[0]} on 1 rank, {left[1]} on 2")
+aside = [json.load(open(f"{work}/{r}/summary.json"))["dem"] for r in ("o1", "o2")]
+assert all(d["particles_final"] + d["particles_deleted"] == 600 for d in aside), "off-centre hopper lost particles"
+assert abs(aside[1]["particles_deleted"] - aside[0]["particles_deleted"]) <= 0.1 * aside[0]["particles_deleted"]
+logged = [l for l in open(f"{work}/o2/log.txt") if "repartition at t" in l]
+assert logged, "the off-centre hopper on 2 ranks never repartitioned"
+print(f"off-centre hopper: discharged {aside[0]['particles_deleted']} on 1 rank, {aside[1]['particles_deleted']} on 2 "
+      f"with {len(logged)} repartition(s): {logged[0].split('s: ')[-1].split(' (')[0]}")
 for n in (1, 3):
     agree("t2", f"r{n}", 1e-9, f"2-rank checkpoint restarted on {n} rank(s), 0.02 s later")
 agree("c1", "c2", 1e-10, "CFD-DEM bed from a settled bed, 2 ranks against 1, 0.05 s into the main phase")

@@ -114,6 +114,12 @@ class DistributedDem {
   const ParticlePartition& partition() const { return *partition_; }
   long migrations() const { return migrations_; }
   long repartitions() const { return repartitions_; }
+  // Every repartition: when, and the most particles a rank owned over the
+  // mean before and after it.
+  struct Repartition {
+    double time, imbalance_before, imbalance_after;
+  };
+  const std::vector<Repartition>& repartition_log() const { return repartition_log_; }
   double ghost_range() const { return ghost_range_; }
   const DistributedDemTimers& timers() const { return timers_; }
 
@@ -139,7 +145,8 @@ class DistributedDem {
   void refresh_ghosts();
   void build_solver(const dem::ParticleState& arrived, const IdHistory* history, double time, long steps,
                     bool fresh = false);
-  void count_particles();  // particles_ from the owned counts (collective)
+  void count_particles();     // particles_ from the owned counts (collective)
+  double imbalance() const;  // most owned particles over the mean (collective)
   void rows_after_deletion();
   void set_owned_flags();
   void record_reference();
@@ -162,6 +169,7 @@ class DistributedDem {
   std::vector<std::vector<std::size_t>> ghost_recv_;  // per rank: local ghost rows it owns
   std::vector<Vec3> reference_;                       // unwrapped owned centres at the last migration
   long migrations_ = 0, repartitions_ = 0;
+  std::vector<Repartition> repartition_log_;
   // A rebuilt solver knows no contacts until it steps: the counts of the
   // one it replaced (the same particles, the same contacts) until then.
   bool counts_carried_ = false;
