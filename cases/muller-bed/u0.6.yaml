@@ -23,6 +23,10 @@ dem:
   rayleigh_fraction: 0.2
   skin_fraction: 0.5  # soft, fast particles: fewer neighbour rebuilds
   settle: {speed_threshold: 0.01, max_time: 1.0}
+  # Y = 0.12 MPa: a pair meeting at 1.3 m/s (the fastest of the fill) overlaps
+  # 0.17 d by Hertz, and the bed under the falling ones more; the default
+  # guard (0.2 d) stopped the fill at t = 0.12 s (overlap 0.21 d) since it came in.
+  guard: {max_overlap: 0.35}
 gas:
   density: 1.225
   viscosity: 1.8e-5
