@@ -1,8 +1,8 @@
 #pragma once
 // The particles of a running scene as the run loop sees them (private to
-// core/src/sim). Until distribute(), the scene's own DemSolver, which every
-// rank holds alike (fill and settle, and whole runs on one rank). After it,
-// on several MPI ranks, a DistributedDem that took that solver over: each
+// core/src/sim). On one rank the scene's own DemSolver. On several MPI
+// ranks, from distribute() at the start of the run on, a DistributedDem
+// that took over that solver (assembled alike on every rank): each
 // rank advances its own particles and ghost copies, and what the loop reads
 // (monitor sums, particles for output and observers, checkpoints) is summed
 // or gathered over the ranks, so it is the same as on one rank.

@@ -14,7 +14,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -31,32 +30,6 @@
 namespace sqdem::sim {
 
 namespace {
-
-// Replicated particles (several MPI ranks): every rank must hold the same
-// state bit for bit. A hash of the raw bits of positions and velocities,
-// compared over the ranks; a mismatch means a rank-dependent code path.
-void check_replicas(const dem::DemSolver& solver, double time) {
-  int ranks = 1;
-  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  if (ranks == 1) return;
-  auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver.state().position);
-  auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver.state().velocity);
-  std::uint64_t hash = 1469598103934665603ull;  // FNV-1a
-  auto mix = [&](double d) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &d, sizeof bits);
-    hash = (hash ^ bits) * 1099511628211ull;
-  };
-  for (std::size_t i = 0; i < x.extent(0); ++i)
-    for (const Vec3& a : {x(i), v(i)}) mix(a.x), mix(a.y), mix(a.z);
-  unsigned long long low = hash, high = hash;
-  MPI_Allreduce(MPI_IN_PLACE, &low, 1, MPI_UNSIGNED_LONG_LONG, MPI_MIN, MPI_COMM_WORLD);
-  MPI_Allreduce(MPI_IN_PLACE, &high, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
-  if (low != high)
-    throw std::runtime_error("the particle replicas of the " + std::to_string(ranks) +
-                             " MPI ranks differ at t = " + std::to_string(time) +
-                             " s (a rank-dependent code path; please report it); run on one rank");
-}
 
 // What a loop iteration asks of all ranks together, decided by any of them:
 // a checkpoint signal stops every rank at the same step, and a progress
@@ -293,7 +266,6 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   auto last_progress = Clock::now();
   long particle_steps = 0;
   auto write_monitor = [&](const char* phase) {
-    if (!particles.distributed()) check_replicas(particles.local(), particles.time());
     const parallel::DistributedTotals t = particles.totals();
     monitor.row({io::CsvWriter::number(particles.time()), phase, std::to_string(t.particles),
                  io::CsvWriter::number(t.translational_energy), io::CsvWriter::number(t.rotational_energy),
