@@ -54,9 +54,13 @@ DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTa
     throw std::invalid_argument("distributed DEM: the migration margin must be > 0");
   // Local rows stay in id order: the roles of a pair are then the same on any rank count.
   options_.sort_every_rebuilds = 0;
-  ghost_range_ = bounding_diameter(shapes_) + options_.skin + parallel_.margin;
   const dem::ParticleState all = sorted_by_id(particles);
   const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.position);
+  {
+    std::vector<std::size_t> every(all.size());
+    std::iota(every.begin(), every.end(), std::size_t{0});
+    choose_margin(all, every);
+  }
   std::vector<Vec3> share;  // this rank's share of the points Zoltan2 balances
   for (std::size_t i = static_cast<std::size_t>(rank_); i < all.size(); i += static_cast<std::size_t>(ranks_))
     share.push_back(x(i));
@@ -272,7 +276,7 @@ void DistributedDem::step() {
   bool due = shrunk != 0;
   if (!due) {
     refresh_ghosts();
-    due = max_displacement() > 0.5 * parallel_.margin;
+    due = max_displacement() > 0.5 * margin_;
   }
   const auto t2 = Clock::now();
   timers_.ghosts += std::chrono::duration<double>(t2 - t1).count();
@@ -320,6 +324,7 @@ void DistributedDem::migrate(bool fresh) {
   }
   const dem::ParticleState& s = solver_->state();
   const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), s.position);
+  choose_margin(s, owned_rows_);
   // A partition that lets one rank hold too many is redone first.
   double before = imbalance();
   bool redrawn = false;
@@ -368,6 +373,21 @@ void DistributedDem::migrate(bool fresh) {
   build_solver(sorted_by_id(arrived), &history, solver_->time(), solver_->steps(), fresh);
   count_particles();
   if (redrawn) repartition_log_.push_back({solver_->time(), before, imbalance()});
+}
+
+void DistributedDem::choose_margin(const dem::ParticleState& state, const std::vector<std::size_t>& rows) {
+  margin_ = parallel_.margin;
+  if (parallel_.steps_per_migration > 0) {
+    const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.velocity);
+    double fastest = 0.0;
+    for (std::size_t i : rows) fastest = std::max(fastest, norm(v(i)));
+    MPI_Allreduce(MPI_IN_PLACE, &fastest, 1, MPI_DOUBLE, MPI_MAX, parallel_.comm);
+    // margin / 2 = fastest x dt x steps (a bound only while speeds hold; the
+    // displacement check stays the rule that forces a migration).
+    margin_ = std::clamp(2.0 * fastest * options_.dt * parallel_.steps_per_migration, parallel_.margin,
+                         8.0 * parallel_.margin);
+  }
+  ghost_range_ = bounding_diameter(shapes_) + options_.skin + margin_;
 }
 
 double DistributedDem::imbalance() const {

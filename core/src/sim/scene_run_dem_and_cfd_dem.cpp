@@ -409,12 +409,13 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     // 6 times in 0.01 s (1.9 of 13.2 s), a half 3 times (0.8 of 12.4 s).
     o.margin = par.real("margin") > 0.0 ? par.real("margin") : 0.5 * bounding;
     o.imbalance_threshold = par.real("imbalance_threshold");
+    o.steps_per_migration = static_cast<int>(par.integer("steps_per_migration"));
     if (restarting) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
     particles.distribute(o);
     const parallel::DistributedDem& d = *particles.distributed_dem();
     log.line("particles on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
              " particles and holds " + std::to_string(d.ghosts()) + " ghost copies (ghost range " +
-             io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(o.margin) +
+             io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(d.margin()) +
              " m)");
   }
   if (prepared.initial) {

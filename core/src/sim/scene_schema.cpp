@@ -95,6 +95,11 @@ Schema parallel_schema() {
          "extra ghost range; particles migrate to new owners when one has moved half of it (0 = half "
          "the largest bounding diameter)")
       .at_least(0.0);
+  s.integer("steps_per_migration", 50,
+            "at each migration the margin grows (up to 8 times its value) so that the fastest particle "
+            "needs about this many DEM steps to move half of it: fills and discharges migrate less (0 = the "
+            "margin stays)")
+      .at_least(0);
   s.real("imbalance_threshold", 1.25, "-",
          "at a migration, the sub-domains are redrawn when the most particles a rank owns exceed this times "
          "the mean")

@@ -35,6 +35,10 @@ namespace sqdem::parallel {
 struct DistributedDemOptions {
   // Extra ghost range [m]: particles migrate when one moved margin / 2.
   double margin = 0.0;
+  // With a positive value, the margin is redrawn at each migration so that
+  // the fastest particle needs about this many steps to move margin / 2
+  // (within [margin, 8 margin]): fast fills and discharges migrate less.
+  int steps_per_migration = 0;
   // Repartition at a migration when max / mean owned particles exceeds this.
   double imbalance_threshold = 1.25;
   // Sub-domains given (tests), one per rank, kept; empty: Zoltan2 from the centres.
@@ -121,6 +125,7 @@ class DistributedDem {
   };
   const std::vector<Repartition>& repartition_log() const { return repartition_log_; }
   double ghost_range() const { return ghost_range_; }
+  double margin() const { return margin_; }  // the present one
   const DistributedDemTimers& timers() const { return timers_; }
 
   // Every owned particle of every rank on `root`, in id order (collective;
@@ -147,6 +152,8 @@ class DistributedDem {
                     bool fresh = false);
   void count_particles();     // particles_ from the owned counts (collective)
   double imbalance() const;  // most owned particles over the mean (collective)
+  // margin_ and ghost_range_ from the fastest of `rows` of `state` (collective).
+  void choose_margin(const dem::ParticleState& state, const std::vector<std::size_t>& rows);
   void rows_after_deletion();
   void set_owned_flags();
   void record_reference();
@@ -159,7 +166,7 @@ class DistributedDem {
   dem::DemOptions options_;
   DistributedDemOptions parallel_;
   int rank_ = 0, ranks_ = 1;
-  double ghost_range_ = 0.0;
+  double ghost_range_ = 0.0, margin_ = 0.0;
   std::unique_ptr<ParticlePartition> partition_;
   std::unique_ptr<dem::DemSolver> solver_;
   std::vector<std::size_t> owned_rows_;               // local rows owned here, in id order
