@@ -64,6 +64,20 @@ T take(const std::vector<char>& in, std::size_t& at) {
   return value;
 }
 
+// IdHistory keys a pair by its lower id first, with the spring of the
+// higher-id particle relative to the lower (the roles of a solver whose rows
+// are in id order, as a distributed rank's are). A solver that renumbered
+// its rows along a Morton curve (one rank, DemOptions::sort_every_rebuilds)
+// may list the pair the other way round. Then, as in its own spatial sort
+// (DemSolver::rebuild_neighbours), the spring changes sign exactly and the
+// narrow phase's state, kept in A's and B's body frames, starts cold.
+std::pair<IdPair, std::pair<contact::PairState, Vec3>> keyed_by_ids(std::int64_t id_i, std::int64_t id_j,
+                                                                    const contact::PairState& state,
+                                                                    const Vec3& spring) {
+  if (id_i < id_j) return {IdPair{id_i, id_j}, {state, spring}};
+  return {IdPair{id_j, id_i}, {contact::PairState{}, -spring}};
+}
+
 std::vector<std::int64_t> ids_of(const dem::DemSolver& solver) {
   const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), solver.state().id);
   return std::vector<std::int64_t>(id.data(), id.data() + id.extent(0));
@@ -93,7 +107,7 @@ std::vector<IdHistory> take_histories(const dem::DemSolver& solver,
     for (std::size_t i : row_sets[k]) wanted.at(i) = 1;
     for (std::size_t p = 0; p < h.pairs.size(); ++p) {
       const auto i = static_cast<std::size_t>(h.pairs[p].i), j = static_cast<std::size_t>(h.pairs[p].j);
-      if (wanted[i] || wanted[j]) o.pairs.emplace(IdPair{id[i], id[j]}, std::make_pair(h.state[p], h.spring[p]));
+      if (wanted[i] || wanted[j]) o.pairs.insert(keyed_by_ids(id[i], id[j], h.state[p], h.spring[p]));
     }
     for (std::size_t i : row_sets[k]) {
       wanted[i] = 0;
@@ -159,12 +173,14 @@ void apply_history(dem::DemSolver& solver, const IdHistory& history) {
   std::vector<contact::PairState> state(pairs.size());
   std::vector<Vec3> spring(pairs.size());
   for (std::size_t p = 0; p < pairs.size(); ++p) {
-    const auto found = history.pairs.find(
-        {id[static_cast<std::size_t>(pairs[p].i)], id[static_cast<std::size_t>(pairs[p].j)]});
+    const std::int64_t id_i = id[static_cast<std::size_t>(pairs[p].i)], id_j = id[static_cast<std::size_t>(pairs[p].j)];
+    const auto found = history.pairs.find(id_i < id_j ? IdPair{id_i, id_j} : IdPair{id_j, id_i});
     if (found == history.pairs.end()) continue;
-    state[p] = found->second.first;
+    // In this solver's roles (keyed_by_ids read backwards).
+    const auto entry = keyed_by_ids(id_i, id_j, found->second.first, found->second.second).second;
+    state[p] = entry.first;
     state[p].gap_budget = -1.0;
-    spring[p] = found->second.second;
+    spring[p] = entry.second;
   }
   set_words(extra(c.extras, "dem_pair_state"), to_words(state));
   set_words(extra(c.extras, "dem_pair_spring"), to_words(spring));

@@ -10,7 +10,11 @@
 #  1. small_hopper.yaml (pours, settling, an orifice opening, deletion) from
 #     its settled bed (dem.initial_state of the 1-rank run): 0.02 s after the
 #     orifice opened every particle by id within 1e-9 m (5e-7 of its
-#     d_v = 2 mm; measured 3.5-8.1e-12 m on 2-4 ranks).
+#     d_v = 2 mm; measured 4.4-6.9e-12 m on 2-4 ranks). That bed is settled
+#     on 1 rank renumbering its rows along a Morton curve (the default waits
+#     for 1024 particles), so some of its pairs are listed with the higher id
+#     first: their springs change sign on the way to the ranks (without it,
+#     1.3e-4 m on 2 ranks).
 #  2. The whole hopper run (fill, settle, 0.3 s of discharge) on 2 ranks: the
 #     fill's monitor rows agree with one rank's to 1e-6 relative while
 #     particles fall and first collide (t <= 0.15 s; measured 2.1e-10) with
@@ -38,7 +42,8 @@ on 2 "$hopper" --out "$work/h2"
 aside=(--set "walls.4.orifice.centre=[0.013, 0]" --set "walls.4.orifice.half_extents=[0.006, 0.01]")
 on 1 "$hopper" --out "$work/o1" "${aside[@]}"
 on 2 "$hopper" --out "$work/o2" "${aside[@]}"
-from=(--set "dem.initial_state=$work/h1" --set output.checkpoint_interval=0.02)
+on 1 "$hopper" --out "$work/b1" --set dem.sort_min_particles=100 --set dem.end_time=0.001
+from=(--set "dem.initial_state=$work/b1" --set output.checkpoint_interval=0.02)
 for n in 1 2 3 4; do on "$n" "$hopper" --out "$work/s$n" "${from[@]}" --set dem.end_time=0.02; done
 # 3. The 2-rank run to 0.04 s, restarted from its checkpoint at 0.02 s on 1 and 3 ranks.
 on 2 "$hopper" --out "$work/t2" "${from[@]}" --set dem.end_time=0.04
