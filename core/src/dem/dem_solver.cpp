@@ -51,13 +51,11 @@ contact::BroadPhaseOptions broad_options(const DemOptions& o) {
   return b;
 }
 
-// A pair entry with something a new list should carry: a converged warm
-// start, a separation certificate or a tangential spring.
+}  // namespace
+
 bool carries_history(const contact::PairState& state, const Vec3& spring) {
   return state.valid || state.has_separation || norm2(spring) > 0.0;
 }
-
-}  // namespace
 
 struct DemSolver::Impl {
   explicit Impl(const DemOptions& o) : broad(broad_options(o)) {}
@@ -1052,9 +1050,8 @@ const io::ExtraArray& need(const io::CheckpointData& c, const std::string& name)
   return *a;
 }
 
-// The pair history is stored as raw words, so a checkpoint records the
-// layout it was written with: sizes and field offsets of the stored structs.
-// A build whose layout differs refuses it instead of reading shifted fields.
+}  // namespace
+
 std::vector<std::int64_t> history_layout() {
   using contact::PairState;
   // The carried words' meaning changed with has_turn_hessian (it is in the
@@ -1071,8 +1068,6 @@ std::vector<std::int64_t> history_layout() {
           static_cast<std::int64_t>(offsetof(PairState, midway_in_a)),
           static_cast<std::int64_t>(sizeof(contact::CandidatePair))};
 }
-
-}  // namespace
 
 // The narrow phase's carried-gap travel (narrow_phase.hpp), empty when it
 // is not tracking (sphere scenes, or before the first step).

@@ -40,7 +40,7 @@ double bounding_diameter(const dem::ShapeTable& shapes) {
 DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTable shapes,
                                std::vector<ContactMaterial> materials, std::shared_ptr<ContactLaw> law,
                                std::vector<dem::Wall> walls, dem::DemOptions options,
-                               DistributedDemOptions parallel, const IdHistory* history, double time,
+                               DistributedDemOptions parallel, const HistorySource& history, double time,
                                long steps)
     : shapes_(std::move(shapes)),
       materials_(std::move(materials)),
@@ -75,10 +75,16 @@ DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTa
   for (std::size_t i = 0; i < all.size(); ++i)
     if (partition_->owner(x(i)) == rank_ || partition_->distance(x(i), rank_) <= ghost_range_)
       rows.push_back(i);
-  // The wall impulse is a running sum over ranks: the one given is rank 0's start.
+  // Only the history of the particles this rank holds (it may be given the
+  // whole scene's). The wall impulse is a running sum over ranks: the one
+  // given is rank 0's start.
   IdHistory mine;
   if (history) {
-    mine = *history;
+    const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), all.id);  // in id order
+    std::vector<std::int64_t> held;
+    held.reserve(rows.size());
+    for (std::size_t i : rows) held.push_back(id(i));
+    mine = history(held);
     if (rank_ != 0) mine.wall_impulse.assign(walls_.size(), Vec3{});
   }
   build_solver(unpack_particles(pack_particles(all, rows), rows.size()), history ? &mine : nullptr, time, steps);
@@ -87,23 +93,6 @@ DistributedDem::DistributedDem(const dem::ParticleState& particles, dem::ShapeTa
   // without their partners beyond the ghost layer; the first half kick needs
   // the owners'. With one, every particle came with its owner's force.
   if (ranks_ > 1 && !history) refresh_ghosts();
-}
-
-std::unique_ptr<DistributedDem> DistributedDem::adopt(const dem::DemSolver& replicated,
-                                                      DistributedDemOptions parallel) {
-  std::vector<std::size_t> rows(replicated.state().size());
-  std::iota(rows.begin(), rows.end(), std::size_t{0});
-  const IdHistory history = take_history(replicated, rows);
-  auto d = std::make_unique<DistributedDem>(replicated.state(), replicated.shapes(), replicated.materials(),
-                                            replicated.law(), replicated.walls(), replicated.options(),
-                                            parallel, &history, replicated.time(), replicated.steps());
-  // The work before (every rank did it alike) is counted once, on rank 0.
-  if (d->rank_ == 0) {
-    d->retired_counters_ += replicated.counters();
-    d->retired_timers_ = replicated.timers();
-    d->retired_rebuilds_ = replicated.rebuilds();
-  }
-  return d;
 }
 
 DistributedDem::~DistributedDem() = default;

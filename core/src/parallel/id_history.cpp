@@ -293,7 +293,8 @@ bool has_id_history(const io::CheckpointData& checkpoint) {
   return checkpoint.find_extra("id_history_pair_ids") != nullptr;
 }
 
-IdHistory history_from_arrays(const io::CheckpointData& c) {
+IdHistory history_from_arrays(const io::CheckpointData& c, const std::vector<std::int64_t>* only) {
+  const auto held = [&](std::int64_t who) { return !only || std::binary_search(only->begin(), only->end(), who); };
   IdHistory h;
   const auto& ids = need(c, "id_history_pair_ids").as_integers();
   const auto state = from_words<contact::PairState>(need(c, "id_history_pair_state").as_integers());
@@ -301,32 +302,67 @@ IdHistory history_from_arrays(const io::CheckpointData& c) {
   if (ids.size() != 2 * state.size() || spring.size() != state.size())
     throw std::runtime_error("checkpoint: the id-keyed pair history has mismatched arrays");
   for (std::size_t p = 0; p < state.size(); ++p)
-    h.pairs.emplace(IdPair{ids[2 * p], ids[2 * p + 1]}, std::make_pair(state[p], spring[p]));
+    if (held(ids[2 * p]) && held(ids[2 * p + 1]))
+      h.pairs.emplace(IdPair{ids[2 * p], ids[2 * p + 1]}, std::make_pair(state[p], spring[p]));
   const auto& wall_ids = need(c, "id_history_wall_ids").as_integers();
   const auto walls = static_cast<std::size_t>(need(c, "id_history_walls").as_integers().at(0));
   const auto wall = from_words<Vec3>(need(c, "id_history_wall_spring").as_integers());
   if (wall.size() != wall_ids.size() * walls)
     throw std::runtime_error("checkpoint: the id-keyed wall springs have mismatched arrays");
   for (std::size_t k = 0; k < wall_ids.size(); ++k)
-    h.wall_springs.emplace(wall_ids[k], std::vector<Vec3>(wall.begin() + static_cast<std::ptrdiff_t>(k * walls),
+    if (held(wall_ids[k]))
+      h.wall_springs.emplace(wall_ids[k], std::vector<Vec3>(wall.begin() + static_cast<std::ptrdiff_t>(k * walls),
                                                           wall.begin() + static_cast<std::ptrdiff_t>((k + 1) * walls)));
   const auto& force_ids = need(c, "id_history_force_ids").as_integers();
   const auto force = from_words<Vec3>(need(c, "id_history_external_force").as_integers());
   if (force.size() != force_ids.size())
     throw std::runtime_error("checkpoint: the id-keyed external forces have mismatched arrays");
-  for (std::size_t k = 0; k < force.size(); ++k) h.external_force.emplace(force_ids[k], force[k]);
+  for (std::size_t k = 0; k < force.size(); ++k)
+    if (held(force_ids[k])) h.external_force.emplace(force_ids[k], force[k]);
   h.wall_impulse = from_words<Vec3>(need(c, "id_history_wall_impulse").as_integers());
   return h;
 }
 
-void check_history_layout(const io::CheckpointData& checkpoint, const dem::DemSolver& solver) {
+void check_history_layout(const io::CheckpointData& checkpoint) {
   const io::ExtraArray* stored = checkpoint.find_extra("dem_history_layout");
   if (!stored) return;  // written before the layout record: today's layout
-  for (const auto& a : solver.history())
-    if (a.name == "dem_history_layout" && a.as_integers() != stored->as_integers())
-      throw std::runtime_error(
-          "checkpoint contact history was written by a build with another PairState/CandidatePair layout; "
-          "restart it with the sqdem build that wrote it");
+  if (stored->as_integers() != dem::history_layout())
+    throw std::runtime_error(
+        "checkpoint contact history was written by a build with another PairState/CandidatePair layout; "
+        "restart it with the sqdem build that wrote it");
+}
+
+IdHistory history_from_rows(const io::CheckpointData& c, const std::vector<std::int64_t>* only) {
+  check_history_layout(c);
+  const auto held = [&](std::int64_t who) { return !only || std::binary_search(only->begin(), only->end(), who); };
+  const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.particles.id);
+  const std::size_t n = id.extent(0);
+  const auto pairs = from_words<contact::CandidatePair>(need(c, "dem_pairs").as_integers());
+  const auto state = from_words<contact::PairState>(need(c, "dem_pair_state").as_integers());
+  const auto spring = from_words<Vec3>(need(c, "dem_pair_spring").as_integers());
+  const auto wall = from_words<Vec3>(need(c, "dem_wall_spring").as_integers());
+  const auto external = from_words<Vec3>(need(c, "dem_external_force").as_integers());
+  if (state.size() != pairs.size() || spring.size() != pairs.size() || external.size() != n ||
+      (n > 0 && wall.size() % n != 0))
+    throw std::runtime_error("checkpoint: the DEM contact history does not match its " + std::to_string(n) +
+                             " particles");
+  IdHistory h;
+  for (std::size_t p = 0; p < pairs.size(); ++p) {
+    const auto i = static_cast<std::size_t>(pairs[p].i), j = static_cast<std::size_t>(pairs[p].j);
+    if (i >= n || j >= n) throw std::runtime_error("checkpoint: a DEM pair names a particle it does not hold");
+    if (held(id(i)) && held(id(j)) && dem::carries_history(state[p], spring[p]))
+      h.pairs.insert(keyed_by_ids(id(i), id(j), state[p], spring[p]));
+  }
+  const std::size_t walls = n > 0 ? wall.size() / n : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!held(id(i))) continue;
+    h.external_force.emplace(id(i), external[i]);
+    if (walls > 0)
+      h.wall_springs.emplace(id(i), std::vector<Vec3>(wall.begin() + static_cast<std::ptrdiff_t>(i * walls),
+                                                      wall.begin() + static_cast<std::ptrdiff_t>((i + 1) * walls)));
+  }
+  if (const io::ExtraArray* w = c.find_extra("dem_wall_impulse")) h.wall_impulse = from_words<Vec3>(w->as_integers());
+  return h;
 }
 
 }  // namespace sqdem::parallel

@@ -19,14 +19,36 @@
 #include "sqdem/dem/dem_solver.hpp"
 #include "sqdem/dem/insertion.hpp"
 #include "sqdem/io/checkpoint.hpp"
+#include "sqdem/parallel/id_history.hpp"
 #include "sqdem/observer.hpp"
 #include "sqdem/params.hpp"
 #include "sqdem/sim/dem_scene.hpp"
 
 namespace sqdem::sim {
 
+// What a DEM solver is built from: the scene's particles, models and
+// clock, and a restart's contact history by particle id.
+struct SolverStart {
+  dem::ParticleState particles;  // with their forces and torques when `history` is set
+  dem::ShapeTable shapes;
+  std::vector<ContactMaterial> materials;
+  std::shared_ptr<ContactLaw> law;
+  std::vector<dem::Wall> walls;
+  dem::DemOptions options;
+  // A restart's contact history of the given particles (read from its
+  // checkpoint when asked); empty without one.
+  std::function<parallel::IdHistory(const std::vector<std::int64_t>& ids)> history;
+  double time = 0.0;
+  long steps = 0;
+};
+
 struct Scene {
+  // On one rank the solver. On several, no solver is built for the whole
+  // scene (it would cost every rank the memory of all particles):
+  // `start` is what SceneParticles::distribute() builds each rank's from.
   std::unique_ptr<dem::DemSolver> solver;
+  std::optional<SolverStart> start;
+  dem::DemOptions options;  // the DEM step, box and list settings
   std::vector<std::string> material_names;
   struct Pour {
     Params group;

@@ -323,36 +323,50 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
   options.delete_below_z = dem_p.real("delete_below_z") > -1e29 ? dem_p.real("delete_below_z")
                                                                 : -std::numeric_limits<double>::infinity();
 
+  scene.options = options;
   if (root.has("gas")) build_gas(root, registry, box, options.dt, scene);
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
 
   // A restart, or a settled bed from another run (dem.initial_state): the
   // checkpoint's particles, contact history and clock; nothing is inserted.
-  // The solver's constructor recomputes forces and history; both are put
-  // back from the checkpoint so the continuation is bit for bit.
+  // A checkpoint of a distributed run keeps the history by particle id
+  // (restarts on any rank count); one of a single solver, by its rows.
   if (const io::CheckpointData* from = restart ? restart : settled) {
     if (settled) check_initial_state(settled->particles, shapes, materials, dem_p);
     for (auto& pour : scene.pours) pour.remaining = 0;
     const dem::ParticleState& saved = from->particles;
-    Kokkos::View<Vec3*> force("force", saved.size()), torque("torque", saved.size());
-    Kokkos::deep_copy(force, saved.force);
-    Kokkos::deep_copy(torque, saved.torque);
     auto ids = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), saved.id);
     for (std::size_t i = 0; i < ids.extent(0); ++i)
       scene.next_id = std::max<std::int64_t>(scene.next_id, ids(i) + 1);
     auto law = registry.create<ContactLaw>("contact", root.section("contact"));
-    scene.solver = std::make_unique<dem::DemSolver>(saved, shapes, materials, std::move(law), walls, options,
-                                                    from->time, from->step);
-    // A checkpoint of a distributed run keeps the history by particle id
-    // (restarts on any rank count); one of a single solver, by its rows.
-    if (parallel::has_id_history(*from)) {
-      parallel::check_history_layout(*from, *scene.solver);
-      parallel::apply_history(*scene.solver, parallel::history_from_arrays(*from));
+    if (ranks > 1) {
+      parallel::check_history_layout(*from);
+      // `from` outlives the run's start (PreparedDemScene holds it).
+      auto history = [from](const std::vector<std::int64_t>& held) {
+        return parallel::has_id_history(*from) ? parallel::history_from_arrays(*from, &held)
+                                               : parallel::history_from_rows(*from, &held);
+      };
+      scene.start = SolverStart{saved, shapes, materials, std::move(law), walls, options, history, from->time,
+                                from->step};
     } else {
-      scene.solver->restore_history(*from);
+      // The solver's constructor recomputes forces and history; both are
+      // put back from the checkpoint so the continuation is bit for bit.
+      Kokkos::View<Vec3*> force("force", saved.size()), torque("torque", saved.size());
+      Kokkos::deep_copy(force, saved.force);
+      Kokkos::deep_copy(torque, saved.torque);
+      scene.solver = std::make_unique<dem::DemSolver>(saved, shapes, materials, std::move(law), walls, options,
+                                                      from->time, from->step);
+      if (parallel::has_id_history(*from)) {
+        parallel::check_history_layout(*from);
+        parallel::apply_history(*scene.solver, parallel::history_from_arrays(*from));
+      } else {
+        scene.solver->restore_history(*from);
+      }
+      Kokkos::deep_copy(scene.solver->state().force, force);
+      Kokkos::deep_copy(scene.solver->state().torque, torque);
+      scene.solver->set_clock(from->time, from->step);
     }
-    Kokkos::deep_copy(scene.solver->state().force, force);
-    Kokkos::deep_copy(scene.solver->state().torque, torque);
-    scene.solver->set_clock(from->time, from->step);
     if (restart) {
       std::istringstream rng(restart->rng_state);
       rng >> scene.rng;
@@ -400,7 +414,10 @@ Scene build_scene(const Params& root, Registry& registry, const io::CheckpointDa
     }
   }
   auto law = registry.create<ContactLaw>("contact", root.section("contact"));
-  scene.solver = std::make_unique<dem::DemSolver>(initial, shapes, materials, std::move(law), walls, options);
+  if (ranks > 1)
+    scene.start = SolverStart{initial, shapes, materials, std::move(law), walls, options, {}, 0.0, 0};
+  else
+    scene.solver = std::make_unique<dem::DemSolver>(initial, shapes, materials, std::move(law), walls, options);
   return scene;
 }
 
@@ -524,7 +541,7 @@ std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry
   // Observers are sampled after whole main steps (a coupled step in a CFD-DEM
   // scene); each checks its parameters against that step and the box.
   const Scene& scene = prepared->scene;
-  const double main_dt = scene.gas ? scene.gas->options().dt : scene.solver->dt();
+  const double main_dt = scene.gas ? scene.gas->options().dt : scene.options.dt;
   std::map<std::string, std::string> names;  // observer name -> where it was given
   for (const Params& o : observers) {
     prepared->observers.push_back(registry.create<Observer>("observer", o));
@@ -543,7 +560,7 @@ std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry
     if (made.needs_gas() && !scene.gas)
       throw ParamError(o.where("model") + ": observer '" + o.string("model") +
                        "' samples the gas phase, but the deck has no 'gas' section");
-    made.check_scene(ObserverScene{scene.solver->options().box, main_dt});
+    made.check_scene(ObserverScene{scene.options.box, main_dt});
   }
   return prepared;
 }

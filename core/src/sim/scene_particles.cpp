@@ -3,13 +3,17 @@
 #include <mpi.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 namespace sqdem::sim {
 
 void SceneParticles::distribute(const parallel::DistributedDemOptions& options) {
-  distributed_ = parallel::DistributedDem::adopt(*replicated_, options);
-  replicated_.reset();
+  if (!start_) throw std::logic_error("SceneParticles::distribute: the scene was assembled for one rank");
+  SolverStart& s = *start_;
+  distributed_ = std::make_unique<parallel::DistributedDem>(s.particles, s.shapes, s.materials, s.law, s.walls,
+                                                            s.options, options, s.history, s.time, s.steps);
+  start_.reset();
 }
 
 void SceneParticles::step() {

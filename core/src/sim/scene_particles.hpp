@@ -2,27 +2,29 @@
 // The particles of a running scene as the run loop sees them (private to
 // core/src/sim). On one rank the scene's own DemSolver. On several MPI
 // ranks, from distribute() at the start of the run on, a DistributedDem
-// that took over that solver (assembled alike on every rank): each
+// built from the scene's start (assembled alike on every rank): each
 // rank advances its own particles and ghost copies, and what the loop reads
 // (monitor sums, particles for output and observers, checkpoints) is summed
 // or gathered over the ranks, so it is the same as on one rank.
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "sqdem/coupling/cfd_dem_coupler.hpp"
 #include "sqdem/dem/dem_solver.hpp"
 #include "sqdem/io/checkpoint.hpp"
 #include "sqdem/parallel/distributed_dem.hpp"
+#include "scene.hpp"
 
 namespace sqdem::sim {
 
 class SceneParticles {
  public:
-  explicit SceneParticles(std::unique_ptr<dem::DemSolver>& replicated) : replicated_(replicated) {}
+  explicit SceneParticles(Scene& scene) : replicated_(scene.solver), start_(scene.start) {}
 
   // Hands the particles to a DistributedDem over all ranks (collective; only
-  // on more than one rank), before the fill (a restart's: before its phase).
-  // The scene's solver is released.
+  // on more than one rank, where the scene has a SolverStart and no solver),
+  // before anything else of the run: each rank builds only its own share.
   void distribute(const parallel::DistributedDemOptions& options);
   bool distributed() const { return distributed_ != nullptr; }
   const parallel::DistributedDem* distributed_dem() const { return distributed_.get(); }
@@ -72,6 +74,7 @@ class SceneParticles {
 
  private:
   std::unique_ptr<dem::DemSolver>& replicated_;
+  std::optional<SolverStart>& start_;
   std::unique_ptr<parallel::DistributedDem> distributed_;
   std::size_t repartitions_logged_ = 0;
 };

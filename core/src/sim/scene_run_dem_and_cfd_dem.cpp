@@ -224,13 +224,36 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const auto wall_start = Clock::now();
   Scene& scene = prepared.scene;
   auto& observers = prepared.observers;
-  SceneParticles particles(scene.solver);
+  SceneParticles particles(scene);
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   const Params dem_p = root.section("dem"), out_p = root.section("output");
-  const double dt = particles.dt();
   auto& log = run.log();
+  // On several ranks each builds and advances its share of the particles
+  // from here on (a restart's from the sub-domains its checkpoint was
+  // written with): nothing holds every particle on every rank.
+  if (ranks > 1) {
+    const Params par = dem_p.section("parallel");
+    parallel::DistributedDemOptions o;
+    double bounding = 0.0;
+    const dem::ShapeTable& shapes = scene.start ? scene.start->shapes : scene.solver->shapes();
+    for (const auto& p : shapes.properties) bounding = std::max(bounding, 2.0 * p.bounding_radius);
+    // Half the largest bounding diameter: on the paper bed (35,000 AR-2
+    // ellipsoids, 2 ranks, bench/distributed/paper_bed.sh) a quarter migrated
+    // 6 times in 0.01 s (1.9 of 13.2 s), a half 3 times (0.8 of 12.4 s).
+    o.margin = par.real("margin") > 0.0 ? par.real("margin") : 0.5 * bounding;
+    o.imbalance_threshold = par.real("imbalance_threshold");
+    o.steps_per_migration = static_cast<int>(par.integer("steps_per_migration"));
+    if (prepared.restart) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
+    particles.distribute(o);
+    const parallel::DistributedDem& d = *particles.distributed_dem();
+    log.line("particles on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
+             " particles and holds " + std::to_string(d.ghosts()) + " ghost copies (ghost range " +
+             io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(d.margin()) +
+             " m)");
+  }
+  const double dt = particles.dt();
   log.line("DEM: " + std::to_string(particles.count()) + " particles placed, dt = " +
            io::CsvWriter::number(dt) + " s = " + fixed(dt / scene.rayleigh_time, 3) +
            " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)");
@@ -397,27 +420,6 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
              " s, step " + std::to_string(particles.steps()));
   }
   for (const auto& p : scene.pours) pending += p.remaining;
-  // On several ranks each takes its share of the particles from here on
-  // (a restart from the sub-domains its checkpoint was written with).
-  if (ranks > 1) {
-    const Params par = dem_p.section("parallel");
-    parallel::DistributedDemOptions o;
-    double bounding = 0.0;
-    for (const auto& p : particles.shapes().properties) bounding = std::max(bounding, 2.0 * p.bounding_radius);
-    // Half the largest bounding diameter: on the paper bed (35,000 AR-2
-    // ellipsoids, 2 ranks, bench/distributed/paper_bed.sh) a quarter migrated
-    // 6 times in 0.01 s (1.9 of 13.2 s), a half 3 times (0.8 of 12.4 s).
-    o.margin = par.real("margin") > 0.0 ? par.real("margin") : 0.5 * bounding;
-    o.imbalance_threshold = par.real("imbalance_threshold");
-    o.steps_per_migration = static_cast<int>(par.integer("steps_per_migration"));
-    if (restarting) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
-    particles.distribute(o);
-    const parallel::DistributedDem& d = *particles.distributed_dem();
-    log.line("particles on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
-             " particles and holds " + std::to_string(d.ghosts()) + " ghost copies (ghost range " +
-             io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(d.margin()) +
-             " m)");
-  }
   if (prepared.initial) {
     settle_time = particles.time();
     log.line("settled bed from " + dem_p.string("initial_state") + ": " +

@@ -71,6 +71,16 @@ class BlowUpError : public std::runtime_error {
 ParticleFrameData particle_frame(const ParticleState& state, const ShapeTable& shapes, const Box& box,
                                  double time, long step);
 
+// A pair entry with something a new list should carry: a converged warm
+// start, a separation certificate or a tangential spring.
+bool carries_history(const contact::PairState& state, const Vec3& spring);
+
+// The pair history is stored as raw words, so a checkpoint records the
+// layout it was written with (DemSolver::history(), "dem_history_layout"):
+// sizes and field offsets of the stored structs. A build whose layout
+// differs refuses it instead of reading shifted fields.
+std::vector<std::int64_t> history_layout();
+
 class DemSolver {
  public:
   // Contact history by particle index (contact_history(),

@@ -19,10 +19,12 @@
 // the same on every rank count and a migrated warm start is used as it was.
 // Particles below DemOptions::delete_below_z are deleted on every rank that
 // holds them (the same bits decide), then the particles migrate. Pours:
-// add_particles(). A scene builds one solver per rank alike and hands it
-// over (adopt()).
+// add_particles(). A scene gives every rank all its particles alike (from
+// the one seed, or a checkpoint) and each keeps its share; a checkpoint's
+// contact history is asked for only the particles a rank holds.
 #include <mpi.h>
 
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -76,17 +78,18 @@ struct GatheredParticles {
 
 class DistributedDem {
  public:
+  // The contact history of the particles with the given ids (sorted), e.g.
+  // read from a checkpoint: asked once the ranks know which they hold, so
+  // no rank builds every particle's.
+  using HistorySource = std::function<IdHistory(const std::vector<std::int64_t>& ids)>;
   // `particles`: every particle, the same on every rank (as the insertion of
   // a deck makes them from the global seed). `history` (optional) is theirs
-  // by id, e.g. from a checkpoint; the clock starts at `time`, `steps`, and
-  // with a history the forces in `particles` are kept.
+  // by id; the clock starts at `time`, `steps`, and with a history the forces
+  // in `particles` are kept.
   DistributedDem(const dem::ParticleState& particles, dem::ShapeTable shapes,
                  std::vector<ContactMaterial> materials, std::shared_ptr<ContactLaw> law,
                  std::vector<dem::Wall> walls, dem::DemOptions options, DistributedDemOptions parallel,
-                 const IdHistory* history = nullptr, double time = 0.0, long steps = 0);
-  // Takes over a solver that every rank holds alike (a scene filled and
-  // settled on every rank): its particles, contact history, walls and clock.
-  static std::unique_ptr<DistributedDem> adopt(const dem::DemSolver& replicated, DistributedDemOptions parallel);
+                 const HistorySource& history = {}, double time = 0.0, long steps = 0);
   ~DistributedDem();
 
   void step();  // collective
@@ -183,7 +186,7 @@ class DistributedDem {
   long carried_contacts_ = 0, carried_wall_contacts_ = 0;
   long deleted_ = 0;         // owned particles deleted on this rank
   std::size_t particles_ = 0;  // over all ranks
-  // Of the solvers this rank replaced (adopt's, and at checkpoints).
+  // Of the solvers this rank replaced (at checkpoints).
   contact::ContactCounters retired_counters_;
   dem::DemTimers retired_timers_;
   long retired_rebuilds_ = 0;

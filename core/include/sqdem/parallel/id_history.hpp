@@ -52,9 +52,14 @@ IdHistory unpack_history(const std::vector<char>& bytes);
 // checkpoint of a distributed run from one of a single solver.
 std::vector<io::ExtraArray> history_arrays(const IdHistory& history);
 bool has_id_history(const io::CheckpointData& checkpoint);
-IdHistory history_from_arrays(const io::CheckpointData& checkpoint);
+// With `only` (sorted ids): just the entries of those particles.
+IdHistory history_from_arrays(const io::CheckpointData& checkpoint, const std::vector<std::int64_t>* only = nullptr);
 // Throws if the checkpoint's contact history was stored by a build whose
-// PairState or CandidatePair layout differs from `solver`'s (raw bytes).
-void check_history_layout(const io::CheckpointData& checkpoint, const dem::DemSolver& solver);
+// PairState or CandidatePair layout differs from this one's (raw bytes).
+void check_history_layout(const io::CheckpointData& checkpoint);
+// The history of a single solver's checkpoint (DemSolver::history(), by
+// row), by id: what take_history() of that solver restored would give,
+// without building it (a run on N ranks from a bed settled on one).
+IdHistory history_from_rows(const io::CheckpointData& checkpoint, const std::vector<std::int64_t>* only = nullptr);
 
 }  // namespace sqdem::parallel
