@@ -4,6 +4,7 @@ and 2.0 by Rhodes' method with both readings of eq. 14 (Fig. 7), their bubbling 
 (Figs. 8-16, Table 4, D against the window dt of eq. 26), and the cost of every run.
 
 Usage: /usr/bin/python3 tools/paper_report.py REPORT_DIR RUNS_DIR [--commit HASH] [--prefix slice-]
+       [--bubbling-prefix wide-]
                                               [--window DT]
 
 Reads RUNS_DIR/<prefix>umf-ar<AR>-<form>/ and RUNS_DIR/<prefix>bubbling-ar<AR>/ (whichever exist and have
@@ -54,8 +55,10 @@ def main(argv=None):
     parser.add_argument("--commit", help="commit to name in the report (default: this checkout's HEAD)")
     parser.add_argument("--prefix", default="", help="run-name prefix, e.g. 'slice-' for the slice runs")
     parser.add_argument("--window", type=float, help="dispersion window dt [s] for Fig. 16 and Table 4")
+    parser.add_argument("--bubbling-prefix", help="take the bubbling runs from runs of this prefix, e.g. "
+                        "'wide-' beside the full-size ramps (default: --prefix)")
     args = parser.parse_args(argv)
-    out = report.write(args.report_dir, args.runs_dir, args.prefix, args.commit, args.window)
+    out = report.write(args.report_dir, args.runs_dir, args.prefix, args.commit, args.window, args.bubbling_prefix)
     print(f"paper_report: wrote {out} and {out.parent / 'results.json'}")
     return 0
 

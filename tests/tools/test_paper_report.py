@@ -6,7 +6,8 @@ fields/fields_<step>.h5).
 Usage: test_paper_report.py SOURCE_DIR WORK_DIR
 
 The runs: U_mf ramps of AR 2.0 with both drag readings and of AR 0.5 with one, bubbling runs of AR 2.0
-and 0.5, and a ramp without summary.json (a run still going). Checks: report.md and results.json are
+and 0.5, and a ramp without summary.json (a run still going); and a second set of runs whose bubbling
+run has another prefix (--bubbling-prefix). Checks: report.md and results.json are
 written; results.json has the AR keys and their fields; missing runs are null and say "not run"; and
 the wall time of a run continued
 with --restart sums its processes; the Ergun U_mf of AR 2.0 equals the one computed here by hand: the settled bed's voidage from the
@@ -287,6 +288,23 @@ def main(source, work):
             failures.append(f"{png} not written")
         elif f"({png})" not in md:
             failures.append(f"{png} not in report.md")
+    # The full-size ramps with the bubbling runs of another prefix (the wide slice's, --bubbling-prefix).
+    mixed = work / "mixed_runs"
+    write_run(mixed, "umf-ar2.0-paper", "2.0", "paper", "umf")
+    write_run(mixed, "wide-umf-ar2.0-paper", "2.0", "paper", "umf")
+    write_run(mixed, "wide-bubbling-ar2.0", "2.0", "paper", "bubbling")
+    res = subprocess.run([sys.executable, str(source / "tools" / "paper_report.py"), str(work / "mixed_report"),
+                          str(mixed), "--bubbling-prefix", "wide-"], capture_output=True, text=True)
+    if res.returncode != 0:
+        failures.append(f"--bubbling-prefix: exit {res.returncode}: {res.stderr}")
+    else:
+        mixed_md = (work / "mixed_report" / "report.md").read_text()
+        mixed_results = json.loads((work / "mixed_report" / "results.json").read_text())
+        if mixed_results["2.0"]["particles"] != N or mixed_results.get("bubbling_prefix") != "wide-":
+            failures.append(f"--bubbling-prefix: results.json {mixed_results['2.0']}")
+        for text in ("`wide-bubbling-ar2.0`", "bubbling runs from `wide-` runs", "fig8_ar2.0.png"):
+            if text not in mixed_md:
+                failures.append(f"--bubbling-prefix: report.md lacks {text!r}")
     # An empty RUNS_DIR gives a report too.
     res = subprocess.run([sys.executable, str(source / "tools" / "paper_report.py"), str(work / "empty_report"),
                           str(work / "no_runs")], capture_output=True, text=True)

@@ -49,9 +49,10 @@ def default_form(found):
     return "paper", "built-in default (no deck found)", None
 
 
-def expected_names(prefix):
+def expected_names(prefix, bubbling_prefix=None):
     names = [f"{prefix}umf-ar{ar}-{form}" for ar in ASPECT_RATIOS for form in FORMS]
-    return names + [f"{prefix}bubbling-ar{ar}" for ar in ASPECT_RATIOS]
+    bp = prefix if bubbling_prefix is None else bubbling_prefix
+    return names + [f"{bp}bubbling-ar{ar}" for ar in ASPECT_RATIOS]
 
 
 def run_row(run):
@@ -101,10 +102,23 @@ def effects(runs):
     return out + ([""] if out else [])
 
 
-def write(report_dir, runs_dir, prefix="", commit=None, window=None):
+def write(report_dir, runs_dir, prefix="", commit=None, window=None, bubbling_prefix=None):
+    """bubbling_prefix: take the bubbling runs (and the U_mf they were run at) from runs of another prefix,
+    e.g. the full-size ramps beside the wide slice's bubbling runs, where this machine cannot bubble the
+    full bed for long."""
     report_dir, runs_dir = Path(report_dir), Path(runs_dir)
     report_dir.mkdir(parents=True, exist_ok=True)
     found = discover(runs_dir, prefix)
+    bubbling_umf = None  # {(ar, form): U_mf} of the ramps the bubbling runs' inlet velocity came from
+    if bubbling_prefix is not None and bubbling_prefix != prefix:
+        other = discover(runs_dir, bubbling_prefix)
+        found["bubbling"] = other["bubbling"]
+        found["incomplete"] = ([r for r in found["incomplete"] if r.kind == "umf"]
+                               + [r for r in other["incomplete"] if r.kind == "bubbling"])
+        found["unreadable"] += [(n, why) for n, why in other["unreadable"] if "bubbling" in n]
+        bubbling_umf = {key: number(run.of("umf-ramp").get("umf_m_s")) for key, run in other["umf"].items()}
+    else:
+        bubbling_prefix = prefix
     form, form_source, form_warning = default_form(found)
     commit = commit or commit_of_checkout()
     is_slice = prefix.startswith("slice")
@@ -131,14 +145,18 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     if is_slice:
         L.append("- **slice runs**: a narrow periodic slice of the column (see the run table), for quick looks; "
                  "U_mf and the profiles are not the full bed's")
+    if bubbling_prefix != prefix:
+        L.append(f"- **bubbling runs from `{bubbling_prefix}` runs** (section 2, the run table says what they "
+                 f"shortened): each at twice the U_mf of its own ramp (`{bubbling_prefix}umf-ar<AR>-<form>`), "
+                 "not of the ramps of section 1")
     L.append("")
     status = []
     progress = {r.name: r.progress() for r in found["incomplete"]}
-    for name in expected_names(prefix):
+    for name in expected_names(prefix, bubbling_prefix):
         state = ("done" if name in present else
                  f"incomplete (no summary.json yet; {progress[name]})" if name in incomplete else "not run")
         status.append(f"{name}: {state}")
-    extra = sorted((present | incomplete) - set(expected_names(prefix)))
+    extra = sorted((present | incomplete) - set(expected_names(prefix, bubbling_prefix)))
     L.append("Runs: " + "; ".join(status) + (f"; also: {', '.join(extra)}" if extra else "") + ".")
     for name, why in found["unreadable"]:
         L.append(f"- `{name}` not used: {why}")
@@ -161,7 +179,8 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     L += umf_lines
     try:
         bub_lines, bub_results, chosen = bubbling_section.section(
-            found["bubbling"], report_dir, window, is_slice,
+            found["bubbling"], report_dir, window, is_slice or bubbling_prefix != prefix,
+            bubbling_umf if bubbling_umf is not None else
             {(ar, f): v for ar, row in umf_table.items() for f, v in row["measured"].items() if v is not None})
     except Exception as e:
         traceback.print_exc(file=sys.stderr)
@@ -175,7 +194,7 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
              "| continued / shortened |")
     L.append("|---|---|---|---|---|---|---|---|---|")
     by_name = {r.name: r for r in all_runs}
-    for name in expected_names(prefix) + extra:
+    for name in expected_names(prefix, bubbling_prefix) + extra:
         if name in by_name:
             L.append(run_row(by_name[name]))
         else:
@@ -190,7 +209,8 @@ def write(report_dir, runs_dir, prefix="", commit=None, window=None):
     L.append("")
 
     results = {"commit": commit, "generated_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-               "prefix": prefix, "default_voidage_form": form, "dispersion_window_s": chosen}
+               "prefix": prefix, "bubbling_prefix": bubbling_prefix, "default_voidage_form": form,
+               "dispersion_window_s": chosen}
     for ar in ASPECT_RATIOS:
         row = umf_table.get(ar, {"measured": {}})
         run = found["bubbling"].get(ar)
