@@ -47,22 +47,36 @@ std::vector<T> all_cells(const gas::StructuredGrid& g, const std::vector<T>& own
   return all;
 }
 
-// The owned slab of a global host array.
-template <class View>
-auto owned_slice(const gas::StructuredGrid& g, const View& global) {
-  using T = typename View::non_const_value_type;
-  auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), global);
-  std::vector<T> out(static_cast<std::size_t>(g.num_owned_cells()));
-  const std::int64_t b = g.owned_global_begin();
-  for (std::size_t l = 0; l < out.size(); ++l) out[l] = host(static_cast<std::size_t>(b) + l);
-  return out;
-}
-
 template <class T, class View>
 void copy_to_view(const std::vector<T>& v, const View& view) {
   auto host = Kokkos::create_mirror_view(view);
   for (std::size_t i = 0; i < v.size(); ++i) host(i) = v[i];
   Kokkos::deep_copy(view, host);
+}
+
+template <class T>
+constexpr int doubles_of() {
+  static_assert(sizeof(T) % sizeof(double) == 0, "cell fields of doubles");
+  return static_cast<int>(sizeof(T) / sizeof(double));
+}
+
+// The owned slab `owned` into the window view (CellHalo::owned_to_window).
+template <class T>
+void owned_to_window(const CellHalo& halo, const std::vector<T>& owned, const Kokkos::View<T*>& window) {
+  auto host = Kokkos::create_mirror_view(window);
+  halo.owned_to_window(reinterpret_cast<const double*>(owned.data()), doubles_of<T>(),
+                       reinterpret_cast<double*>(host.data()));
+  Kokkos::deep_copy(window, host);
+}
+
+// The window view summed into the owned slab (CellHalo::sum_window_to_owned).
+template <class T>
+void sum_window_to_owned(const CellHalo& halo, const Kokkos::View<T*>& window, std::vector<T>& owned,
+                         std::size_t owned_cells) {
+  const auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), window);
+  owned.assign(owned_cells, T{});
+  halo.sum_window_to_owned(reinterpret_cast<const double*>(host.data()), doubles_of<T>(),
+                           reinterpret_cast<double*>(owned.data()));
 }
 
 }  // namespace
@@ -124,28 +138,31 @@ CfdDemCoupler::CfdDemCoupler(gas::GasSolver& gas, DistributedParticles particles
   copy_to_view(dv, shapes_->dv);
   copy_to_view(phi, shapes_->sphericity);
   copy_to_view(vol, shapes_->volume);
-  const std::size_t nc = static_cast<std::size_t>(geometry_.num_cells());
-  eps_ = Kokkos::View<double*>("coupling_eps", nc);
-  solid_ = Kokkos::View<double*>("coupling_solid", nc);
-  beta_ = Kokkos::View<double*>("coupling_beta", nc);
-  ug_ = Kokkos::View<Vec3*>("coupling_ug", nc);
-  gradp_ = Kokkos::View<Vec3*>("coupling_gradp", nc);
-  source_ = Kokkos::View<Vec3*>("coupling_source", nc);
+  halo_ = std::make_unique<CellHalo>(g, !distributed_);
 }
 
 CfdDemCoupler::~CfdDemCoupler() = default;
 
-template <class View>
-void CfdDemCoupler::sum_over_particle_ranks(const View& per_cell) const {
-  if (!distributed_) return;
-  using T = typename View::value_type;
-  static_assert(sizeof(T) % sizeof(double) == 0, "cell fields of doubles");
-  auto host = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), per_cell);
-  MPI_Allreduce(MPI_IN_PLACE, reinterpret_cast<double*>(host.data()),
-                static_cast<int>(host.extent(0) * (sizeof(T) / sizeof(double))), MPI_DOUBLE, MPI_SUM,
-                particles_.comm);
-  Kokkos::deep_copy(per_cell, host);
+void CfdDemCoupler::set_window() {
+  const gas::StructuredGrid& g = gas_.grid();
+  if (distributed_) {
+    const auto [first, end] = map_->cell_range();  // [first, end) in global index
+    const int plane = g.nx() * g.ny();
+    halo_->set_window(first / plane, end > first ? (end - 1) / plane + 1 : first / plane);
+  }
+  map_->set_cell_window(static_cast<int>(halo_->window_first_cell()));
+  const auto n = static_cast<std::size_t>(halo_->window_cells());
+  if (eps_.extent(0) == n) return;
+  eps_ = Kokkos::View<double*>("coupling_eps", n);
+  solid_ = Kokkos::View<double*>("coupling_solid", n);
+  beta_ = Kokkos::View<double*>("coupling_beta", n);
+  ug_ = Kokkos::View<Vec3*>("coupling_ug", n);
+  gradp_ = Kokkos::View<Vec3*>("coupling_gradp", n);
+  source_ = Kokkos::View<Vec3*>("coupling_source", n);
 }
+
+double CfdDemCoupler::seam_bytes_sent() const { return halo_->bytes_sent(); }
+std::int64_t CfdDemCoupler::window_cells() const { return halo_->window_cells(); }
 
 void CfdDemCoupler::resize(std::size_t n) {
   if (K_.extent(0) == n) return;
@@ -166,25 +183,28 @@ void CfdDemCoupler::map_voidage(CouplingStepStats& st) {
   map_->update(dem().state(), particles_.owned());
   st.outside_points = map_->outside_points();
   if (distributed_) MPI_Allreduce(MPI_IN_PLACE, &st.outside_points, 1, MPI_LONG, MPI_SUM, particles_.comm);
+  set_window();
   map_->solid_volume(solid_);
-  sum_over_particle_ranks(solid_);
+  // The solid volume of the owned cells, summed over the windows that hold
+  // them; their voidage; back to every window that reads it.
+  const gas::StructuredGrid& g = gas_.grid();
+  sum_window_to_owned(*halo_, solid_, eps_owned_, static_cast<std::size_t>(g.num_owned_cells()));
   const double vc = geometry_.cell_volume(), floor = options_.voidage_floor;
-  const auto solid = solid_;
-  const auto eps = eps_;
   long floored = 0;
   double min_eps = 1.0;
-  Kokkos::parallel_reduce(
-      "sqdem::coupling::voidage", eps.extent(0),
-      KOKKOS_LAMBDA(const int j, long& nf, double& m) {
-        double e = 1.0 - solid(j) / vc;
-        if (e < floor) {
-          e = floor;
-          ++nf;
-        }
-        eps(j) = e;
-        m = e < m ? e : m;
-      },
-      floored, Kokkos::Min<double>(min_eps));
+  for (double& e : eps_owned_) {
+    e = 1.0 - e / vc;
+    if (e < floor) {
+      e = floor;
+      ++floored;
+    }
+    min_eps = std::min(min_eps, e);
+  }
+  if (g.num_ranks() > 1) {
+    MPI_Allreduce(MPI_IN_PLACE, &floored, 1, MPI_LONG, MPI_SUM, g.comm());
+    MPI_Allreduce(MPI_IN_PLACE, &min_eps, 1, MPI_DOUBLE, MPI_MIN, g.comm());
+  }
+  owned_to_window(*halo_, eps_owned_, eps_);
   lap.to(timers_.dpvm);
   st.floored_cells = floored;
   st.min_voidage = min_eps;
@@ -292,24 +312,22 @@ void CfdDemCoupler::set_gas_sources() {
       "sqdem::coupling::kv", K.extent(0), KOKKOS_LAMBDA(const int i) { kv(i) = K(i) * v(i); });
   map_->spread(Kokkos::View<const double*>(K_), beta_);
   map_->spread(Kokkos::View<const Vec3*>(kv_), source_);
-  sum_over_particle_ranks(beta_);
-  sum_over_particle_ranks(source_);
-  const double inv_vc = 1.0 / geometry_.cell_volume();
-  const auto beta = beta_;
-  const auto source = source_;
-  Kokkos::parallel_for(
-      "sqdem::coupling::cell_sources", beta.extent(0), KOKKOS_LAMBDA(const int j) {
-        beta(j) *= inv_vc;
-        source(j) = -inv_vc * source(j);  // explicit part of F_pg = beta u_g - s
-      });
-  lap.to(timers_.dpvm);
   const gas::StructuredGrid& g = gas_.grid();
-  gas_.set_drag_coefficient(owned_slice(g, beta_));
-  gas_.set_momentum_source(owned_slice(g, source_));
+  const auto owned = static_cast<std::size_t>(g.num_owned_cells());
+  sum_window_to_owned(*halo_, beta_, beta_owned_, owned);
+  sum_window_to_owned(*halo_, source_, source_owned_, owned);
+  const double inv_vc = 1.0 / geometry_.cell_volume();
+  for (std::size_t j = 0; j < owned; ++j) {
+    beta_owned_[j] *= inv_vc;
+    source_owned_[j] = -inv_vc * source_owned_[j];  // explicit part of F_pg = beta u_g - s
+  }
+  lap.to(timers_.dpvm);
+  gas_.set_drag_coefficient(beta_owned_);
+  gas_.set_momentum_source(source_owned_);
 }
 
 void CfdDemCoupler::fetch_cell_velocity() {
-  copy_to_view(all_cells(gas_.grid(), gas_.cell_velocity()), ug_);
+  owned_to_window(*halo_, gas_.cell_velocity(), ug_);
   ug_current_ = true;
 }
 
@@ -330,7 +348,7 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
   lap.to(timers_.drag);
   const auto ext = dem().external_force();
   if (options_.pressure_gradient_force) {
-    copy_to_view(all_cells(g, gas_.pressure_gradient()), gradp_);
+    owned_to_window(*halo_, gas_.pressure_gradient(), gradp_);
     lap = Lap();
     map_->gather(gradp_, gradp_p_);
     lap.to(timers_.interpolation);
@@ -353,11 +371,15 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
     MPI_Allreduce(MPI_IN_PLACE, sum, 3, MPI_DOUBLE, MPI_SUM, particles_.comm);
     particles = {sum[0], sum[1], sum[2]};
   }
-  auto hb = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), beta_);
-  auto hs = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), source_);
-  auto hu = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ug_);
+  // The gas side over the owned cells of every gas rank.
+  const std::vector<Vec3> u = gas_.cell_velocity();
   const double vc = geometry_.cell_volume();
-  for (std::size_t j = 0; j < hb.extent(0); ++j) cells += vc * (hb(j) * hu(j) + hs(j));
+  for (std::size_t j = 0; j < u.size(); ++j) cells += vc * (beta_owned_[j] * u[j] + source_owned_[j]);
+  if (g.num_ranks() > 1) {
+    double sum[3] = {cells.x, cells.y, cells.z};
+    MPI_Allreduce(MPI_IN_PLACE, sum, 3, MPI_DOUBLE, MPI_SUM, g.comm());
+    cells = {sum[0], sum[1], sum[2]};
+  }
   st.drag_on_particles = particles;
   st.drag_from_gas = cells;
 }
@@ -366,8 +388,7 @@ void CfdDemCoupler::initialise() {
   const CouplingTimers timed = timers_;  // the step timers time steps only
   CouplingStepStats st;
   map_voidage(st);
-  const gas::StructuredGrid& g = gas_.grid();
-  gas_.reset_voidage(owned_slice(g, eps_));
+  gas_.reset_voidage(eps_owned_);
   evaluate_drag(st);
   set_gas_sources();
   set_particle_forces(st);
@@ -378,7 +399,7 @@ CouplingStepStats CfdDemCoupler::step() {
   CouplingStepStats st;
   auto t0 = Clock::now();
   map_voidage(st);
-  gas_.set_voidage(owned_slice(gas_.grid(), eps_));
+  gas_.set_voidage(eps_owned_);
   evaluate_drag(st);
   set_gas_sources();
   st.seconds_coupling = seconds_since(t0);

@@ -1,6 +1,7 @@
 #include "sqdem/coupling/dpvm.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -190,6 +191,24 @@ void DpvmMap::update(const dem::ParticleState& state, Kokkos::View<const bool*> 
   outside_ = outside;
 }
 
+std::pair<int, int> DpvmMap::cell_range() const {
+  const auto offset = particle_offset_;
+  const auto entries = entries_;
+  const auto cell = entry_cell_;
+  int lo = std::numeric_limits<int>::max(), hi = -1;
+  Kokkos::parallel_reduce(
+      "sqdem::dpvm::cell_range", entries.extent(0),
+      KOKKOS_LAMBDA(const int i, int& mn, int& mx) {
+        const std::int64_t b = offset(i), e = b + entries(i);
+        for (std::int64_t p = b; p < e; ++p) {
+          mn = cell(p) < mn ? cell(p) : mn;
+          mx = cell(p) > mx ? cell(p) : mx;
+        }
+      },
+      Kokkos::Min<int>(lo), Kokkos::Max<int>(hi));
+  return hi < 0 ? std::make_pair(0, 0) : std::make_pair(lo, hi + 1);
+}
+
 void DpvmMap::solid_volume(Kokkos::View<double*> per_cell) const {
   spread(Kokkos::View<const double*>(particle_volume_), per_cell);
 }
@@ -207,13 +226,13 @@ KOKKOS_INLINE_FUNCTION void atomic_accumulate(Vec3& target, const Vec3& v) {
 template <class T>
 void spread_entries(const Kokkos::View<std::int64_t*>& offset, const Kokkos::View<int*>& entries,
                     const Kokkos::View<int*>& cell, const Kokkos::View<double*>& weight,
-                    const Kokkos::View<const T*>& per_particle, const Kokkos::View<T*>& per_cell) {
+                    const Kokkos::View<const T*>& per_particle, const Kokkos::View<T*>& per_cell, const int first) {
   Kokkos::deep_copy(per_cell, T{});
   Kokkos::parallel_for(
       "sqdem::dpvm::spread", entries.extent(0), KOKKOS_LAMBDA(const int i) {
         const std::int64_t b = offset(i), e = b + entries(i);
         for (std::int64_t p = b; p < e; ++p)
-          atomic_accumulate(per_cell(cell(p)), weight(p) * per_particle(i));
+          atomic_accumulate(per_cell(cell(p) - first), weight(p) * per_particle(i));
       });
 }
 
@@ -221,12 +240,12 @@ void spread_entries(const Kokkos::View<std::int64_t*>& offset, const Kokkos::Vie
 template <class T>
 void gather_entries(const Kokkos::View<std::int64_t*>& offset, const Kokkos::View<int*>& entries,
                     const Kokkos::View<int*>& cell, const Kokkos::View<double*>& weight,
-                    const Kokkos::View<const T*>& per_cell, const Kokkos::View<T*>& per_particle) {
+                    const Kokkos::View<const T*>& per_cell, const Kokkos::View<T*>& per_particle, const int first) {
   Kokkos::parallel_for(
       "sqdem::dpvm::gather", entries.extent(0), KOKKOS_LAMBDA(const int i) {
         const std::int64_t b = offset(i), e = b + entries(i);
         T sum{};
-        for (std::int64_t p = b; p < e; ++p) sum += weight(p) * per_cell(cell(p));
+        for (std::int64_t p = b; p < e; ++p) sum += weight(p) * per_cell(cell(p) - first);
         per_particle(i) = sum;
       });
 }
@@ -234,16 +253,16 @@ void gather_entries(const Kokkos::View<std::int64_t*>& offset, const Kokkos::Vie
 }  // namespace
 
 void DpvmMap::spread(Kokkos::View<const double*> per_particle, Kokkos::View<double*> per_cell) const {
-  spread_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_particle, per_cell);
+  spread_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_particle, per_cell, window_first_);
 }
 void DpvmMap::spread(Kokkos::View<const Vec3*> per_particle, Kokkos::View<Vec3*> per_cell) const {
-  spread_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_particle, per_cell);
+  spread_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_particle, per_cell, window_first_);
 }
 void DpvmMap::gather(Kokkos::View<const double*> per_cell, Kokkos::View<double*> per_particle) const {
-  gather_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_cell, per_particle);
+  gather_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_cell, per_particle, window_first_);
 }
 void DpvmMap::gather(Kokkos::View<const Vec3*> per_cell, Kokkos::View<Vec3*> per_particle) const {
-  gather_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_cell, per_particle);
+  gather_entries(particle_offset_, entries_, entry_cell_, entry_weight_, per_cell, per_particle, window_first_);
 }
 
 }  // namespace sqdem::coupling

@@ -139,6 +139,9 @@ struct CouplingTotals {
     n["max_dpvm_points_outside"] = outside_points;
     n["max_drag_number"] = max_drag_number;
     n["max_relative_momentum_imbalance"] = max_momentum_imbalance;
+    // The seam between the gas's slabs and the particles' cell windows (this rank's).
+    n["seam_mb_sent"] = c.seam_bytes_sent() / 1e6;
+    n["window_cells"] = c.window_cells();
     YAML::Node t;
     t["dem_s"] = c.timers().dem;
     t["coupling_s"] = c.timers().coupling;

@@ -35,6 +35,7 @@
 #include <memory>
 #include <vector>
 
+#include "sqdem/coupling/cell_halo.hpp"
 #include "sqdem/coupling/dpvm.hpp"
 #include "sqdem/dem/dem_solver.hpp"
 #include "sqdem/drag/drag_law.hpp"
@@ -115,6 +116,10 @@ class CfdDemCoupler {
   Kokkos::View<const Vec3*> particle_gas_velocity() const { return ug_p_; }
   Kokkos::View<const double*> drag_coefficient() const { return K_; }
   Kokkos::View<const Vec3*> drag_force() const { return fd_; }
+  // Bytes this rank sent between the gas's slabs and the particles' cell
+  // windows (CellHalo), and its window's cells now.
+  double seam_bytes_sent() const;
+  std::int64_t window_cells() const;
 
  private:
   void map_voidage(CouplingStepStats& st);
@@ -123,11 +128,11 @@ class CfdDemCoupler {
   void set_particle_forces(CouplingStepStats& st);
   void resize(std::size_t n);
   void fetch_cell_velocity();
+  // The cell fields' window after the particles were mapped: the planes
+  // this rank's particles touch (all of them with replicated particles).
+  void set_window();
 
   dem::DemSolver& dem() const { return particles_.solver(); }
-  // Sums this rank's part of per-cell (or scalar) particle sums over the particle ranks.
-  template <class View>
-  void sum_over_particle_ranks(const View& per_cell) const;
 
   gas::GasSolver& gas_;
   DistributedParticles particles_;
@@ -136,11 +141,15 @@ class CfdDemCoupler {
   CouplingOptions options_;
   GridGeometry geometry_;
   std::unique_ptr<DpvmMap> map_;
+  std::unique_ptr<CellHalo> halo_;
   struct Shapes;
   std::unique_ptr<Shapes> shapes_;
-  // Global cell fields.
+  // Cell fields of this rank's window (halo_): what its particles map to and
+  // read; the gas's owned slab of those the gas takes.
   Kokkos::View<double*> eps_, solid_, beta_;
   Kokkos::View<Vec3*> ug_, gradp_, source_;
+  std::vector<double> eps_owned_, beta_owned_;
+  std::vector<Vec3> source_owned_;
   // Particle fields.
   Kokkos::View<double*> eps_p_, K_;
   Kokkos::View<Vec3*> ug_p_, gradp_p_, fd_, kv_;

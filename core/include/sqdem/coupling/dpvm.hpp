@@ -25,6 +25,7 @@
 #include <Kokkos_Core.hpp>
 #include <array>
 #include <cstdint>
+#include <utility>
 
 #include "sqdem/dem/particle_state.hpp"
 #include "sqdem/dem/shape_table.hpp"
@@ -84,6 +85,14 @@ class DpvmMap {
   // of a distributed run maps its own particles, not its ghost copies.
   void update(const dem::ParticleState& state, Kokkos::View<const bool*> mapped = {});
 
+  // The cells of the last update()'s entries: [first, last + 1) in global
+  // index, empty (0, 0) without any.
+  std::pair<int, int> cell_range() const;
+  // The per-cell views below hold the cells [first, first + extent) (a rank
+  // of a distributed run: the window its own particles touch, which must
+  // hold cell_range()); 0, the default: every cell of the grid.
+  void set_cell_window(int first) { window_first_ = first; }
+  int cell_window() const { return window_first_; }
   // Per cell: sum_i w_ij V_p,i [m^3] (eq. 18 before dividing by V_cell).
   void solid_volume(Kokkos::View<double*> per_cell) const;
   // Per cell: sum_i w_ij value_i (eq. 19 before dividing by V_cell). The
@@ -119,6 +128,7 @@ class DpvmMap {
   Kokkos::View<double*> entry_weight_;
   Kokkos::View<double*> particle_volume_;
   long outside_ = 0;
+  int window_first_ = 0;
 };
 
 }  // namespace sqdem::coupling
