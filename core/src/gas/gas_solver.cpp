@@ -829,8 +829,21 @@ std::vector<double> GasSolver::mass_residual() const { return impl_->mass_res; }
 std::vector<io::ExtraArray> GasSolver::checkpoint_state() const {
   const Impl& m = *impl_;
   std::vector<io::ExtraArray> out;
+  // Each field as the planes of the global padded array (nz + 1 + 2G
+  // planes of sx x sy, k = -G first) this rank writes: its own planes, the
+  // first rank also the ghosts below, the last the top face and the ghosts
+  // above; together the ranks tile it in global order.
+  const int lo = m.first_rank ? -G : 0, hi = m.last_rank ? m.nzl + 1 + G : m.nzl;
+  const std::size_t planes = static_cast<std::size_t>(hi - lo);
   auto add = [&](const std::string& name, const Padded& f) {
-    out.push_back(io::ExtraArray::doubles("gas_" + name, {f.v.size()}, f.v));
+    const auto begin = f.v.begin() + static_cast<std::ptrdiff_t>(f.plane() * static_cast<std::size_t>(lo + G));
+    io::ExtraArray a = io::ExtraArray::doubles(
+        "gas_" + name, {planes, static_cast<std::size_t>(f.sy), static_cast<std::size_t>(f.sx)},
+        std::vector<double>(begin, begin + static_cast<std::ptrdiff_t>(planes * f.plane())));
+    a.spread = io::ExtraArray::Spread::placed;
+    a.row_offset = static_cast<std::size_t>(m.kb + lo + G);
+    a.global_rows = static_cast<std::size_t>(m.n[2] + 1 + 2 * G);
+    out.push_back(std::move(a));
   };
   for (int d = 0; d < 3; ++d) {
     add("u" + std::to_string(d), m.u[d]);
@@ -841,24 +854,32 @@ std::vector<io::ExtraArray> GasSolver::checkpoint_state() const {
   add("p", m.p);
   out.push_back(io::ExtraArray::doubles(
       "gas_clock", {4}, {m.t, static_cast<double>(m.steps), m.dt_prev, m.have_E_older ? 1.0 : 0.0}));
+  // Each rank's own (its slab's faces): only a restart on this rank count can use it.
   std::vector<double> reuse = m.psolver->reuse_state();
   const std::size_t n = reuse.size();
   out.push_back(io::ExtraArray::doubles("gas_pressure_reuse", {n}, std::move(reuse)));
+  out.back().spread = io::ExtraArray::Spread::rows;
   return out;
 }
 
-void GasSolver::restore_state(const io::CheckpointData& c) {
+bool GasSolver::restore_state(const io::CheckpointData& c) {
   Impl& m = *impl_;
-  auto get_array = [&](const std::string& name, std::size_t size) -> const std::vector<double>& {
+  auto find = [&](const std::string& name) -> const io::ExtraArray& {
     const io::ExtraArray* a = c.find_extra("gas_" + name);
     if (!a) throw std::runtime_error("checkpoint has no gas state 'gas_" + name + "'");
-    const auto& v = a->as_doubles();
-    if (v.size() != size)
-      throw std::runtime_error("checkpoint gas array 'gas_" + name + "' has " + std::to_string(v.size()) +
-                               " values; this grid and rank count need " + std::to_string(size));
-    return v;
+    return *a;
   };
-  auto restore = [&](const std::string& name, Padded& f) { f.v = get_array(name, f.v.size()); };
+  // This rank's planes [kb - G, kb + nzl + 1 + G) of the global padded array
+  // (a version-1 file of one rank holds that array flat).
+  auto restore = [&](const std::string& name, Padded& f) {
+    const auto& v = find(name).as_doubles();
+    const std::size_t global = f.plane() * static_cast<std::size_t>(m.n[2] + 1 + 2 * G);
+    if (v.size() != global)
+      throw std::runtime_error("checkpoint gas array 'gas_" + name + "' has " + std::to_string(v.size()) +
+                               " values; this grid needs " + std::to_string(global));
+    const auto begin = v.begin() + static_cast<std::ptrdiff_t>(f.plane() * static_cast<std::size_t>(m.kb));
+    std::copy(begin, begin + static_cast<std::ptrdiff_t>(f.v.size()), f.v.begin());
+  };
   for (int d = 0; d < 3; ++d) {
     restore("u" + std::to_string(d), m.u[d]);
     restore("mass_flux_older" + std::to_string(d), m.E_older[d]);
@@ -866,15 +887,33 @@ void GasSolver::restore_state(const io::CheckpointData& c) {
   restore("eps", m.eps);
   restore("eps_old", m.eps_old);
   restore("p", m.p);
-  const auto& clock = get_array("clock", 4);
+  const auto& clock = find("clock").as_doubles();
+  if (clock.size() != 4) throw std::runtime_error("checkpoint gas array 'gas_clock' has not 4 values");
   m.t = clock[0];
   m.steps = static_cast<long>(clock[1]);
   m.dt_prev = clock[2];
   m.have_E_older = clock[3] != 0.0;
-  // The multigrid hierarchy the checkpointed run would have used next.
-  const io::ExtraArray* reuse = c.find_extra("gas_pressure_reuse");
-  if (!reuse) throw std::runtime_error("checkpoint has no gas state 'gas_pressure_reuse'");
-  m.psolver->restore_reuse_state(reuse->as_doubles());
+  // The multigrid hierarchy the checkpointed run would have used next: this
+  // rank's part if the file was written on this rank count; otherwise its
+  // faces are another slab's, and the first solve builds a fresh one.
+  const io::ExtraArray& reuse = find("pressure_reuse");
+  const auto& all = reuse.as_doubles();
+  const std::vector<std::size_t> rows =
+      reuse.rank_rows.empty() ? std::vector<std::size_t>{all.size()} : reuse.rank_rows;  // format 1: one writer
+  const int rank = m.grid.rank();
+  if (rows.size() != static_cast<std::size_t>(m.grid.num_ranks()) || rows[0] < 4) {
+    // [has hierarchy, rebuild requested, baseline iterations, refreshed] without a hierarchy.
+    m.psolver->restore_reuse_state({0.0, all.size() > 1 ? all[1] : 0.0, all.size() > 2 ? all[2] : 0.0, 0.0});
+    return false;
+  }
+  std::size_t begin = 0;
+  for (int r = 0; r < rank; ++r) begin += rows[static_cast<std::size_t>(r)];
+  const std::size_t count = rows[static_cast<std::size_t>(rank)];
+  if (begin + count > all.size())
+    throw std::runtime_error("checkpoint gas array 'gas_pressure_reuse' is shorter than its rank_rows say");
+  m.psolver->restore_reuse_state(std::vector<double>(all.begin() + static_cast<std::ptrdiff_t>(begin),
+                                                     all.begin() + static_cast<std::ptrdiff_t>(begin + count)));
+  return true;
 }
 
 void GasSolver::request_hierarchy_rebuild() { impl_->psolver->request_rebuild(); }

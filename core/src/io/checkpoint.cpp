@@ -7,6 +7,8 @@
 #include <set>
 #include <stdexcept>
 #include <system_error>
+#include <tuple>
+#include <type_traits>
 
 #include "hdf5_helpers.hpp"
 #include "sqdem/dem/particle_fields.hpp"
@@ -15,11 +17,12 @@ namespace sqdem::io {
 
 namespace fs = std::filesystem;
 using detail::Hid;
+using detail::Ranks;
 
 namespace {
 
 constexpr const char* kFormat = "sqdem-checkpoint";
-constexpr std::int64_t kVersion = 1;
+constexpr std::int64_t kVersion = 2;  // 2: collective, "ranks" and "particle_rows"; 1 is still read
 
 std::size_t product(const std::vector<std::size_t>& shape) {
   std::size_t n = 1;
@@ -47,20 +50,46 @@ void validate(const std::vector<ExtraArray>& extras) {
 }
 
 // Every field of the particle list (for_each_particle_field), as an
-// n x components dataset (n for one component) of its own element type.
-void write_particles(hid_t file, const dem::ParticleState& p) {
+// n x components dataset (n for one component) of its own element type:
+// by rank, this rank's rows after the lower ranks'; else rank 0's rows.
+void write_particles(hid_t file, const dem::ParticleState& p, bool by_rank, const Ranks& ranks, hid_t dxpl) {
   Hid group = detail::create_group(file, "particles", false);
   const hid_t g = group.get();
-  const hsize_t n = p.size();
+  unsigned long long local = p.size();
+  hsize_t offset = 0, n = local;
+  if (by_rank) {
+    std::tie(offset, n) = ranks.place(local);
+  } else {
+    if (ranks.size > 1) MPI_Bcast(&local, 1, MPI_UNSIGNED_LONG_LONG, 0, ranks.comm);
+    n = local;
+  }
+  const hsize_t mine = by_rank || ranks.rank == 0 ? p.size() : 0;
   dem::for_each_particle_field(
       [&](const dem::ParticleFieldInfo& f, const auto& view) {
         constexpr int components = dem::particle_field_components<std::decay_t<decltype(view)>>;
         const auto rows = dem::field_rows(view);
-        detail::write_array(g, f.name,
-                            components == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, components},
-                            rows.data());
+        detail::write_rows(g, f.name,
+                           components == 1 ? std::vector<hsize_t>{n} : std::vector<hsize_t>{n, components}, offset,
+                           mine, rows.data(), dxpl);
       },
       p);
+}
+
+// The rows of `p` in id order (a "by-rank" file holds them rank after rank).
+dem::ParticleState sorted_by_id(const dem::ParticleState& p) {
+  const std::vector<std::int64_t> id = dem::field_rows(p.id);
+  std::vector<std::size_t> order(id.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return id[a] < id[b]; });
+  for (std::size_t k = 1; k < order.size(); ++k)
+    if (id[order[k]] == id[order[k - 1]])
+      throw std::runtime_error("particle id " + std::to_string(id[order[k]]) + " appears twice in particles/id");
+  dem::ParticleState out(p.size());
+  dem::ParticleState from = p;  // the same views; for_each_particle_field takes non-const states
+  dem::for_each_particle_field(
+      [&](const dem::ParticleFieldInfo&, auto& to, auto& in) { dem::set_field_rows(to, dem::field_rows(in, order)); },
+      out, from);
+  return out;
 }
 
 dem::ParticleState read_particles(hid_t file) {
@@ -82,14 +111,32 @@ dem::ParticleState read_particles(hid_t file) {
   return p;
 }
 
-void write_extras(hid_t file, const std::vector<ExtraArray>& extras) {
+void write_extras(hid_t file, const std::vector<ExtraArray>& extras, const Ranks& ranks, hid_t dxpl) {
   Hid group = detail::create_group(file, "extra", true);
   for (const ExtraArray& a : extras) {
-    const std::vector<hsize_t> dims(a.shape.begin(), a.shape.end());
-    if (a.holds_doubles())
-      detail::write_array(group.get(), a.name, dims, a.as_doubles().data());
-    else
-      detail::write_array(group.get(), a.name, dims, a.as_integers().data());
+    std::vector<hsize_t> dims(a.shape.begin(), a.shape.end());
+    const hsize_t local = dims.empty() ? 1 : dims[0];
+    hsize_t offset = 0, rows = ranks.rank == 0 ? local : 0;
+    const ExtraArray::Spread spread = dims.empty() ? ExtraArray::Spread::shared : a.spread;
+    if (spread == ExtraArray::Spread::rows) {
+      std::tie(offset, dims[0]) = ranks.place(local);
+      rows = local;
+    } else if (spread == ExtraArray::Spread::placed) {
+      offset = a.row_offset, dims[0] = a.global_rows, rows = local;
+      if (offset + rows > a.global_rows)
+        throw std::runtime_error("checkpoint extra array '" + a.name + "': rows " + std::to_string(offset) + "-" +
+                                 std::to_string(offset + rows) + " of " + std::to_string(a.global_rows));
+    }
+    const void* data = a.holds_doubles() ? static_cast<const void*>(a.as_doubles().data())
+                                         : static_cast<const void*>(a.as_integers().data());
+    detail::write_rows(group.get(), a.name, dims,
+                       a.holds_doubles() ? detail::Element::Float64 : detail::Element::Int64, offset, rows, data,
+                       dxpl);
+    if (spread == ExtraArray::Spread::rows) {
+      Hid set(H5Dopen2(group.get(), a.name.c_str(), H5P_DEFAULT), H5Dclose);
+      if (!set.valid()) detail::fail("cannot open HDF5 dataset " + a.name);
+      detail::write_attribute(set.get(), "rank_rows", ranks.every(static_cast<std::int64_t>(local)));
+    }
   }
 }
 
@@ -117,6 +164,8 @@ std::vector<ExtraArray> read_extras(hid_t file) {
           ExtraArray::integers(name, shape, detail::read_array<std::int64_t>(group.get(), name, expected)));
     else
       throw std::runtime_error("extra array '" + name + "' is neither float64 nor int64");
+    for (std::int64_t r : detail::read_int_array_attribute(group.get(), name, "rank_rows"))
+      extras.back().rank_rows.push_back(static_cast<std::size_t>(r));
   }
   return extras;
 }
@@ -144,12 +193,20 @@ void on_signal(int signal_number) {
 }  // namespace
 
 ExtraArray ExtraArray::doubles(std::string name, std::vector<std::size_t> shape, std::vector<double> values) {
-  return ExtraArray{std::move(name), std::move(shape), std::move(values)};
+  ExtraArray a;
+  a.name = std::move(name);
+  a.shape = std::move(shape);
+  a.values = std::move(values);
+  return a;
 }
 
 ExtraArray ExtraArray::integers(std::string name, std::vector<std::size_t> shape,
                                 std::vector<std::int64_t> values) {
-  return ExtraArray{std::move(name), std::move(shape), std::move(values)};
+  ExtraArray a;
+  a.name = std::move(name);
+  a.shape = std::move(shape);
+  a.values = std::move(values);
+  return a;
 }
 
 const std::vector<double>& ExtraArray::as_doubles() const {
@@ -170,39 +227,62 @@ const ExtraArray* CheckpointData::find_extra(const std::string& name) const {
   return nullptr;
 }
 
-void write_checkpoint(const fs::path& path, const CheckpointData& data) {
+void write_checkpoint(const fs::path& path, const CheckpointData& data, MPI_Comm comm) {
   const fs::path temporary = detail::temporary_path(path);
+  const Ranks ranks(comm);
+  std::string problem;
   try {
     validate(data.extras);
-    if (path.has_parent_path()) {
+    if (path.has_parent_path() && ranks.rank == 0) {
       std::error_code ec;
       fs::create_directories(path.parent_path(), ec);
       if (ec)
         throw std::runtime_error("cannot create directory " + path.parent_path().string() + ": " +
                                  ec.message());
     }
+  } catch (const std::exception& e) {
+    problem = e.what();
+  }
+  try {
+    if (!ranks.all(problem.empty()))
+      throw std::runtime_error(problem.empty() ? "it failed on another rank" : problem);
     detail::QuietHdf5Errors quiet;
     {
-      Hid file = detail::create_file(temporary);
+      // Every call below is collective: the same datasets and attributes on every rank.
+      Hid file = detail::create_file(temporary, comm);
       const hid_t f = file.get();
+      const Hid dxpl = detail::transfer_list(comm);
       detail::write_attribute(f, "format", std::string(kFormat));
       detail::write_attribute(f, "version", kVersion);
       detail::write_attribute(f, "time", data.time);
       detail::write_attribute(f, "step", static_cast<std::int64_t>(data.step));
+      detail::write_attribute(f, "ranks", static_cast<std::int64_t>(ranks.size));
+      detail::write_attribute(f, "particle_rows", std::string(data.particles_by_rank ? "by-rank" : "solver"));
       const std::vector<std::uint8_t> rng(data.rng_state.begin(), data.rng_state.end());
-      detail::write_array(f, "rng_state", {rng.size()}, rng.data());
+      detail::write_rows(f, "rng_state", {rng.size()}, 0, ranks.rank == 0 ? rng.size() : 0, rng.data(), dxpl.get());
       if (!data.deck.empty()) {
         const std::vector<std::uint8_t> deck(data.deck.begin(), data.deck.end());
-        detail::write_array(f, "deck", {deck.size()}, deck.data());
+        detail::write_rows(f, "deck", {deck.size()}, 0, ranks.rank == 0 ? deck.size() : 0, deck.data(),
+                           dxpl.get());
       }
-      write_particles(f, data.particles);
-      write_extras(f, data.extras);
+      write_particles(f, data.particles, data.particles_by_rank, ranks, dxpl.get());
+      write_extras(f, data.extras, ranks, dxpl.get());
       if (!file.close()) detail::fail("cannot finish HDF5 file " + temporary.string());
     }
-    detail::commit_file(temporary, path, true);
+    // Rank 0 syncs and renames once every rank's data is in the file.
+    if (ranks.rank == 0) try {
+        detail::commit_file(temporary, path, true);
+      } catch (const std::exception& e) {
+        problem = e.what();
+      }
+    int committed = problem.empty() ? 1 : 0;
+    if (ranks.size > 1) MPI_Bcast(&committed, 1, MPI_INT, 0, comm);
+    if (!committed) throw std::runtime_error(problem.empty() ? "rank 0 could not commit it" : problem);
   } catch (const std::exception& e) {
-    std::error_code ec;
-    fs::remove(temporary, ec);
+    if (ranks.rank == 0) {
+      std::error_code ec;
+      fs::remove(temporary, ec);
+    }
     throw std::runtime_error("cannot write checkpoint " + path.string() + ": " + e.what());
   }
 }
@@ -215,9 +295,9 @@ CheckpointData read_checkpoint(const fs::path& path) {
     if (detail::read_string_attribute(f, "format") != kFormat)
       throw std::runtime_error("not an sqdem checkpoint");
     const std::int64_t version = detail::read_int_attribute(f, "version");
-    if (version != kVersion)
+    if (version != kVersion && version != 1)
       throw std::runtime_error("checkpoint format version " + std::to_string(version) +
-                               ", this build reads " + std::to_string(kVersion));
+                               ", this build reads 1 and " + std::to_string(kVersion));
     CheckpointData data;
     data.time = detail::read_double_attribute(f, "time");
     data.step = static_cast<long>(detail::read_int_attribute(f, "step"));
@@ -227,7 +307,12 @@ CheckpointData read_checkpoint(const fs::path& path) {
       const std::vector<std::uint8_t> deck = detail::read_array<std::uint8_t>(f, "deck", {-1});
       data.deck.assign(deck.begin(), deck.end());
     }
+    if (version >= 2) {
+      data.ranks = static_cast<int>(detail::read_int_attribute(f, "ranks"));
+      data.particles_by_rank = detail::read_string_attribute(f, "particle_rows") == "by-rank";
+    }
     data.particles = read_particles(f);
+    if (data.particles_by_rank) data.particles = sorted_by_id(data.particles);
     data.extras = read_extras(f);
     return data;
   } catch (const std::exception& e) {

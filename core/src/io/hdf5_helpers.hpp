@@ -1,9 +1,11 @@
 #pragma once
-// Private HDF5 helpers shared by the snapshot and checkpoint code: RAII
+// Private HDF5 helpers shared by the snapshot, checkpoint and gas-field code: RAII
 // handles, typed dataset/attribute I/O with the error text HDF5 reports,
-// and the temporary-name-then-rename discipline. HDF5 stays out of public
+// the temporary-name-then-rename discipline, and collective (MPI-IO) writes
+// of row blocks. HDF5 stays out of public
 // headers (DESIGN.md), so this header lives next to the .cpp files.
 #include <hdf5.h>
+#include <mpi.h>
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -17,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include <Kokkos_Core.hpp>
@@ -138,6 +141,61 @@ inline Hid open_file_read(const std::filesystem::path& path) {
   return Hid(f, H5Fclose);
 }
 
+// The ranks of one collective write and where each rank's rows go.
+struct Ranks {
+  MPI_Comm comm;
+  int rank = 0, size = 1;
+  explicit Ranks(MPI_Comm c) : comm(c) {
+    MPI_Comm_rank(c, &rank);
+    MPI_Comm_size(c, &size);
+  }
+  // This rank's first row and the total of `rows` over the ranks (an exclusive scan).
+  std::pair<hsize_t, hsize_t> place(hsize_t rows) const {
+    unsigned long long mine = rows, before = 0, total = rows;
+    if (size > 1) {
+      MPI_Exscan(&mine, &before, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
+      MPI_Allreduce(&mine, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
+    }
+    return {rank == 0 ? 0 : before, total};
+  }
+  std::vector<std::int64_t> every(std::int64_t value) const {
+    std::vector<std::int64_t> all(static_cast<std::size_t>(size), value);
+    if (size > 1) MPI_Allgather(&value, 1, MPI_INT64_T, all.data(), 1, MPI_INT64_T, comm);
+    return all;
+  }
+  // True on every rank if `ok` on all (collective): a failure on one rank fails the write on all.
+  bool all(bool ok) const {
+    int v = ok ? 1 : 0;
+    if (size > 1) MPI_Allreduce(MPI_IN_PLACE, &v, 1, MPI_INT, MPI_MIN, comm);
+    return v != 0;
+  }
+};
+
+// Creates `path` for a write by every rank of `comm` (MPI-IO; the default
+// driver on one rank). Collective.
+inline Hid create_file(const std::filesystem::path& path, MPI_Comm comm) {
+  int ranks = 1;
+  MPI_Comm_size(comm, &ranks);
+  if (ranks == 1) return create_file(path);
+  Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (!fapl.valid() || H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL) < 0)
+    fail("cannot set up MPI-IO for " + path.string());
+  const hid_t f = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
+  if (f < 0) fail("cannot create HDF5 file " + path.string());
+  return Hid(f, H5Fclose);
+}
+
+// The transfer list of a write over `comm`: collective MPI-IO on several
+// ranks, the default on one.
+inline Hid transfer_list(MPI_Comm comm) {
+  int ranks = 1;
+  MPI_Comm_size(comm, &ranks);
+  Hid dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
+  if (!dxpl.valid() || (ranks > 1 && H5Pset_dxpl_mpio(dxpl.get(), H5FD_MPIO_COLLECTIVE) < 0))
+    fail("cannot set up a collective HDF5 transfer");
+  return dxpl;
+}
+
 // `track_order`: iterate members in creation order (not by name) on read.
 inline Hid create_group(hid_t parent, const std::string& name, bool track_order) {
   Hid plist(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
@@ -230,6 +288,41 @@ void write_array(hid_t parent, const std::string& name, const std::vector<hsize_
   write_raw(parent, name, dims, element_of<T>(), data);
 }
 
+// Creates dataset `name` of `dims` (collective) and writes this rank's rows
+// [row_offset, row_offset + rows) along dims[0] from `data` (rows x the
+// other extents); a rank with none writes nothing. A scalar is written by
+// the ranks with rows > 0. `dxpl`: transfer_list() of the file's ranks.
+inline void write_rows(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims,
+                       Element element, hsize_t row_offset, hsize_t rows, const void* data, hid_t dxpl) {
+  Hid space = make_dataspace(dims);
+  Hid set(H5Dcreate2(parent, name.c_str(), file_type(element), space.get(), H5P_DEFAULT, H5P_DEFAULT,
+                     H5P_DEFAULT),
+          H5Dclose);
+  if (!set.valid()) fail("cannot create HDF5 dataset " + name);
+  const DatasetInfo info{dims, element};
+  if (info.count() > 0) {
+    std::vector<hsize_t> start(dims.size(), 0), count = dims;
+    if (!dims.empty()) start[0] = row_offset, count[0] = rows;
+    Hid mem = rows > 0 ? make_dataspace(count) : make_dataspace({1});
+    if (rows > 0 && !dims.empty())
+      H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+    if (rows == 0) {
+      H5Sselect_none(space.get());
+      H5Sselect_none(mem.get());
+    }
+    static const double none = 0.0;  // HDF5 1.10 wants a buffer even for an empty selection
+    if (H5Dwrite(set.get(), memory_type(element), mem.get(), space.get(), dxpl, rows > 0 ? data : &none) < 0)
+      fail("cannot write HDF5 dataset " + name);
+  }
+  if (!set.close()) fail("cannot close HDF5 dataset " + name);
+}
+
+template <class T>
+void write_rows(hid_t parent, const std::string& name, const std::vector<hsize_t>& dims, hsize_t row_offset,
+                hsize_t rows, const T* data, hid_t dxpl) {
+  write_rows(parent, name, dims, element_of<T>(), row_offset, rows, data, dxpl);
+}
+
 inline DatasetInfo dataset_info(hid_t parent, const std::string& name) {
   if (!has_link(parent, name)) throw std::runtime_error("missing dataset '" + name + "'");
   Hid set(H5Dopen2(parent, name.c_str(), H5P_DEFAULT), H5Dclose);
@@ -313,6 +406,15 @@ inline void write_attribute(hid_t object, const std::string& name, const std::st
   write_scalar_attribute(object, name, type.get(), type.get(), padded.data());
 }
 
+// A 1-D int64 attribute (every rank of a collective write passes the same values).
+inline void write_attribute(hid_t object, const std::string& name, const std::vector<std::int64_t>& values) {
+  Hid space = make_dataspace({std::max<hsize_t>(values.size(), 1)});
+  Hid attr(H5Acreate2(object, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  const std::int64_t zero = 0;
+  if (!attr.valid() || H5Awrite(attr.get(), H5T_NATIVE_INT64, values.empty() ? &zero : values.data()) < 0)
+    fail("cannot write HDF5 attribute " + name);
+}
+
 inline Hid open_attribute(hid_t object, const std::string& name) {
   if (H5Aexists(object, name.c_str()) <= 0) throw std::runtime_error("missing attribute '" + name + "'");
   Hid attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
@@ -332,6 +434,20 @@ inline std::int64_t read_int_attribute(hid_t object, const std::string& name) {
   std::int64_t value = 0;
   if (H5Aread(attr.get(), H5T_NATIVE_INT64, &value) < 0) fail("cannot read HDF5 attribute " + name);
   return value;
+}
+
+// A 1-D int64 attribute of `name` in `parent` (empty if it has none).
+inline std::vector<std::int64_t> read_int_array_attribute(hid_t parent, const std::string& dataset,
+                                                         const std::string& name) {
+  if (H5Aexists_by_name(parent, dataset.c_str(), name.c_str(), H5P_DEFAULT) <= 0) return {};
+  Hid attr(H5Aopen_by_name(parent, dataset.c_str(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Hid space(H5Aget_space(attr.get()), H5Sclose);
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (!attr.valid() || n < 0) fail("cannot open HDF5 attribute " + dataset + "/" + name);
+  std::vector<std::int64_t> values(static_cast<std::size_t>(n));
+  if (n > 0 && H5Aread(attr.get(), H5T_NATIVE_INT64, values.data()) < 0)
+    fail("cannot read HDF5 attribute " + dataset + "/" + name);
+  return values;
 }
 
 inline std::string read_string_attribute(hid_t object, const std::string& name) {

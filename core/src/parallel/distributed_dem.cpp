@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -483,6 +484,28 @@ GatheredParticles DistributedDem::gather_all(bool with_history) const {
   for (std::size_t w = 0; w < g.history.wall_impulse.size(); ++w)
     g.history.wall_impulse[w] = {impulse[3 * w], impulse[3 * w + 1], impulse[3 * w + 2]};
   return g;
+}
+
+GatheredParticles DistributedDem::owned_part() const {
+  GatheredParticles g;
+  g.history = take_history(*solver_, owned_rows_);
+  // owned_ids_ is in id order; a pair's first id is its lower one.
+  for (auto it = g.history.pairs.begin(); it != g.history.pairs.end();)
+    it = std::binary_search(owned_ids_.begin(), owned_ids_.end(), it->first.first) ? std::next(it)
+                                                                                     : g.history.pairs.erase(it);
+  std::vector<double> impulse(3 * g.history.wall_impulse.size());
+  for (std::size_t w = 0; w < g.history.wall_impulse.size(); ++w)
+    for (int d = 0; d < 3; ++d) impulse[3 * w + static_cast<std::size_t>(d)] = g.history.wall_impulse[w][d];
+  MPI_Allreduce(MPI_IN_PLACE, impulse.data(), static_cast<int>(impulse.size()), MPI_DOUBLE, MPI_SUM,
+                parallel_.comm);
+  for (std::size_t w = 0; w < g.history.wall_impulse.size(); ++w)
+    g.history.wall_impulse[w] = {impulse[3 * w], impulse[3 * w + 1], impulse[3 * w + 2]};
+  g.particles = owned_particles();
+  return g;
+}
+
+dem::ParticleState DistributedDem::owned_particles() const {
+  return unpack_particles(pack_particles(solver_->state(), owned_rows_), owned_rows_.size());
 }
 
 DistributedTotals DistributedDem::totals() const {

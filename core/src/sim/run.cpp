@@ -31,27 +31,24 @@ void check_restart_directory(const std::string& out_dir) {
         " holds files but is not an sqdem run directory (no deck.resolved.yaml and log.txt)");
 }
 
-// The newest checkpoint that every rank can read (with a gas, each rank its
-// own slab; without, every rank rank 0's file); the damaged ones passed
-// over are described in `skipped`.
-std::string newest_readable_checkpoint(const fs::path& out_dir, const fs::path& replica_dir, int rank,
-                                       int ranks, bool own_slab, std::vector<std::string>& skipped) {
-  // Every rank lists rank 0's folder (one file system), so all try the same names in the same order.
+// The newest checkpoint that every rank can read (one file for all ranks,
+// written collectively); the damaged ones passed over are described in
+// `skipped`.
+std::string newest_readable_checkpoint(const fs::path& out_dir, int ranks, std::vector<std::string>& skipped) {
+  // One file system: every rank tries the same names in the same order.
   const std::vector<fs::path> candidates = io::checkpoints_newest_first(out_dir);
   for (const fs::path& candidate : candidates) {
-    const std::string name = candidate.filename().string();
-    const fs::path own = (rank == 0 || !own_slab ? out_dir : replica_dir) / "checkpoints" / name;
     int readable = 1;
     std::string problem;
     try {
-      (void)io::read_checkpoint(own);
+      (void)io::read_checkpoint(candidate);
     } catch (const std::exception& e) {
       readable = 0;
       problem = e.what();
     }
     if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &readable, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-    if (readable) return (out_dir / "checkpoints" / name).string();
-    skipped.push_back(problem.empty() ? name + " is unreadable on another rank" : problem);
+    if (readable) return candidate.string();
+    skipped.push_back(problem.empty() ? candidate.filename().string() + " is unreadable on another rank" : problem);
   }
   throw std::runtime_error("--restart: no readable checkpoint in " + (out_dir / "checkpoints").string() +
                            (skipped.empty() ? std::string() : " (" + skipped.front() + ")"));
@@ -75,12 +72,10 @@ int run(const RunOptions& options, Registry& registry) {
   // Validation first: a bad deck throws here and no directory is touched.
   const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
   const Params& root = deck.root();
-  // On several MPI ranks the gas is distributed, and the particles are
-  // replicated while the bed fills and settles and distributed from the main
-  // phase on (docs/distributed-dem.md). Rank 0 writes the run directory; each
-  // other rank r writes its log and, with a gas, its part of the checkpoints
-  // (its gas slab) to <out>/.rank-r, where a restart on the same rank count
-  // finds them.
+  // On several MPI ranks the gas and the particles are distributed
+  // (docs/distributed-dem.md). Rank 0 writes the run directory, and every
+  // rank its part of the checkpoints (one file, collective); each other
+  // rank r writes its log to <out>/.rank-r.
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
@@ -98,25 +93,13 @@ int run(const RunOptions& options, Registry& registry) {
     if (options.restart == "latest") {
       if (io::checkpoints_newest_first(options.out_dir).empty())
         throw std::runtime_error("--restart: no checkpoint in " + options.out_dir + "/checkpoints");
-      checkpoint = newest_readable_checkpoint(options.out_dir, replica_dir, rank, ranks, root.has("gas"), skipped);
+      checkpoint = newest_readable_checkpoint(options.out_dir, ranks, skipped);
     } else {
       checkpoint = options.restart;
     }
   }
   std::shared_ptr<PreparedDemScene> dem_scene;
   if (has_dem_scene(root)) {
-    if (rank > 0 && !checkpoint.empty() && root.has("gas")) {
-      // The same checkpoint's gas slab of this rank (without a gas, every
-      // rank reads rank 0's file: it restarts on any rank count).
-      const std::filesystem::path own = std::filesystem::path(checkpoint).parent_path().parent_path() /
-                                        replica_dir.filename() / "checkpoints" /
-                                        std::filesystem::path(checkpoint).filename();
-      if (!std::filesystem::exists(own))
-        throw std::runtime_error("--restart on " + std::to_string(ranks) + " ranks: rank " +
-                                 std::to_string(rank) + " has no " + own.string() +
-                                 " (a checkpoint restarts on the rank count that wrote it)");
-      checkpoint = own.string();
-    }
     dem_scene = prepare_dem_scene(root, registry, checkpoint);
   }
 

@@ -3,6 +3,7 @@
 #include <mpi.h>
 
 #include <cmath>
+#include <cstdint>
 #include <utility>
 
 namespace sqdem::sim {
@@ -42,6 +43,10 @@ dem::ParticleState SceneParticles::all_particles() const {
   return distributed_ ? distributed_->gather_all(false).particles : replicated_->state();
 }
 
+dem::ParticleState SceneParticles::owned_particles() const {
+  return distributed_ ? distributed_->owned_particles() : replicated_->state();
+}
+
 void SceneParticles::fill_checkpoint(io::CheckpointData& c) {
   c.time = time();
   c.step = steps();
@@ -51,9 +56,21 @@ void SceneParticles::fill_checkpoint(io::CheckpointData& c) {
     return;
   }
   distributed_->migrate_now();
-  parallel::GatheredParticles g = distributed_->gather_all();
+  // Each rank its own rows (a collective write places them rank after rank).
+  parallel::GatheredParticles g = distributed_->owned_part();
   c.particles = std::move(g.particles);
+  c.particles_by_rank = true;
   c.extras = parallel::history_arrays(g.history);
+  for (auto& a : c.extras) {
+    if (a.name == "id_history_walls") {
+      // The wall count of the rows' springs: a rank that owns none says 0.
+      std::int64_t walls = a.as_integers().at(0);
+      MPI_Allreduce(MPI_IN_PLACE, &walls, 1, MPI_INT64_T, MPI_MAX, distributed_->comm());
+      a.values = std::vector<std::int64_t>{walls};
+    } else if (a.name != "id_history_wall_impulse") {  // summed over the ranks: the same on every rank
+      a.spread = io::ExtraArray::Spread::rows;
+    }
+  }
   // The byte layout of the stored PairState: a build with another refuses the file.
   for (auto& a : distributed_->local().history())
     if (a.name == "dem_history_layout") c.extras.push_back(std::move(a));

@@ -45,9 +45,13 @@ class SceneParticles {
   parallel::DistributedTotals totals() const;
   // Every particle, in id order once distributed (collective then).
   dem::ParticleState all_particles() const;
+  // This rank's own particles (all of them on one rank): what it writes of a
+  // collective snapshot.
+  dem::ParticleState owned_particles() const;
   // Particles and contact history for a checkpoint (collective once
-  // distributed: then by id, after a migration, with the sub-domains; the
-  // file restarts on any rank count, on the same one bit for bit).
+  // distributed: then this rank's owned rows and the history by id they
+  // own, after a migration, with the sub-domains, for a collective write;
+  // the file restarts on any rank count, on the same one bit for bit).
   void fill_checkpoint(io::CheckpointData& c);
   // The sub-domains a distributed checkpoint was written with, if it was
   // written on `ranks` ranks (a restart starts from them).

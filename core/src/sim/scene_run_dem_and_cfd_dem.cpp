@@ -45,6 +45,20 @@ LoopSignals poll_ranks(bool progress_due) {
   return {flags[0] != 0, flags[1] != 0};
 }
 
+// Rank 0's run directory, on every rank: collective files (checkpoints)
+// are written there by all ranks together.
+std::filesystem::path rank0_path(const io::RunDirectory& run) {
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  std::string path = run.path().string();
+  if (ranks == 1) return path;
+  unsigned long n = path.size();
+  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG, 0, MPI_COMM_WORLD);
+  path.resize(n);
+  MPI_Bcast(path.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
+  return path;
+}
+
 // Stops the run after the checkpoint a signal asked for.
 [[noreturn]] void interrupted(io::Log& log, const io::RunDirectory& run, const std::filesystem::path& path) {
   log.line("signal " + std::to_string(io::checkpoint_signal()) + ": checkpoint " + path.string() +
@@ -231,6 +245,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const Params dem_p = root.section("dem"), out_p = root.section("output");
   const double dt = particles.dt();
   auto& log = run.log();
+  const std::filesystem::path out_dir = rank0_path(run);
   log.line("DEM: " + std::to_string(particles.count()) + " particles placed, dt = " +
            io::CsvWriter::number(dt) + " s = " + fixed(dt / scene.rayleigh_time, 3) +
            " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)");
@@ -291,8 +306,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     c.extras.push_back(std::move(schedule));
     if (coupler)
       for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
-    // Without a gas every rank's checkpoint would be the same file: rank 0 writes it.
-    if (scene.gas || rank == 0) io::write_checkpoint(path, c);
+    // One file for all ranks, written by all together.
+    io::write_checkpoint(path, c, MPI_COMM_WORLD);
     return path;
   };
 
@@ -432,7 +447,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
         std::vector<double> v{next_monitor, next_check, settle_start};
         for (const auto& p : scene.pours) v.insert(v.end(), {static_cast<double>(p.remaining), p.next});
         const std::size_t size = v.size();
-        const auto path = checkpoint_to(io::checkpoint_path(run.path(), particles.steps()),
+        const auto path = checkpoint_to(io::checkpoint_path(out_dir, particles.steps()),
                                         io::ExtraArray::doubles("fill_schedule", {size}, std::move(v)));
         interrupted(log, run, path);
       }
@@ -508,9 +523,13 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   if (scene.gas) {
     // A restart takes the gas state from the checkpoint (the particles'
     // drag and pressure forces come back with the DEM history).
-    if (main_restart)
-      scene.gas->restore_state(*prepared.restart);
-    else
+    if (main_restart && !scene.gas->restore_state(*prepared.restart))
+      log.line("restart on " + std::to_string(ranks) + " rank(s) from a checkpoint of " +
+               std::to_string(prepared.restart->ranks) +
+               ": the gas fields are read in this decomposition's slabs; the pressure solver's multigrid "
+               "reuse (each rank's own) is dropped and set up afresh, so the run continues to round-off, "
+               "not bit for bit");
+    else if (!main_restart)
       scene.gas->set_time(0.0);
     coupler = particles.make_coupler(*scene.gas, scene.drag, scene.coupling);
     if (!main_restart) coupler->initialise();
@@ -563,7 +582,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   // The gas state in it includes how the pressure solver reuses its
   // multigrid hierarchy, so writing one changes nothing in the run.
   auto write_checkpoint = [&](long main_step) {
-    return checkpoint_to(io::checkpoint_path(run.path(), particles.steps()),
+    return checkpoint_to(io::checkpoint_path(out_dir, particles.steps()),
                          io::ExtraArray::doubles("main_schedule", {5},
                                                  {t0, static_cast<double>(main_step), next_monitor,
                                                   next_snapshot, next_checkpoint}));

@@ -7,8 +7,8 @@ set_tests_properties(restart_bit_exact PROPERTIES LABELS "regression" TIMEOUT 60
 add_test(NAME restart_bit_exact_coupled COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh" $<TARGET_FILE:sqdem>
   "${CMAKE_CURRENT_SOURCE_DIR}/coupled_bed.yaml" "${CMAKE_CURRENT_BINARY_DIR}/work_coupled" no-dense)
 set_tests_properties(restart_bit_exact_coupled PROPERTIES LABELS "regression" TIMEOUT 600)
-# The same on 2 MPI ranks: the gas distributed, the particles replicated;
-# rank 1's checkpoint slabs are compared too.
+# The same on 2 MPI ranks: the gas and the particles distributed, each
+# checkpoint one file written by both ranks (collective HDF5).
 string(REPLACE ";" " " sqdem_launch_flags "${SQDEM_MPIEXEC_FLAGS}")
 add_test(NAME restart_bit_exact_coupled.mpirun=2 COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh"
   $<TARGET_FILE:sqdem> "${CMAKE_CURRENT_SOURCE_DIR}/coupled_bed.yaml" "${CMAKE_CURRENT_BINARY_DIR}/work_coupled_2"

@@ -11,15 +11,15 @@
 # started with a fresh hierarchy and drifted, 5.9 mm soon after in one case).
 # Under mpirun the SIGINT part is left out (interval-only): the signal
 # reaches the launcher, not sqdem's ranks.
-# With SQDEM_LAUNCH (e.g. "mpirun -n 2") every run is started through it; each
-# rank r > 0 keeps its part of a checkpoint (its gas slab) in .rank-r/ of the
-# run directory, and those are compared too.
+# With SQDEM_LAUNCH (e.g. "mpirun -n 2") every run is started through it; a
+# checkpoint is then one file written by every rank together (each its
+# particles and gas slab), compared as a whole.
 set -euo pipefail
 sqdem="$1"; deck="$2"; work="$3"; mode="${4:-full}"
 read -r -a launch <<< "${SQDEM_LAUNCH:-}"
 run() { "${launch[@]}" "$sqdem" run "$@"; }
-# The checkpoint folders of a run directory: rank 0's and each replica rank's.
-checkpoint_dirs() { echo "$1/checkpoints"; for d in "$1"/.rank-*/checkpoints; do [[ -d "$d" ]] && echo "$d"; done; true; }
+# The checkpoint folder of a run directory (one for all ranks).
+checkpoint_dirs() { echo "$1/checkpoints"; }
 rm -rf "$work"; mkdir -p "$work"
 compare() {  # compare FINAL_A FINAL_B
   /usr/bin/python3 - "$1" "$2" <<'PY'

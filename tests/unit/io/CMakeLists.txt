@@ -16,3 +16,5 @@ add_test(NAME io_plot_snapshot
   COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/test_plot_snapshot.py"
           "${PROJECT_SOURCE_DIR}/tools/plot_snapshot.py" "${io_sample_run_dir}")
 set_tests_properties(io_plot_snapshot PROPERTIES FIXTURES_REQUIRED io_sample_run LABELS "io;python")
+# One checkpoint file written by every rank together (MPI-IO).
+sqdem_add_test(io_checkpoint_collective SOURCES test_checkpoint_collective.cpp RANKS 1 2 3 LABELS io)

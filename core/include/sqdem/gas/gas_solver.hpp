@@ -215,11 +215,17 @@ class GasSolver {
   // Everything the next step reads that is not set from outside (velocity,
   // pressure, both voidage levels, the previous mass flux of the
   // Crank-Nicolson extrapolation, the clock) as checkpoint arrays named
-  // "gas_*" (this rank's slab: restore on the same rank count), and back.
-  // restore_state throws std::runtime_error when an array is missing or its
-  // size does not match this grid.
+  // "gas_*", and back. The fields are this rank's planes of the global
+  // arrays (ExtraArray::Spread::placed: a collective checkpoint holds them in
+  // global cell order), so a checkpoint restores on any rank count; how the
+  // pressure solver reuses its multigrid hierarchy is each rank's own and is
+  // restored only on the rank count that wrote it (restore_state returns
+  // false when it was dropped: the first solve sets a hierarchy up afresh, so
+  // the run continues to round-off, not bit for bit). restore_state throws
+  // std::runtime_error when an array is missing or its size does not match
+  // this grid.
   std::vector<io::ExtraArray> checkpoint_state() const;
-  void restore_state(const io::CheckpointData& checkpoint);
+  bool restore_state(const io::CheckpointData& checkpoint);
   // The next pressure solve sets its multigrid hierarchy up afresh (a
   // checkpoint calls it, so that a restarted run, which starts with a fresh
   // hierarchy, continues bit for bit as the uninterrupted one).

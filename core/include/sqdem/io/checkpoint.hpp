@@ -8,13 +8,25 @@
 // their own state (the DEM loop's contact history: pair ids, tangential
 // springs, narrow-phase warm starts) without this module knowing its types.
 //
-// Layout: root attributes format = "sqdem-checkpoint", version, time,
-// step; /rng_state (uint8 bytes); /particles/<field> for every field of
+// Layout: root attributes format = "sqdem-checkpoint", version (2), time,
+// step, ranks (how many wrote it), particle_rows ("solver": one solver's
+// rows in its own order, which its row-indexed contact history needs;
+// "by-rank": each rank's owned rows one rank after another, NOT in id
+// order, and the reader sorts them by id); /rng_state (uint8 bytes);
+// /deck; /particles/<field> for every field of
 // dem::for_each_particle_field (particle_state.hpp), today (position, velocity,
 // angular_velocity, force, torque, inertia: N x 3 float64; orientation:
 // N x 4 float64 [q0 q1 q2 q3]; mass: N float64; image: N x 3 int32;
 // shape, material, colour: N int32; id: N int64); /extra/<name> in the
-// order given.
+// order given (an array spread over the ranks by rows carries the
+// attribute rank_rows: the rows each writing rank gave, in rank order).
+//
+// On several MPI ranks the file is one, written collectively (MPI-IO) by
+// every rank of the communicator: each rank its owned particle rows at the
+// offset of an exclusive scan of the row counts, each ExtraArray as its
+// `spread` says (the gas fields as slabs of planes in global order), and
+// what every rank holds alike (rng, deck, schedules) from rank 0. Version 1
+// files (one writer) are still read.
 //
 // The file is written to "<path>.tmp" and renamed onto <path> after its
 // data reached the disk, so a crash or a failed write leaves the previous
@@ -26,6 +38,8 @@
 #include <variant>
 #include <vector>
 
+#include <mpi.h>
+
 #include "sqdem/dem/particle_state.hpp"
 
 namespace sqdem::io {
@@ -36,6 +50,18 @@ struct ExtraArray {
   std::string name;  // non-empty, no '/', unique within a checkpoint
   std::vector<std::size_t> shape;
   std::variant<std::vector<double>, std::vector<std::int64_t>> values;
+
+  // How the ranks of a collective write share it (ignored on one rank):
+  //  shared: every rank holds the same array; rank 0's is written.
+  //  rows:   each rank holds some rows (along shape[0], the other extents
+  //          alike); the file holds all of them, rank after rank.
+  //  placed: each rank holds rows [row_offset, row_offset + shape[0]) of an
+  //          array of global_rows rows; the ranks' blocks tile it (gas slabs).
+  enum class Spread { shared, rows, placed };
+  Spread spread = Spread::shared;
+  std::size_t row_offset = 0, global_rows = 0;  // placed only
+  // Read back: the rows each rank wrote, of an array spread by rows (empty otherwise).
+  std::vector<std::size_t> rank_rows;
 
   static ExtraArray doubles(std::string name, std::vector<std::size_t> shape, std::vector<double> values);
   static ExtraArray integers(std::string name, std::vector<std::size_t> shape,
@@ -55,17 +81,26 @@ struct CheckpointData {
   // The resolved deck the run was started from (/deck, uint8 bytes; empty in
   // older checkpoints): a restart refuses a deck that changes the physics.
   std::string deck;
+  // The particles (and the id-keyed history in extras) are this rank's own
+  // rows of a distributed run: a collective write puts every rank's rows in
+  // the file ("by-rank"), and the reader sorts the particles by id.
+  bool particles_by_rank = false;
+  int ranks = 1;  // read back: how many ranks wrote the file
 
   // The extra array called `name`, or nullptr.
   const ExtraArray* find_extra(const std::string& name) const;
 };
 
-// Writes atomically (see above). Throws std::runtime_error naming `path`
-// (and the HDF5/OS reason) if anything fails; then <path> is untouched and
-// no temporary file is left behind.
-void write_checkpoint(const std::filesystem::path& path, const CheckpointData& data);
-// Reads a checkpoint into fresh device views. Throws std::runtime_error
-// naming the file and the dataset on a missing, mistyped or misshapen entry.
+// Writes atomically (see above); collective over `comm` (every rank passes
+// its part). Throws std::runtime_error naming `path` (and the HDF5/OS
+// reason) if anything fails, on every rank; then <path> is untouched and no
+// temporary file is left behind.
+void write_checkpoint(const std::filesystem::path& path, const CheckpointData& data,
+                      MPI_Comm comm = MPI_COMM_SELF);
+// Reads a whole checkpoint into fresh device views (one process; every rank
+// of a restart reads it). "by-rank" particles come back sorted by id.
+// Throws std::runtime_error naming the file and the dataset on a missing,
+// mistyped or misshapen entry.
 CheckpointData read_checkpoint(const std::filesystem::path& path);
 
 // <run>/checkpoints/checkpoint_<step, 10 digits>.h5

@@ -134,6 +134,12 @@ class DistributedDem {
   // Every particle, and with `with_history` its contact history, on every
   // rank (collective).
   GatheredParticles gather_all(bool with_history = true) const;
+  // This rank's owned particles (id order) and the history they own: their
+  // wall springs and held forces, each pair once over the ranks (on the rank
+  // that owns its lower id), the wall impulse summed over the ranks
+  // (collective): a rank's part of a collective checkpoint.
+  GatheredParticles owned_part() const;
+  dem::ParticleState owned_particles() const;  // this rank's owned rows, id order
   // Sum over the owned particles of all ranks [kg m/s] (collective).
   Vec3 momentum() const;
   DistributedTotals totals() const;  // collective

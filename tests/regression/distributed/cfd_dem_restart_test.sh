@@ -1,0 +1,80 @@
+#!/usr/bin/env bash
+# Usage: cfd_dem_restart_test.sh SQDEM MPIEXEC "MPIEXEC_FLAGS" DECK WORK_DIR
+# A CFD-DEM checkpoint is one file written by every rank together, and it
+# restarts on another rank count. A self-comparison (the uninterrupted run
+# of the same code is the reference), not a physics reference:
+#  - DECK (../restart/coupled_bed.yaml: 400 spheres bubbling, gas 4 x 2 x 14)
+#    runs on 2 ranks from a settled bed for 0.02 s with checkpoints every
+#    0.01 s; restarted from its checkpoint at 0.01 s on 1 rank (--restart-from)
+#    and on 3 ranks (--restart, with the newest checkpoint truncated: it is
+#    passed over with a warning, as on one rank), both runs end at 0.02 s with
+#    every particle, by id, within 1e-10 m and 1e-8 m/s of the uninterrupted
+#    run, and every gas field (face velocities, pressure, voidage, over the
+#    whole padded grid) within 1e-9 of its largest magnitude. Why round-off
+#    and not bits: on another rank count the contacts of a particle and the
+#    cell sums are added in another order, and the pressure solver's
+#    multigrid hierarchy (each rank's own) is set up afresh (the restart's log
+#    says so), which moves each pressure iterate within its stopping
+#    tolerance; over 0.01 s (about 40 gas steps, before the bed's chaos
+#    amplifies round-off much) that stays near 1e-13 (measured: positions
+#    7e-17 m, velocities 8e-14 m/s, gas 1.5e-12 of the largest value). The same rank count
+#    restarts bit for bit: restart_bit_exact_coupled.mpirun=2.
+#  - the files written on 1, 2 and 3 ranks hold every particle once (ids
+#    unique and the same 400), not in id order on several ranks.
+set -euo pipefail
+sqdem="$1"; mpiexec="$2"; read -r -a flags <<< "$3"; deck="$4"; work="$5"
+rm -rf "$work"; mkdir -p "$work"
+on() { local n="$1"; shift; "$mpiexec" "${flags[@]}" -n "$n" "$sqdem" run "$@" > /dev/null; }
+quiet=(--set output.snapshot_interval=0)
+on 1 "$deck" --out "$work/c0" --set dem.end_time=0.001 "${quiet[@]}"
+from=(--set "dem.initial_state=$work/c0" --set output.checkpoint_interval=0.01 --set dem.end_time=0.02 "${quiet[@]}")
+on 2 "$deck" --out "$work/t2" "${from[@]}"
+mapfile -t cps < <(ls "$work/t2/checkpoints"/checkpoint_*.h5 | sort)
+(( ${#cps[@]} == 3 )) || { echo "expected 3 checkpoints (0, 0.01, 0.02 s), got ${#cps[@]}"; exit 1; }
+mid=$(basename "${cps[1]}"); last=$(basename "${cps[2]}")
+cp -r "$work/t2" "$work/r1"
+rm "$work/r1/checkpoints/$last"
+on 1 "$deck" --out "$work/r1" "${from[@]}" --restart-from "$work/r1/checkpoints/$mid"
+cp -r "$work/t2" "$work/r3"
+truncate -s 4000 "$work/r3/checkpoints/$last"
+on 3 "$deck" --out "$work/r3" "${from[@]}" --restart
+grep -q "passes over a damaged checkpoint: cannot read checkpoint .*$last" "$work/r3/log.txt" ||
+  { echo "the truncated checkpoint was not reported as passed over"; cat "$work/r3/log.txt"; exit 1; }
+for n in 1 3; do
+  grep -q "restart on $n rank(s) from a checkpoint of 2: .*multigrid reuse .* dropped" "$work/r$n/log.txt" ||
+    { echo "the $n-rank restart does not say what it dropped"; exit 1; }
+done
+/usr/bin/python3 - "$work" "$last" <<'PY'
+import sys, h5py, numpy as np
+work, last = sys.argv[1], sys.argv[2]
+def load(run):
+    return h5py.File(f"{work}/{run}/checkpoints/{last}", "r")
+ref = load("t2")
+ids = ref["particles/id"][()]
+for run, ranks in (("t2", 2), ("r1", 1), ("r3", 3)):
+    f = load(run)
+    raw = f["particles/id"][()]
+    assert f.attrs["ranks"] == ranks, (run, f.attrs["ranks"])
+    assert len(np.unique(raw)) == len(raw) == 400 and np.array_equal(np.sort(raw), np.sort(ids)), \
+        f"{run}: the file written on {ranks} rank(s) does not hold each of the 400 particles once"
+    print(f"{run}: written on {ranks} rank(s), 400 particles, each once ({'' if ranks == 1 or np.all(np.diff(raw) > 0) else 'not '}in id order)")
+def by_id(f, field):
+    order = np.argsort(f["particles/id"][()])
+    return f["particles/" + field][()][order]
+for run in ("r1", "r3"):
+    f = load(run)
+    assert f.attrs["step"] == ref.attrs["step"] and f.attrs["time"] == ref.attrs["time"]
+    dx = np.abs(by_id(f, "position") - by_id(ref, "position")).max()
+    dv = np.abs(by_id(f, "velocity") - by_id(ref, "velocity")).max()
+    assert dx <= 1e-10 and dv <= 1e-8, f"{run}: |dx| = {dx:.3g} m, |dv| = {dv:.3g} m/s"
+    worst = 0.0
+    for g in ("gas_u0", "gas_u1", "gas_u2", "gas_p", "gas_eps", "gas_eps_old"):
+        x, y = ref["extra/" + g][()], f["extra/" + g][()]
+        assert x.shape == y.shape, (g, x.shape, y.shape)
+        rel = np.abs(x - y).max() / max(np.abs(x).max(), 1e-300)
+        assert rel <= 1e-9, f"{run}: {g} differs by {rel:.3g} of its largest magnitude"
+        worst = max(worst, rel)
+    ranks = f.attrs["ranks"]
+    print(f"2-rank checkpoint restarted on {ranks} rank(s), 0.01 s later: max |dx| = {dx:.3g} m, |dv| = {dv:.3g} m/s, "
+          f"gas fields within {worst:.3g} of their largest magnitude (tolerances 1e-10 m, 1e-8 m/s, 1e-9)")
+PY
