@@ -1,6 +1,5 @@
 #include "sqdem/gas/gas_output.hpp"
 
-#include <hdf5.h>
 #include <mpi.h>
 
 #include <filesystem>
@@ -8,38 +7,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "../io/hdf5_helpers.hpp"
+
 namespace sqdem::gas {
-
-namespace {
-
-// Rank 0 receives the owned slabs in rank order = global cell order.
-std::vector<double> gather(const StructuredGrid& g, const std::vector<double>& local, int per_cell) {
-  const int P = g.num_ranks();
-  std::vector<int> counts(static_cast<std::size_t>(P)), displs(static_cast<std::size_t>(P));
-  for (int r = 0; r < P; ++r) {
-    const long cells = static_cast<long>(g.nx()) * g.ny() * (g.k_begin_of(r + 1) - g.k_begin_of(r));
-    counts[static_cast<std::size_t>(r)] = static_cast<int>(cells * per_cell);
-    displs[static_cast<std::size_t>(r)] =
-        static_cast<int>(static_cast<long>(g.nx()) * g.ny() * g.k_begin_of(r) * per_cell);
-  }
-  std::vector<double> all(g.rank() == 0 ? static_cast<std::size_t>(g.num_global_cells() * per_cell) : 0);
-  MPI_Gatherv(local.data(), static_cast<int>(local.size()), MPI_DOUBLE, all.data(), counts.data(),
-              displs.data(), MPI_DOUBLE, 0, g.comm());
-  return all;
-}
-
-bool write_dataset(hid_t file, const char* name, const std::vector<double>& data,
-                   const std::vector<hsize_t>& dims) {
-  const hid_t space = H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr);
-  const hid_t set = H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  const bool ok =
-      set >= 0 && H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) >= 0;
-  if (set >= 0) H5Dclose(set);
-  H5Sclose(space);
-  return ok;
-}
-
-}  // namespace
 
 GasFieldWriter::GasFieldWriter(std::string run_dir, std::vector<std::pair<long, double>> earlier)
     : dir_(std::move(run_dir)), snapshots_(std::move(earlier)) {}
@@ -48,23 +18,30 @@ void GasFieldWriter::write(const GasSolver& s, long step) {
   const StructuredGrid& g = s.grid();
   std::vector<double> u;
   for (const Vec3& v : s.cell_velocity()) u.insert(u.end(), {v.x, v.y, v.z});
-  const std::vector<double> eps = gather(g, s.voidage(), 1), p = gather(g, s.pressure(), 1),
-                            ua = gather(g, u, 3);
-  int ok = 1;
-  if (g.rank() == 0) {
-    std::filesystem::create_directories(std::filesystem::path(dir_) / "fields");
-    const std::string name = "fields_" + std::to_string(step) + ".h5";
-    const std::string path = (std::filesystem::path(dir_) / "fields" / name).string();
-    const hid_t file = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    const std::vector<hsize_t> dims{static_cast<hsize_t>(g.nz()), static_cast<hsize_t>(g.ny()),
-                                    static_cast<hsize_t>(g.nx())};
-    if (file < 0) {
+  const std::vector<double> eps = s.voidage(), p = s.pressure();
+  const std::filesystem::path fields = std::filesystem::path(dir_) / "fields";
+  std::error_code ec;
+  if (g.rank() == 0) std::filesystem::create_directories(fields, ec);
+  int ok = ec ? 0 : 1;
+  MPI_Bcast(&ok, 1, MPI_INT, 0, g.comm());
+  if (ok) try {
+      // Each rank its own k-planes, at their place in global cell order (collective).
+      io::detail::QuietHdf5Errors quiet;
+      const std::string path = (fields / ("fields_" + std::to_string(step) + ".h5")).string();
+      io::detail::Hid file = io::detail::create_file(path, g.comm());
+      const io::detail::Hid dxpl = io::detail::transfer_list(g.comm());
+      const std::vector<hsize_t> dims{static_cast<hsize_t>(g.nz()), static_cast<hsize_t>(g.ny()),
+                                      static_cast<hsize_t>(g.nx())};
+      const hsize_t first = static_cast<hsize_t>(g.k_begin()), planes = static_cast<hsize_t>(g.k_end() - g.k_begin());
+      io::detail::write_rows(file.get(), "eps_g", dims, first, planes, eps.data(), dxpl.get());
+      io::detail::write_rows(file.get(), "p", dims, first, planes, p.data(), dxpl.get());
+      io::detail::write_rows(file.get(), "u_g", {dims[0], dims[1], dims[2], 3}, first, planes, u.data(), dxpl.get());
+      if (!file.close()) io::detail::fail("cannot finish HDF5 file " + path);
+    } catch (const std::exception&) {
       ok = 0;
-    } else {
-      ok = write_dataset(file, "eps_g", eps, dims) && write_dataset(file, "p", p, dims) &&
-           write_dataset(file, "u_g", ua, {dims[0], dims[1], dims[2], 3});
-      H5Fclose(file);
     }
+  MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, g.comm());
+  if (g.rank() == 0) {
     snapshots_.emplace_back(step, s.time());
     // XDMF: node dimensions and spacing in z y x order.
     std::ostringstream x;

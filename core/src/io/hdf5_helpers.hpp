@@ -141,13 +141,21 @@ inline Hid open_file_read(const std::filesystem::path& path) {
   return Hid(f, H5Fclose);
 }
 
+// The ranks of `comm`, 1 when MPI is not initialised (a tool that writes
+// files of its own, e.g. a test's sample run directory).
+inline int comm_size(MPI_Comm comm) {
+  int initialised = 0, size = 1;
+  MPI_Initialized(&initialised);
+  if (initialised) MPI_Comm_size(comm, &size);
+  return size;
+}
+
 // The ranks of one collective write and where each rank's rows go.
 struct Ranks {
   MPI_Comm comm;
   int rank = 0, size = 1;
-  explicit Ranks(MPI_Comm c) : comm(c) {
-    MPI_Comm_rank(c, &rank);
-    MPI_Comm_size(c, &size);
+  explicit Ranks(MPI_Comm c) : comm(c), size(comm_size(c)) {
+    if (size > 1) MPI_Comm_rank(c, &rank);
   }
   // This rank's first row and the total of `rows` over the ranks (an exclusive scan).
   std::pair<hsize_t, hsize_t> place(hsize_t rows) const {
@@ -174,9 +182,7 @@ struct Ranks {
 // Creates `path` for a write by every rank of `comm` (MPI-IO; the default
 // driver on one rank). Collective.
 inline Hid create_file(const std::filesystem::path& path, MPI_Comm comm) {
-  int ranks = 1;
-  MPI_Comm_size(comm, &ranks);
-  if (ranks == 1) return create_file(path);
+  if (comm_size(comm) == 1) return create_file(path);
   Hid fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   if (!fapl.valid() || H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL) < 0)
     fail("cannot set up MPI-IO for " + path.string());
@@ -188,10 +194,8 @@ inline Hid create_file(const std::filesystem::path& path, MPI_Comm comm) {
 // The transfer list of a write over `comm`: collective MPI-IO on several
 // ranks, the default on one.
 inline Hid transfer_list(MPI_Comm comm) {
-  int ranks = 1;
-  MPI_Comm_size(comm, &ranks);
   Hid dxpl(H5Pcreate(H5P_DATASET_XFER), H5Pclose);
-  if (!dxpl.valid() || (ranks > 1 && H5Pset_dxpl_mpio(dxpl.get(), H5FD_MPIO_COLLECTIVE) < 0))
+  if (!dxpl.valid() || (comm_size(comm) > 1 && H5Pset_dxpl_mpio(dxpl.get(), H5FD_MPIO_COLLECTIVE) < 0))
     fail("cannot set up a collective HDF5 transfer");
   return dxpl;
 }

@@ -135,15 +135,17 @@ std::vector<SnapshotEntry> list_snapshots(const fs::path& run_dir) {
   return entries;
 }
 
-SnapshotWriter::SnapshotWriter(fs::path run_dir, std::vector<geometry::SuperQuadric> shapes)
-    : run_dir_(std::move(run_dir)), shapes_(std::move(shapes)) {
+SnapshotWriter::SnapshotWriter(fs::path run_dir, std::vector<geometry::SuperQuadric> shapes, MPI_Comm comm)
+    : run_dir_(std::move(run_dir)), shapes_(std::move(shapes)), comm_(comm) {
+  const detail::Ranks ranks(comm_);
+  rank_ = ranks.rank;
   std::error_code ec;
-  fs::create_directories(run_dir_ / kParticlesDir, ec);
-  if (ec)
+  if (rank_ == 0) fs::create_directories(run_dir_ / kParticlesDir, ec);
+  if (!ranks.all(!ec))
     throw std::runtime_error("cannot create particle output directory " +
-                             (run_dir_ / kParticlesDir).string() + ": " + ec.message());
-  entries_ = list_snapshots(run_dir_);
-  if (!entries_.empty()) write_xdmf();
+                             (run_dir_ / kParticlesDir).string() + (ec ? ": " + ec.message() : std::string()));
+  entries_ = list_snapshots(run_dir_);  // one file system: the same list on every rank
+  if (!entries_.empty() && rank_ == 0) write_xdmf();
 }
 
 void SnapshotWriter::write_xdmf() const {
@@ -161,17 +163,21 @@ fs::path SnapshotWriter::write(const dem::ParticleState& state, double time, lon
                                std::to_string(e->step));
     break;
   }
+  const detail::Ranks ranks(comm_);
   const std::size_t n = state.size();
   const auto h_shape = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.shape);
   const auto h_id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), state.id);
   std::vector<double> semi_axes(3 * n), exponents(2 * n);
-  for (std::size_t i = 0; i < n; ++i) {
+  std::string problem;
+  for (std::size_t i = 0; i < n && problem.empty(); ++i) {
     const int k = h_shape(i);
-    if (k < 0 || static_cast<std::size_t>(k) >= shapes_.size())
-      throw std::runtime_error("particle snapshot at step " + std::to_string(step) + ": particle " +
-                               std::to_string(h_id(i)) + " (index " + std::to_string(i) +
-                               ") has shape index " + std::to_string(k) + " but the shape table holds " +
-                               std::to_string(shapes_.size()) + " shapes");
+    if (k < 0 || static_cast<std::size_t>(k) >= shapes_.size()) {
+      problem = "particle snapshot at step " + std::to_string(step) + ": particle " + std::to_string(h_id(i)) +
+                " (index " + std::to_string(i) + (ranks.size > 1 ? " on rank " + std::to_string(ranks.rank) : "") +
+                ") has shape index " + std::to_string(k) + " but the shape table holds " +
+                std::to_string(shapes_.size()) + " shapes";
+      break;
+    }
     const geometry::SuperQuadric& s = shapes_[static_cast<std::size_t>(k)];
     semi_axes[3 * i] = s.a;
     semi_axes[3 * i + 1] = s.b;
@@ -179,6 +185,11 @@ fs::path SnapshotWriter::write(const dem::ParticleState& state, double time, lon
     exponents[2 * i] = s.n1;
     exponents[2 * i + 1] = s.n2;
   }
+  // Every rank stops if one found a bad particle (the write below is collective).
+  if (!ranks.all(problem.empty()))
+    throw std::runtime_error(problem.empty() ? "particle snapshot at step " + std::to_string(step) +
+                                                   ": a particle on another rank has a shape index outside the table"
+                                             : problem);
   std::vector<double> table(5 * shapes_.size());
   for (std::size_t k = 0; k < shapes_.size(); ++k) {
     const geometry::SuperQuadric& s = shapes_[k];
@@ -188,50 +199,69 @@ fs::path SnapshotWriter::write(const dem::ParticleState& state, double time, lon
 
   const fs::path target = snapshot_path(run_dir_, step);
   const fs::path temporary = detail::temporary_path(target);
-  const hsize_t hn = n;
+  const auto [offset, total] = ranks.place(n);
   try {
     detail::QuietHdf5Errors quiet;
-    Hid file = detail::create_file(temporary);
+    Hid file = detail::create_file(temporary, comm_);
     const hid_t f = file.get();
+    const Hid dxpl = detail::transfer_list(comm_);
     detail::write_attribute(f, "time", time);
     detail::write_attribute(f, "step", static_cast<std::int64_t>(step));
     // The fields of the particle list that snapshots show, under their
-    // snapshot names, then the shape of each particle from the table.
+    // snapshot names, then the shape of each particle from the table; each
+    // rank's rows after the lower ranks'.
     dem::for_each_particle_field(
         [&](const dem::ParticleFieldInfo& field, const auto& view) {
           if (!field.snapshot_name) return;
           constexpr int components = dem::particle_field_components<std::decay_t<decltype(view)>>;
           const auto rows = dem::field_rows(view);
-          detail::write_array(
-              f, field.snapshot_name,
-              components == 1 ? std::vector<hsize_t>{hn} : std::vector<hsize_t>{hn, components}, rows.data());
+          detail::write_rows(f, field.snapshot_name,
+                             components == 1 ? std::vector<hsize_t>{total} : std::vector<hsize_t>{total, components},
+                             offset, n, rows.data(), dxpl.get());
         },
         state);
-    detail::write_array(f, "semi_axes", {hn, 3}, semi_axes.data());
-    detail::write_array(f, "exponents", {hn, 2}, exponents.data());
-    detail::write_array(f, "shape_table", {shapes_.size(), 5}, table.data());
+    detail::write_rows(f, "semi_axes", {total, 3}, offset, n, semi_axes.data(), dxpl.get());
+    detail::write_rows(f, "exponents", {total, 2}, offset, n, exponents.data(), dxpl.get());
+    detail::write_rows(f, "shape_table", {shapes_.size(), 5}, 0, ranks.rank == 0 ? shapes_.size() : 0, table.data(),
+                       dxpl.get());
     if (!file.close()) detail::fail("cannot finish HDF5 file " + temporary.string());
   } catch (const std::exception& e) {
-    remove_quietly(temporary);
+    problem = e.what();
+  }
+  if (!ranks.all(problem.empty())) {
+    if (ranks.rank == 0) remove_quietly(temporary);
     throw std::runtime_error(std::string("cannot write particle snapshot ") + target.string() + ": " +
-                             e.what());
+                             (problem.empty() ? "it failed on another rank" : problem));
   }
 
   // Snapshots from this step on belong to a run being redone from a
   // checkpoint: drop them from particles.xmf before deleting the files, so
-  // the XDMF never names a missing file.
+  // the XDMF never names a missing file. Rank 0 keeps the folder.
   const auto stale = [step](const SnapshotEntry& e) { return e.step >= step; };
-  if (std::any_of(entries_.begin(), entries_.end(), stale)) {
-    std::vector<SnapshotEntry> old;
-    std::copy_if(entries_.begin(), entries_.end(), std::back_inserter(old), stale);
-    entries_.erase(std::remove_if(entries_.begin(), entries_.end(), stale), entries_.end());
-    write_xdmf();
-    for (const SnapshotEntry& e : old)
-      if (e.file != target) remove_quietly(e.file);
-  }
-  detail::commit_file(temporary, target, false);
-  entries_.push_back({time, step, n, target});
-  write_xdmf();
+  int committed = 1;
+  if (ranks.rank == 0) try {
+      if (std::any_of(entries_.begin(), entries_.end(), stale)) {
+        std::vector<SnapshotEntry> old, kept;
+        std::copy_if(entries_.begin(), entries_.end(), std::back_inserter(old), stale);
+        std::remove_copy_if(entries_.begin(), entries_.end(), std::back_inserter(kept), stale);
+        std::swap(entries_, kept);
+        write_xdmf();
+        std::swap(entries_, kept);
+        for (const SnapshotEntry& e : old)
+          if (e.file != target) remove_quietly(e.file);
+      }
+      detail::commit_file(temporary, target, false);
+    } catch (const std::exception& e) {
+      problem = e.what();
+      committed = 0;
+    }
+  if (ranks.size > 1) MPI_Bcast(&committed, 1, MPI_INT, 0, comm_);
+  if (!committed)
+    throw std::runtime_error("cannot write particle snapshot " + target.string() + ": " +
+                             (problem.empty() ? "rank 0 could not commit it" : problem));
+  entries_.erase(std::remove_if(entries_.begin(), entries_.end(), stale), entries_.end());
+  entries_.push_back({time, step, static_cast<std::size_t>(total), target});
+  if (ranks.rank == 0) write_xdmf();
   return target;
 }
 

@@ -555,10 +555,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       // share the particle snapshots' steps and times).
       std::vector<std::pair<long, double>> earlier;
       if (main_restart)
-        for (const auto& e : io::list_snapshots(run.path()))
-          if (std::filesystem::exists(run.path() / "fields" / ("fields_" + std::to_string(e.step) + ".h5")))
+        for (const auto& e : io::list_snapshots(out_dir))
+          if (std::filesystem::exists(out_dir / "fields" / ("fields_" + std::to_string(e.step) + ".h5")))
             earlier.emplace_back(e.step, e.time);
-      fields = std::make_unique<gas::GasFieldWriter>(run.path().string(), earlier);
+      fields = std::make_unique<gas::GasFieldWriter>(out_dir.string(), earlier);
     }
   }
   // A restart keeps each observer on the uninterrupted run's sample times:
@@ -573,8 +573,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   // `sqdem analyze` on them reproduces the in-run observers.
   const double snapshot_interval = out_p.real("snapshot_interval");
   std::unique_ptr<io::SnapshotWriter> snapshots;
-  if (snapshot_interval > 0.0 && rank == 0)  // replicas: rank 0 writes the particles
-    snapshots = std::make_unique<io::SnapshotWriter>(run.path(), particles.shapes().shapes);
+  if (snapshot_interval > 0.0)  // one file, every rank its own particles
+    snapshots = std::make_unique<io::SnapshotWriter>(out_dir, particles.shapes().shapes, MPI_COMM_WORLD);
   double next_snapshot = main_restart ? restored("main_schedule", 3) : 0.0;
   const double checkpoint_interval = out_p.real("checkpoint_interval");
   double next_checkpoint = checkpoint_interval;
@@ -593,13 +593,13 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     for (std::size_t k = 0; k < observers.size(); ++k)
       any = any || particles.time() - t0 >= next_sample[k] - 1e-12 * dt;
     if (!snapshot_due && !any) return;
-    const dem::ParticleState all = particles.all_particles();  // collective once distributed
-    if (snapshot_due) {
-      if (snapshots) snapshots->write(all, particles.time() - t0, particles.steps());
-      if (fields) fields->write(*scene.gas, particles.steps());  // collective: rank 0 writes
+    if (snapshot_due) {  // collective: every rank writes its own particles and gas slab
+      if (snapshots) snapshots->write(particles.owned_particles(), particles.time() - t0, particles.steps());
+      if (fields) fields->write(*scene.gas, particles.steps());
       next_snapshot += snapshot_interval;
     }
     if (!any) return;
+    const dem::ParticleState all = particles.all_particles();  // collective once distributed
     ParticleFrameData data = dem::particle_frame(all, particles.shapes(), particles.local().options().box,
                                                  particles.time(), particles.steps());
     data.time = particles.time() - t0;

@@ -21,13 +21,18 @@
 #    restarts bit for bit: restart_bit_exact_coupled.mpirun=2.
 #  - the files written on 1, 2 and 3 ranks hold every particle once (ids
 #    unique and the same 400), not in id order on several ranks.
+#  - the particle and gas-field snapshots (one file each, every rank its
+#    own rows and planes) hold what the checkpoint of the same step holds:
+#    the same particles by id, bit for bit, and the cell voidage and
+#    pressure of the gas slabs in global cell order.
 set -euo pipefail
 sqdem="$1"; mpiexec="$2"; read -r -a flags <<< "$3"; deck="$4"; work="$5"
 rm -rf "$work"; mkdir -p "$work"
 on() { local n="$1"; shift; "$mpiexec" "${flags[@]}" -n "$n" "$sqdem" run "$@" > /dev/null; }
 quiet=(--set output.snapshot_interval=0)
 on 1 "$deck" --out "$work/c0" --set dem.end_time=0.001 "${quiet[@]}"
-from=(--set "dem.initial_state=$work/c0" --set output.checkpoint_interval=0.01 --set dem.end_time=0.02 "${quiet[@]}")
+from=(--set "dem.initial_state=$work/c0" --set output.checkpoint_interval=0.01 --set dem.end_time=0.02
+      --set output.snapshot_interval=0.01)
 on 2 "$deck" --out "$work/t2" "${from[@]}"
 mapfile -t cps < <(ls "$work/t2/checkpoints"/checkpoint_*.h5 | sort)
 (( ${#cps[@]} == 3 )) || { echo "expected 3 checkpoints (0, 0.01, 0.02 s), got ${#cps[@]}"; exit 1; }
@@ -58,6 +63,21 @@ for run, ranks in (("t2", 2), ("r1", 1), ("r3", 3)):
     assert len(np.unique(raw)) == len(raw) == 400 and np.array_equal(np.sort(raw), np.sort(ids)), \
         f"{run}: the file written on {ranks} rank(s) does not hold each of the 400 particles once"
     print(f"{run}: written on {ranks} rank(s), 400 particles, each once ({'' if ranks == 1 or np.all(np.diff(raw) > 0) else 'not '}in id order)")
+for run in ("t2", "r1", "r3"):
+    f = load(run)
+    step = f.attrs["step"]
+    snap = h5py.File(f"{work}/{run}/particles/snapshot_{step:010d}.h5", "r")
+    order_c, order_s = np.argsort(f["particles/id"][()]), np.argsort(snap["id"][()])
+    assert np.array_equal(f["particles/id"][()][order_c], snap["id"][()][order_s]), f"{run}: snapshot ids"
+    for name, cname in (("position", "position"), ("velocity", "velocity"), ("quaternion", "orientation")):
+        assert np.array_equal(snap[name][()][order_s], f["particles/" + cname][()][order_c]), f"{run}: snapshot {name}"
+    fields = h5py.File(f"{work}/{run}/fields/fields_{step}.h5", "r")
+    G = 2  # the checkpoint's padded planes: ghosts and a face plane around the cells
+    for name, cname in (("eps_g", "gas_eps"), ("p", "gas_p")):
+        cells = f["extra/" + cname][()][G:-G - 1, G:-G - 1, G:-G - 1]
+        assert np.array_equal(fields[name][()], cells), f"{run}: fields {name} differ from the checkpoint's"
+    print(f"{run}: snapshot and gas fields of step {step} equal its checkpoint's ({snap['id'].shape[0]} particles, "
+          f"{fields['p'].shape} cells)")
 def by_id(f, field):
     order = np.argsort(f["particles/id"][()])
     return f["particles/" + field][()][order]

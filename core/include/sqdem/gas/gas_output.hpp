@@ -4,8 +4,9 @@
 // velocities averaged to the centres) and p (nz, ny, nx), plus the XDMF index
 // <run_dir>/fields.xmf (a temporal collection of 3DCoRectMesh grids with
 // Center="Cell" attributes), rewritten after every snapshot so a run that
-// stops early still opens. Rank 0 gathers the slabs and writes (the grids of
-// these beds are small); write() is collective.
+// stops early still opens. One file whatever the rank count: every rank
+// writes its slab of k-planes in place (collective MPI-IO); rank 0 keeps the
+// XDMF. write() is collective, with the same run_dir on every rank.
 #include <string>
 #include <utility>
 #include <vector>

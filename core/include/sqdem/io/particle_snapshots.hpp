@@ -16,9 +16,13 @@
 // The writer takes the particle datasets from the fields of
 // dem::for_each_particle_field that have a snapshot name.
 //
-// The state written is the one passed in (this rank's owned particles); a
-// multi-rank run gathers to one rank before writing.
+// On several MPI ranks the file is one, written collectively (MPI-IO): each
+// rank passes its owned particles and they are written rank after rank
+// (not in id order; the id dataset says which is which), and rank 0 keeps
+// particles.xmf.
 #include <Kokkos_Core.hpp>
+#include <mpi.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <vector>
@@ -41,10 +45,13 @@ class SnapshotWriter {
  public:
   // `shapes` is indexed by ParticleState::shape. Creates <run>/particles/.
   // Snapshots already in the directory (an earlier part of a restarted
-  // run) stay in particles.xmf.
-  SnapshotWriter(std::filesystem::path run_dir, std::vector<geometry::SuperQuadric> shapes);
+  // run) stay in particles.xmf. Every rank of `comm` makes one, with the
+  // same run_dir (collective).
+  SnapshotWriter(std::filesystem::path run_dir, std::vector<geometry::SuperQuadric> shapes,
+                 MPI_Comm comm = MPI_COMM_SELF);
 
-  // Writes particles/snapshot_<step>.h5 and rewrites particles.xmf.
+  // Writes particles/snapshot_<step>.h5 (`state`: this rank's particles;
+  // collective) and rewrites particles.xmf.
   // Snapshots at this step or later (left by a run that is being redone
   // from a checkpoint) are deleted first, so the series stays ordered in
   // time. A shape index outside the table is an error naming the particle;
@@ -59,6 +66,8 @@ class SnapshotWriter {
   void write_xdmf() const;
   std::filesystem::path run_dir_;
   std::vector<geometry::SuperQuadric> shapes_;
+  MPI_Comm comm_;
+  int rank_ = 0;
   std::vector<SnapshotEntry> entries_;
 };
 
