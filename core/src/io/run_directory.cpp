@@ -54,9 +54,15 @@ fs::path RunDirectory::prepare(const fs::path& dir, bool overwrite, bool resume)
       const std::string file = entry.path().filename().string();
       if (file.rfind("time_average_", 0) == 0 && entry.path().extension() == ".vtk")
         fs::remove(entry.path(), ec);
-      // The replica ranks' folders of an MPI run (see sim/run.cpp).
-      if (file.rfind(".rank-", 0) == 0) fs::remove_all(entry.path(), ec);
     }
+  }
+  // The folders ranks > 0 of an MPI run kept here before (.rank-r: their
+  // logs and gas slabs): nothing writes or reads them any more.
+  if ((overwrite || resume) && fs::is_directory(dir, ec)) {
+    std::vector<fs::path> old;
+    for (const auto& entry : fs::directory_iterator(dir, ec))
+      if (entry.path().filename().string().rfind(".rank-", 0) == 0) old.push_back(entry.path());
+    for (const fs::path& p : old) fs::remove_all(p, ec);
   }
   fs::create_directories(dir / "monitors", ec);
   if (ec) throw std::runtime_error("cannot create output directory " + dir.string() + ": " + ec.message());

@@ -1,6 +1,7 @@
 #include "sqdem/sim/run.hpp"
 
 #include <mpi.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -73,14 +74,25 @@ int run(const RunOptions& options, Registry& registry) {
   const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
   const Params& root = deck.root();
   // On several MPI ranks the gas and the particles are distributed
-  // (docs/distributed-dem.md). Rank 0 writes the run directory, and every
-  // rank its part of the checkpoints (one file, collective); each other
-  // rank r writes its log to <out>/.rank-r.
+  // (docs/distributed-dem.md). Rank 0 writes the run directory, the log and
+  // the summary; every rank its part of the checkpoints and snapshots (one
+  // file each, collective).
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  const std::filesystem::path replica_dir =
-      std::filesystem::path(options.out_dir) / (".rank-" + std::to_string(rank));
+  // Ranks > 0 write what they must (a log, monitors) to a scratch folder of
+  // their own, removed when the run ends; their warnings reach rank 0's log
+  // (rank_warnings.hpp).
+  struct Scratch {
+    std::filesystem::path dir;
+    ~Scratch() {
+      std::error_code ec;
+      if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+    }
+  } scratch;
+  if (rank > 0)
+    scratch.dir = std::filesystem::temp_directory_path() /
+                  ("sqdem-" + std::to_string(::getpid()) + "-rank-" + std::to_string(rank));
   if (root.has("drag_study")) check_drag_study(root.section("drag_study"), registry);
   // Scene construction checks what the schema cannot (regions, names) and
   // also fails before the output directory is created.
@@ -108,7 +120,7 @@ int run(const RunOptions& options, Registry& registry) {
   if (rank == 0) primary.emplace(options.out_dir, options.overwrite, !checkpoint.empty());
   if (ranks > 1) MPI_Barrier(MPI_COMM_WORLD);
   std::optional<io::RunDirectory> replica;
-  if (rank > 0) replica.emplace(replica_dir, true, !checkpoint.empty(), true);
+  if (rank > 0) replica.emplace(scratch.dir, true, false, true);
   io::RunDirectory& out = rank == 0 ? *primary : *replica;
   out.write_file("deck.resolved.yaml",
                  "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());

@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "scene.hpp"
+#include "rank_warnings.hpp"
 #include "scene_particles.hpp"
 #include "sqdem/dem/integrator.hpp"
 #include "sqdem/gas/gas_output.hpp"
@@ -32,16 +33,18 @@ namespace sqdem::sim {
 namespace {
 
 // What a loop iteration asks of all ranks together, decided by any of them:
-// a checkpoint signal stops every rank at the same step, and a progress
-// line is written by every rank at the same step (it may sum over ranks,
-// and each rank's wall clock is its own).
+// a checkpoint signal stops every rank at the same step, a progress line
+// is written by every rank at the same step (it may sum over ranks, and
+// each rank's wall clock is its own), and a warning of any rank goes to
+// rank 0's log.
 struct LoopSignals {
   bool stop = false, progress = false;
 };
-LoopSignals poll_ranks(bool progress_due) {
-  int flags[2] = {io::checkpoint_requested() ? 1 : 0, progress_due ? 1 : 0}, ranks = 1;
+LoopSignals poll_ranks(bool progress_due, RankWarnings& warnings) {
+  int flags[3] = {io::checkpoint_requested() ? 1 : 0, progress_due ? 1 : 0, warnings.pending() ? 1 : 0}, ranks = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, flags, 3, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (flags[2]) warnings.forward();
   return {flags[0] != 0, flags[1] != 0};
 }
 
@@ -90,11 +93,11 @@ void keep_rows_until(const std::filesystem::path& from, const std::filesystem::p
 
 // An observer's rows kept by earlier restarts (keep_rows_until), oldest
 // first: monitors/<name>.before-step-<N>.csv with N up to `step`.
-std::vector<std::filesystem::path> earlier_monitors(const io::RunDirectory& run, const std::string& name,
+std::vector<std::filesystem::path> earlier_monitors(const std::filesystem::path& run_dir, const std::string& name,
                                                     long step) {
   const std::string prefix = name + ".before-step-";
   std::vector<std::pair<long, std::filesystem::path>> found;
-  for (const auto& entry : std::filesystem::directory_iterator(run.path() / "monitors")) {
+  for (const auto& entry : std::filesystem::directory_iterator(run_dir / "monitors")) {
     const std::string file = entry.path().filename().string();
     if (file.size() <= prefix.size() + 4 || file.compare(0, prefix.size(), prefix) != 0 ||
         file.compare(file.size() - 4, 4, ".csv") != 0)
@@ -246,6 +249,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   const double dt = particles.dt();
   auto& log = run.log();
   const std::filesystem::path out_dir = rank0_path(run);
+  RankWarnings warnings(run, MPI_COMM_WORLD);
   log.line("DEM: " + std::to_string(particles.count()) + " particles placed, dt = " +
            io::CsvWriter::number(dt) + " s = " + fixed(dt / scene.rayleigh_time, 3) +
            " of the Rayleigh time " + io::CsvWriter::number(scene.rayleigh_time) + " s (eq. 22)");
@@ -296,7 +300,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     return std::string(e.c_str());
   }();
   std::unique_ptr<coupling::CfdDemCoupler> coupler;
+  double checkpoint_seconds = 0.0;  // the last one's wall time, with its migration
   auto checkpoint_to = [&](const std::filesystem::path& path, io::ExtraArray schedule) {
+    const auto begin = Clock::now();
     io::CheckpointData c;
     particles.fill_checkpoint(c);
     std::ostringstream rng;
@@ -308,6 +314,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
     // One file for all ranks, written by all together.
     io::write_checkpoint(path, c, MPI_COMM_WORLD);
+    checkpoint_seconds = std::chrono::duration<double>(Clock::now() - begin).count();
     return path;
   };
 
@@ -428,7 +435,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     if (restarting) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
     particles.distribute(o);
     const parallel::DistributedDem& d = *particles.distributed_dem();
-    log.line("particles on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
+    warnings.log_every_rank("particles on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
              " particles and holds " + std::to_string(d.ghosts()) + " ghost copies (ghost range " +
              io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(d.margin()) +
              " m)");
@@ -442,7 +449,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     const double max_time = settle.real("max_time");
     while (true) {
       const LoopSignals signals =
-          poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval);
+          poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval, warnings);
       if (signals.stop) {
         std::vector<double> v{next_monitor, next_check, settle_start};
         for (const auto& p : scene.pours) v.insert(v.end(), {static_cast<double>(p.remaining), p.next});
@@ -506,12 +513,15 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
                         particles.time() - t0 + 0.5 * dt);
     }
   }
+  // Every rank's observers resume from rank 0's rows (the only ones kept),
+  // once rank 0 has set them aside.
+  if (main_restart && ranks > 1) MPI_Barrier(MPI_COMM_WORLD);
   for (const auto& [wall, open_at] : scene.orifices) particles.set_orifice_open_time(wall, t0 + open_at);
   for (auto& o : observers) o->start(run);
   if (main_restart) {
     std::string resumed, restarted;
     for (auto& o : observers)
-      (o->resume(earlier_monitors(run, o->name(), particles.steps())) ? resumed : restarted) += " " + o->name();
+      (o->resume(earlier_monitors(out_dir, o->name(), particles.steps())) ? resumed : restarted) += " " + o->name();
     if (!resumed.empty()) log.line("observers continuing from their earlier rows:" + resumed);
     if (!restarted.empty()) log.line("observers starting again from the restart:" + restarted);
   }
@@ -620,6 +630,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   if (!main_restart && checkpoint_interval > 0.0)
     log.line("checkpoint at the start of the main phase " + write_checkpoint(0).string());
   if (!main_restart) sample_due();
+  // For the test of the warning relay: SQDEM_TEST_WARNING_ON_RANK=r makes
+  // rank r alone warn once, at the start of the main phase.
+  if (const char* w = std::getenv("SQDEM_TEST_WARNING_ON_RANK"); w && std::atoi(w) == rank)
+    log.line("WARNING: a test warning of rank " + std::to_string(rank) + " only (SQDEM_TEST_WARNING_ON_RANK)");
   const auto main_start = Clock::now();
   auto coupled_step = [&]() {
     coupling::CouplingStepStats st;
@@ -670,10 +684,11 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     sample_due();
     if (checkpoint_interval > 0.0 && particles.time() - t0 >= next_checkpoint - 1e-12 * dt) {
       next_checkpoint += checkpoint_interval;
-      log.line("checkpoint " + write_checkpoint(s + 1).string());
+      const std::string path = write_checkpoint(s + 1).string();
+      log.line("checkpoint " + path + " (" + fixed(checkpoint_seconds, 3) + " s)");
     }
     const LoopSignals signals =
-        poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval);
+        poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval, warnings);
     if (signals.stop) interrupted(log, run, write_checkpoint(s + 1));
     if (signals.progress) {
       last_progress = Clock::now();
@@ -689,7 +704,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
   }
   write_monitor("main");
-  if (checkpoint_interval > 0.0) log.line("final checkpoint " + write_checkpoint(main_steps).string());
+  if (checkpoint_interval > 0.0) {
+    const std::string path = write_checkpoint(main_steps).string();
+    log.line("final checkpoint " + path + " (" + fixed(checkpoint_seconds, 3) + " s)");
+  }
   const double main_wall = std::chrono::duration<double>(Clock::now() - main_start).count();
   const double main_particle_steps =
       static_cast<double>(main_steps - first_step) *
@@ -764,7 +782,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     n["migration_s"] = d->timers().migration;
     n["bytes_sent"] = d->timers().bytes_sent;
     summary["distributed"] = n;
-    log.line("distributed: " + std::to_string(d->migrations()) + " migrations (" +
+    warnings.log_every_rank("distributed: " + std::to_string(d->migrations()) + " migrations (" +
              fixed(d->timers().migration, 2) + " s), ghost refresh " + fixed(d->timers().ghosts, 2) +
              " s, local DEM steps " + fixed(d->timers().dem, 2) + " s, " +
              fixed(d->timers().bytes_sent / 1e6, 1) + " MB sent");
@@ -774,6 +792,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     log.line(CouplingTotals::gas_step_line(*scene.gas));
   }
   for (auto& o : observers) summary["observers"][o->name()] = o->finish();
+  warnings.forward();  // those since the last poll
   log.line("DEM done: " + std::to_string(particles.steps()) + " steps, " +
            fixed(summary["particle_steps_per_s"].as<double>(), 0) + " particle-steps/s, " +
            std::to_string(c.fallbacks) + " narrow-phase fallbacks, " + std::to_string(c.failures) +

@@ -25,6 +25,10 @@
 #    own rows and planes) hold what the checkpoint of the same step holds:
 #    the same particles by id, bit for bit, and the cell voidage and
 #    pressure of the gas slabs in global cell order.
+#  - rank 0 writes the log and the summary, with every rank's share of the
+#    particles, and a warning of one other rank alone reaches it
+#    (SQDEM_TEST_WARNING_ON_RANK); no rank leaves a .rank-r folder, and a
+#    restart removes one an older version left.
 set -euo pipefail
 sqdem="$1"; mpiexec="$2"; read -r -a flags <<< "$3"; deck="$4"; work="$5"
 rm -rf "$work"; mkdir -p "$work"
@@ -33,7 +37,7 @@ quiet=(--set output.snapshot_interval=0)
 on 1 "$deck" --out "$work/c0" --set dem.end_time=0.001 "${quiet[@]}"
 from=(--set "dem.initial_state=$work/c0" --set output.checkpoint_interval=0.01 --set dem.end_time=0.02
       --set output.snapshot_interval=0.01)
-on 2 "$deck" --out "$work/t2" "${from[@]}"
+SQDEM_TEST_WARNING_ON_RANK=1 on 2 "$deck" --out "$work/t2" "${from[@]}"
 mapfile -t cps < <(ls "$work/t2/checkpoints"/checkpoint_*.h5 | sort)
 (( ${#cps[@]} == 3 )) || { echo "expected 3 checkpoints (0, 0.01, 0.02 s), got ${#cps[@]}"; exit 1; }
 mid=$(basename "${cps[1]}"); last=$(basename "${cps[2]}")
@@ -42,13 +46,24 @@ rm "$work/r1/checkpoints/$last"
 on 1 "$deck" --out "$work/r1" "${from[@]}" --restart-from "$work/r1/checkpoints/$mid"
 cp -r "$work/t2" "$work/r3"
 truncate -s 4000 "$work/r3/checkpoints/$last"
-on 3 "$deck" --out "$work/r3" "${from[@]}" --restart
+mkdir -p "$work/r3/.rank-1/checkpoints"  # as an older version left it
+SQDEM_TEST_WARNING_ON_RANK=2 on 3 "$deck" --out "$work/r3" "${from[@]}" --restart
 grep -q "passes over a damaged checkpoint: cannot read checkpoint .*$last" "$work/r3/log.txt" ||
   { echo "the truncated checkpoint was not reported as passed over"; cat "$work/r3/log.txt"; exit 1; }
 for n in 1 3; do
   grep -q "restart on $n rank(s) from a checkpoint of 2: .*multigrid reuse .* dropped" "$work/r$n/log.txt" ||
     { echo "the $n-rank restart does not say what it dropped"; exit 1; }
 done
+for run in t2 r1 r3; do
+  ! ls -d "$work/$run"/.rank-* 2>/dev/null || { echo "$run: a .rank-r folder is left"; exit 1; }
+done
+grep -q "rank 1: WARNING: a test warning of rank 1 only" "$work/t2/log.txt" ||
+  { echo "rank 1's warning is not in rank 0's log"; cat "$work/t2/log.txt"; exit 1; }
+grep -q "rank 2: WARNING: a test warning of rank 2 only" "$work/r3/log.txt" ||
+  { echo "rank 2's warning is not in rank 0's log after the restart"; exit 1; }
+for r in 1 2; do grep -q "rank $r: particles on 3 ranks: this rank owns" "$work/r3/log.txt" ||
+  { echo "rank $r's share is not in rank 0's log"; exit 1; }; done
+echo "logs: rank 0's log holds the other ranks' shares and their warnings; no .rank-r folder"
 /usr/bin/python3 - "$work" "$last" <<'PY'
 import sys, h5py, numpy as np
 work, last = sys.argv[1], sys.argv[2]

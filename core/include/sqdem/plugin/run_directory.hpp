@@ -36,7 +36,7 @@ class RunDirectory {
   // folders sqdem writes: snapshots, fields, monitors, checkpoints, ...) are
   // removed first, so stale snapshots cannot mix with the new ones; other
   // files are left alone. `resume` (a restart) keeps everything. `quiet`
-  // keeps the log out of standard output (the replica ranks of an MPI run).
+  // keeps the log out of standard output (ranks > 0 of an MPI run).
   RunDirectory(std::filesystem::path dir, bool overwrite, bool resume = false, bool quiet = false);
 
   const std::filesystem::path& path() const { return dir_; }
