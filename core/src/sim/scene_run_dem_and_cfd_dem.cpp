@@ -300,7 +300,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     return std::string(e.c_str());
   }();
   std::unique_ptr<coupling::CfdDemCoupler> coupler;
-  double checkpoint_seconds = 0.0;  // the last one's wall time, with its migration
+  double checkpoint_seconds = 0.0, checkpoint_write_seconds = 0.0;  // the last one's: all, its file
   auto checkpoint_to = [&](const std::filesystem::path& path, io::ExtraArray schedule) {
     const auto begin = Clock::now();
     io::CheckpointData c;
@@ -313,8 +313,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     if (coupler)
       for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
     // One file for all ranks, written by all together.
+    const auto write_begin = Clock::now();
     io::write_checkpoint(path, c, MPI_COMM_WORLD);
     checkpoint_seconds = std::chrono::duration<double>(Clock::now() - begin).count();
+    checkpoint_write_seconds = std::chrono::duration<double>(Clock::now() - write_begin).count();
     return path;
   };
 
@@ -685,7 +687,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     if (checkpoint_interval > 0.0 && particles.time() - t0 >= next_checkpoint - 1e-12 * dt) {
       next_checkpoint += checkpoint_interval;
       const std::string path = write_checkpoint(s + 1).string();
-      log.line("checkpoint " + path + " (" + fixed(checkpoint_seconds, 3) + " s)");
+      log.line("checkpoint " + path + " (" + fixed(checkpoint_seconds, 3) + " s, the file " +
+               fixed(checkpoint_write_seconds, 3) + " s)");
     }
     const LoopSignals signals =
         poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval, warnings);
@@ -706,7 +709,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   write_monitor("main");
   if (checkpoint_interval > 0.0) {
     const std::string path = write_checkpoint(main_steps).string();
-    log.line("final checkpoint " + path + " (" + fixed(checkpoint_seconds, 3) + " s)");
+    log.line("final checkpoint " + path + " (" + fixed(checkpoint_seconds, 3) + " s, the file " +
+             fixed(checkpoint_write_seconds, 3) + " s)");
   }
   const double main_wall = std::chrono::duration<double>(Clock::now() - main_start).count();
   const double main_particle_steps =

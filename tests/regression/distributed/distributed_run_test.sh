@@ -44,7 +44,6 @@ for n in 1 2 3 4; do on "$n" "$hopper" --out "$work/s$n" "${from[@]}" --set dem.
 on 2 "$hopper" --out "$work/t2" "${from[@]}" --set dem.end_time=0.04
 for n in 1 3; do
   cp -r "$work/t2" "$work/r$n"
-  rm -rf "$work/r$n"/.rank-*
   mid=$(ls "$work/r$n/checkpoints"/checkpoint_*.h5 | sort | sed -n 2p)
   rm "$(ls "$work/r$n/checkpoints"/checkpoint_*.h5 | sort | tail -n 1)"
   on "$n" "$hopper" --out "$work/r$n" "${from[@]}" --set dem.end_time=0.04 --restart-from "$mid"
