@@ -876,7 +876,11 @@ bool GasSolver::restore_state(const io::CheckpointData& c) {
     const std::size_t global = f.plane() * static_cast<std::size_t>(m.n[2] + 1 + 2 * G);
     if (v.size() != global)
       throw std::runtime_error("checkpoint gas array 'gas_" + name + "' has " + std::to_string(v.size()) +
-                               " values; this grid needs " + std::to_string(global));
+                               " values; this grid needs " + std::to_string(global) +
+                               (find(name).rank_rows.empty() && c.ranks == 1 && v.size() < global
+                                    ? " (a format-1 checkpoint of several ranks holds one rank's slab: restart "
+                                      "it on its own rank count with the build that wrote it)"
+                                    : ""));
     const auto begin = v.begin() + static_cast<std::ptrdiff_t>(f.plane() * static_cast<std::size_t>(m.kb));
     std::copy(begin, begin + static_cast<std::ptrdiff_t>(f.v.size()), f.v.begin());
   };

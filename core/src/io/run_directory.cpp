@@ -57,8 +57,9 @@ fs::path RunDirectory::prepare(const fs::path& dir, bool overwrite, bool resume)
     }
   }
   // The folders ranks > 0 of an MPI run kept here before (.rank-r: their
-  // logs and gas slabs): nothing writes or reads them any more.
-  if ((overwrite || resume) && fs::is_directory(dir, ec)) {
+  // logs and gas slabs): nothing writes or reads them any more (a restart
+  // removes them once it is done: sim/run.cpp).
+  if (overwrite && !resume && fs::is_directory(dir, ec)) {
     std::vector<fs::path> old;
     for (const auto& entry : fs::directory_iterator(dir, ec))
       if (entry.path().filename().string().rfind(".rank-", 0) == 0) old.push_back(entry.path());

@@ -55,6 +55,17 @@ std::string newest_readable_checkpoint(const fs::path& out_dir, int ranks, std::
                            (skipped.empty() ? std::string() : " (" + skipped.front() + ")"));
 }
 
+// The .rank-r folders older versions kept for ranks > 0 (their logs and gas
+// slabs): a restart that finished no longer needs them (one that failed
+// leaves them, for the build that wrote its checkpoint).
+void remove_old_rank_folders(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<fs::path> old;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().filename().string().rfind(".rank-", 0) == 0) old.push_back(entry.path());
+  for (const fs::path& p : old) fs::remove_all(p, ec);
+}
+
 }  // namespace
 
 void check_scene(const Params& root, const std::string& /*deck_file*/, Registry& registry) {
@@ -154,6 +165,7 @@ int run(const RunOptions& options, Registry& registry) {
   summary["steps"] = steps;
   summary["particle_steps_per_s"] = wall > 0.0 ? particle_steps / wall : 0.0;
   out.write_summary(summary);
+  if (rank == 0 && !checkpoint.empty()) remove_old_rank_folders(out.path());
   out.log().line("done in " + io::CsvWriter::number(wall) + " s; results in " + out.path().string());
   // A signal after the last check: the results are complete, but the caller
   // asked to stop and learns that it came (never a silent exit 0).

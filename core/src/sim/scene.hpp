@@ -54,6 +54,7 @@ struct PreparedDemScene {
   Scene scene;
   std::vector<std::unique_ptr<Observer>> observers;
   std::optional<io::CheckpointData> restart;
+  std::string restart_file;                   // the file `restart` was read from
   std::optional<io::CheckpointData> initial;  // dem.initial_state: a bed settled by another run
 };
 

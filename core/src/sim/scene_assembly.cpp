@@ -507,6 +507,7 @@ std::shared_ptr<PreparedDemScene> prepare_dem_scene(const Params& root, Registry
   auto prepared = std::make_shared<PreparedDemScene>();
   if (!restart_from.empty()) {
     prepared->restart = io::read_checkpoint(restart_from);
+    prepared->restart_file = restart_from;
     refuse_other_physics(*prepared->restart, root, restart_from);
   }
   const Params dem_p = root.section("dem");

@@ -535,7 +535,15 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   if (scene.gas) {
     // A restart takes the gas state from the checkpoint (the particles'
     // drag and pressure forces come back with the DEM history).
-    if (main_restart && !scene.gas->restore_state(*prepared.restart))
+    const bool exact = [&] {
+      if (!main_restart) return true;
+      try {
+        return scene.gas->restore_state(*prepared.restart);
+      } catch (const std::exception& e) {
+        throw std::runtime_error("--restart from " + prepared.restart_file + ": " + e.what());
+      }
+    }();
+    if (!exact)
       log.line("restart on " + std::to_string(ranks) + " rank(s) from a checkpoint of " +
                std::to_string(prepared.restart->ranks) +
                ": the gas fields are read in this decomposition's slabs; the pressure solver's multigrid "
