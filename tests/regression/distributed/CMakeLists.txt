@@ -6,7 +6,7 @@ add_test(NAME distributed_run COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/distribu
   "${SQDEM_MPIEXEC}" "${sqdem_launch_flags}" "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work")
 set_tests_properties(distributed_run PROPERTIES LABELS "regression;mpi" TIMEOUT 900 PROCESSORS 2)
 # A CFD-DEM checkpoint (one file, written by every rank collectively) of 2
-# ranks restarted on 1 and 3: round-off agreement with the uninterrupted run.
+# ranks restarted on 1, 3 and 4: round-off agreement with the uninterrupted run.
 add_test(NAME distributed_cfd_dem_restart COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cfd_dem_restart_test.sh"
   $<TARGET_FILE:sqdem> "${SQDEM_MPIEXEC}" "${sqdem_launch_flags}"
   "${CMAKE_CURRENT_SOURCE_DIR}/../restart/coupled_bed.yaml" "${CMAKE_CURRENT_BINARY_DIR}/work_cfd_dem_restart")
