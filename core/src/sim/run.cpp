@@ -1,6 +1,7 @@
 #include "sqdem/sim/run.hpp"
 
 #include <mpi.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -31,30 +32,38 @@ void check_restart_directory(const std::string& out_dir) {
         " holds files but is not an sqdem run directory (no deck.resolved.yaml and log.txt)");
 }
 
-// The newest checkpoint that every rank can read (with a gas, each rank its
-// own slab; without, every rank rank 0's file); the damaged ones passed
-// over are described in `skipped`.
-std::string newest_readable_checkpoint(const fs::path& out_dir, const fs::path& replica_dir, int rank,
-                                       int ranks, bool own_slab, std::vector<std::string>& skipped) {
-  // Every rank lists rank 0's folder (one file system), so all try the same names in the same order.
+// The newest checkpoint that every rank can read (one file for all ranks,
+// written collectively); the damaged ones passed over are described in
+// `skipped`.
+std::string newest_readable_checkpoint(const fs::path& out_dir, int ranks, std::vector<std::string>& skipped) {
+  // One file system: every rank tries the same names in the same order.
   const std::vector<fs::path> candidates = io::checkpoints_newest_first(out_dir);
   for (const fs::path& candidate : candidates) {
-    const std::string name = candidate.filename().string();
-    const fs::path own = (rank == 0 || !own_slab ? out_dir : replica_dir) / "checkpoints" / name;
     int readable = 1;
     std::string problem;
     try {
-      (void)io::read_checkpoint(own);
+      (void)io::read_checkpoint(candidate);
     } catch (const std::exception& e) {
       readable = 0;
       problem = e.what();
     }
     if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &readable, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
-    if (readable) return (out_dir / "checkpoints" / name).string();
-    skipped.push_back(problem.empty() ? name + " is unreadable on another rank" : problem);
+    if (readable) return candidate.string();
+    skipped.push_back(problem.empty() ? candidate.filename().string() + " is unreadable on another rank" : problem);
   }
   throw std::runtime_error("--restart: no readable checkpoint in " + (out_dir / "checkpoints").string() +
                            (skipped.empty() ? std::string() : " (" + skipped.front() + ")"));
+}
+
+// The .rank-r folders older versions kept for ranks > 0 (their logs and gas
+// slabs): a restart that finished no longer needs them (one that failed
+// leaves them, for the build that wrote its checkpoint).
+void remove_old_rank_folders(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<fs::path> old;
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (entry.path().filename().string().rfind(".rank-", 0) == 0) old.push_back(entry.path());
+  for (const fs::path& p : old) fs::remove_all(p, ec);
 }
 
 }  // namespace
@@ -75,17 +84,26 @@ int run(const RunOptions& options, Registry& registry) {
   // Validation first: a bad deck throws here and no directory is touched.
   const Deck deck = Deck::load_file(options.deck_file, deck_schema(), registry, options.overrides);
   const Params& root = deck.root();
-  // On several MPI ranks the gas is distributed, and the particles are
-  // replicated while the bed fills and settles and distributed from the main
-  // phase on (docs/distributed-dem.md). Rank 0 writes the run directory; each
-  // other rank r writes its log and, with a gas, its part of the checkpoints
-  // (its gas slab) to <out>/.rank-r, where a restart on the same rank count
-  // finds them.
+  // On several MPI ranks the gas and the particles are distributed
+  // (docs/distributed-dem.md). Rank 0 writes the run directory, the log and
+  // the summary; every rank its part of the checkpoints and snapshots (one
+  // file each, collective).
   int rank = 0, ranks = 1;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  const std::filesystem::path replica_dir =
-      std::filesystem::path(options.out_dir) / (".rank-" + std::to_string(rank));
+  // Ranks > 0 write what they must (a log, monitors) to a scratch folder of
+  // their own, removed when the run ends; their warnings reach rank 0's log
+  // (rank_warnings.hpp).
+  struct Scratch {
+    std::filesystem::path dir;
+    ~Scratch() {
+      std::error_code ec;
+      if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+    }
+  } scratch;
+  if (rank > 0)
+    scratch.dir = std::filesystem::temp_directory_path() /
+                  ("sqdem-" + std::to_string(::getpid()) + "-rank-" + std::to_string(rank));
   if (root.has("drag_study")) check_drag_study(root.section("drag_study"), registry);
   // Scene construction checks what the schema cannot (regions, names) and
   // also fails before the output directory is created.
@@ -98,25 +116,13 @@ int run(const RunOptions& options, Registry& registry) {
     if (options.restart == "latest") {
       if (io::checkpoints_newest_first(options.out_dir).empty())
         throw std::runtime_error("--restart: no checkpoint in " + options.out_dir + "/checkpoints");
-      checkpoint = newest_readable_checkpoint(options.out_dir, replica_dir, rank, ranks, root.has("gas"), skipped);
+      checkpoint = newest_readable_checkpoint(options.out_dir, ranks, skipped);
     } else {
       checkpoint = options.restart;
     }
   }
   std::shared_ptr<PreparedDemScene> dem_scene;
   if (has_dem_scene(root)) {
-    if (rank > 0 && !checkpoint.empty() && root.has("gas")) {
-      // The same checkpoint's gas slab of this rank (without a gas, every
-      // rank reads rank 0's file: it restarts on any rank count).
-      const std::filesystem::path own = std::filesystem::path(checkpoint).parent_path().parent_path() /
-                                        replica_dir.filename() / "checkpoints" /
-                                        std::filesystem::path(checkpoint).filename();
-      if (!std::filesystem::exists(own))
-        throw std::runtime_error("--restart on " + std::to_string(ranks) + " ranks: rank " +
-                                 std::to_string(rank) + " has no " + own.string() +
-                                 " (a checkpoint restarts on the rank count that wrote it)");
-      checkpoint = own.string();
-    }
     dem_scene = prepare_dem_scene(root, registry, checkpoint);
   }
 
@@ -125,7 +131,7 @@ int run(const RunOptions& options, Registry& registry) {
   if (rank == 0) primary.emplace(options.out_dir, options.overwrite, !checkpoint.empty());
   if (ranks > 1) MPI_Barrier(MPI_COMM_WORLD);
   std::optional<io::RunDirectory> replica;
-  if (rank > 0) replica.emplace(replica_dir, true, !checkpoint.empty(), true);
+  if (rank > 0) replica.emplace(scratch.dir, true, false, true);
   io::RunDirectory& out = rank == 0 ? *primary : *replica;
   out.write_file("deck.resolved.yaml",
                  "# " + options.deck_file + ", every default filled in\n" + deck.resolved_yaml());
@@ -159,6 +165,7 @@ int run(const RunOptions& options, Registry& registry) {
   summary["steps"] = steps;
   summary["particle_steps_per_s"] = wall > 0.0 ? particle_steps / wall : 0.0;
   out.write_summary(summary);
+  if (rank == 0 && !checkpoint.empty()) remove_old_rank_folders(out.path());
   out.log().line("done in " + io::CsvWriter::number(wall) + " s; results in " + out.path().string());
   // A signal after the last check: the results are complete, but the caller
   // asked to stop and learns that it came (never a silent exit 0).

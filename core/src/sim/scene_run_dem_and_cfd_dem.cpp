@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "scene.hpp"
+#include "rank_warnings.hpp"
 #include "scene_particles.hpp"
 #include "sqdem/dem/integrator.hpp"
 #include "sqdem/gas/gas_output.hpp"
@@ -32,17 +33,33 @@ namespace sqdem::sim {
 namespace {
 
 // What a loop iteration asks of all ranks together, decided by any of them:
-// a checkpoint signal stops every rank at the same step, and a progress
-// line is written by every rank at the same step (it may sum over ranks,
-// and each rank's wall clock is its own).
+// a checkpoint signal stops every rank at the same step, a progress line
+// is written by every rank at the same step (it may sum over ranks, and
+// each rank's wall clock is its own), and a warning of any rank goes to
+// rank 0's log.
 struct LoopSignals {
   bool stop = false, progress = false;
 };
-LoopSignals poll_ranks(bool progress_due) {
-  int flags[2] = {io::checkpoint_requested() ? 1 : 0, progress_due ? 1 : 0}, ranks = 1;
+LoopSignals poll_ranks(bool progress_due, RankWarnings& warnings) {
+  int flags[3] = {io::checkpoint_requested() ? 1 : 0, progress_due ? 1 : 0, warnings.pending() ? 1 : 0}, ranks = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
-  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, flags, 2, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, flags, 3, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+  if (flags[2]) warnings.forward();
   return {flags[0] != 0, flags[1] != 0};
+}
+
+// Rank 0's run directory, on every rank: collective files (checkpoints)
+// are written there by all ranks together.
+std::filesystem::path rank0_path(const io::RunDirectory& run) {
+  int ranks = 1;
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  std::string path = run.path().string();
+  if (ranks == 1) return path;
+  unsigned long n = path.size();
+  MPI_Bcast(&n, 1, MPI_UNSIGNED_LONG, 0, MPI_COMM_WORLD);
+  path.resize(n);
+  MPI_Bcast(path.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
+  return path;
 }
 
 // Stops the run after the checkpoint a signal asked for.
@@ -76,11 +93,11 @@ void keep_rows_until(const std::filesystem::path& from, const std::filesystem::p
 
 // An observer's rows kept by earlier restarts (keep_rows_until), oldest
 // first: monitors/<name>.before-step-<N>.csv with N up to `step`.
-std::vector<std::filesystem::path> earlier_monitors(const io::RunDirectory& run, const std::string& name,
+std::vector<std::filesystem::path> earlier_monitors(const std::filesystem::path& run_dir, const std::string& name,
                                                     long step) {
   const std::string prefix = name + ".before-step-";
   std::vector<std::pair<long, std::filesystem::path>> found;
-  for (const auto& entry : std::filesystem::directory_iterator(run.path() / "monitors")) {
+  for (const auto& entry : std::filesystem::directory_iterator(run_dir / "monitors")) {
     const std::string file = entry.path().filename().string();
     if (file.size() <= prefix.size() + 4 || file.compare(0, prefix.size(), prefix) != 0 ||
         file.compare(file.size() - 4, 4, ".csv") != 0)
@@ -233,6 +250,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   MPI_Comm_size(MPI_COMM_WORLD, &ranks);
   const Params dem_p = root.section("dem"), out_p = root.section("output");
   auto& log = run.log();
+  const std::filesystem::path out_dir = rank0_path(run);
+  RankWarnings warnings(run, MPI_COMM_WORLD);
   // On several ranks each builds and advances its share of the particles
   // from here on (a restart's from the sub-domains its checkpoint was
   // written with): nothing holds every particle on every rank.
@@ -251,10 +270,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     if (prepared.restart) o.start_domains = SceneParticles::checkpoint_domains(*prepared.restart, ranks);
     particles.distribute(o);
     const parallel::DistributedDem& d = *particles.distributed_dem();
-    log.line("particles on " + std::to_string(ranks) + " ranks: this rank owns " + std::to_string(d.owned()) +
-             " particles and holds " + std::to_string(d.ghosts()) + " ghost copies (ghost range " +
-             io::CsvWriter::number(d.ghost_range()) + " m, migration margin " + io::CsvWriter::number(d.margin()) +
-             " m)");
+    warnings.log_every_rank("particles on " + std::to_string(ranks) + " ranks: this rank owns " +
+                            std::to_string(d.owned()) + " particles and holds " + std::to_string(d.ghosts()) +
+                            " ghost copies (ghost range " + io::CsvWriter::number(d.ghost_range()) +
+                            " m, migration margin " + io::CsvWriter::number(d.margin()) + " m)");
   }
   const double dt = particles.dt();
   log.line("DEM: " + std::to_string(particles.count()) + " particles placed, dt = " +
@@ -307,7 +326,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     return std::string(e.c_str());
   }();
   std::unique_ptr<coupling::CfdDemCoupler> coupler;
+  double checkpoint_seconds = 0.0, checkpoint_write_seconds = 0.0;  // the last one's: all, its file
   auto checkpoint_to = [&](const std::filesystem::path& path, io::ExtraArray schedule) {
+    const auto begin = Clock::now();
     io::CheckpointData c;
     particles.fill_checkpoint(c);
     std::ostringstream rng;
@@ -317,8 +338,11 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     c.extras.push_back(std::move(schedule));
     if (coupler)
       for (auto& a : scene.gas->checkpoint_state()) c.extras.push_back(std::move(a));
-    // Without a gas every rank's checkpoint would be the same file: rank 0 writes it.
-    if (scene.gas || rank == 0) io::write_checkpoint(path, c);
+    // One file for all ranks, written by all together.
+    const auto write_begin = Clock::now();
+    io::write_checkpoint(path, c, MPI_COMM_WORLD);
+    checkpoint_seconds = std::chrono::duration<double>(Clock::now() - begin).count();
+    checkpoint_write_seconds = std::chrono::duration<double>(Clock::now() - write_begin).count();
     return path;
   };
 
@@ -432,12 +456,12 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     const double max_time = settle.real("max_time");
     while (true) {
       const LoopSignals signals =
-          poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval);
+          poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval, warnings);
       if (signals.stop) {
         std::vector<double> v{next_monitor, next_check, settle_start};
         for (const auto& p : scene.pours) v.insert(v.end(), {static_cast<double>(p.remaining), p.next});
         const std::size_t size = v.size();
-        const auto path = checkpoint_to(io::checkpoint_path(run.path(), particles.steps()),
+        const auto path = checkpoint_to(io::checkpoint_path(out_dir, particles.steps()),
                                         io::ExtraArray::doubles("fill_schedule", {size}, std::move(v)));
         interrupted(log, run, path);
       }
@@ -496,12 +520,15 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
                         particles.time() - t0 + 0.5 * dt);
     }
   }
+  // Every rank's observers resume from rank 0's rows (the only ones kept),
+  // once rank 0 has set them aside.
+  if (main_restart && ranks > 1) MPI_Barrier(MPI_COMM_WORLD);
   for (const auto& [wall, open_at] : scene.orifices) particles.set_orifice_open_time(wall, t0 + open_at);
   for (auto& o : observers) o->start(run);
   if (main_restart) {
     std::string resumed, restarted;
     for (auto& o : observers)
-      (o->resume(earlier_monitors(run, o->name(), particles.steps())) ? resumed : restarted) += " " + o->name();
+      (o->resume(earlier_monitors(out_dir, o->name(), particles.steps())) ? resumed : restarted) += " " + o->name();
     if (!resumed.empty()) log.line("observers continuing from their earlier rows:" + resumed);
     if (!restarted.empty()) log.line("observers starting again from the restart:" + restarted);
   }
@@ -513,9 +540,21 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   if (scene.gas) {
     // A restart takes the gas state from the checkpoint (the particles'
     // drag and pressure forces come back with the DEM history).
-    if (main_restart)
-      scene.gas->restore_state(*prepared.restart);
-    else
+    const bool exact = [&] {
+      if (!main_restart) return true;
+      try {
+        return scene.gas->restore_state(*prepared.restart);
+      } catch (const std::exception& e) {
+        throw std::runtime_error("--restart from " + prepared.restart_file + ": " + e.what());
+      }
+    }();
+    if (!exact)
+      log.line("restart on " + std::to_string(ranks) + " rank(s) from a checkpoint of " +
+               std::to_string(prepared.restart->ranks) +
+               ": the gas fields are read in this decomposition's slabs; the pressure solver's multigrid "
+               "reuse (each rank's own) is dropped and set up afresh, so the run continues to round-off, "
+               "not bit for bit");
+    else if (!main_restart)
       scene.gas->set_time(0.0);
     coupler = particles.make_coupler(*scene.gas, scene.drag, scene.coupling);
     if (!main_restart) coupler->initialise();
@@ -541,10 +580,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       // share the particle snapshots' steps and times).
       std::vector<std::pair<long, double>> earlier;
       if (main_restart)
-        for (const auto& e : io::list_snapshots(run.path()))
-          if (std::filesystem::exists(run.path() / "fields" / ("fields_" + std::to_string(e.step) + ".h5")))
+        for (const auto& e : io::list_snapshots(out_dir))
+          if (std::filesystem::exists(out_dir / "fields" / ("fields_" + std::to_string(e.step) + ".h5")))
             earlier.emplace_back(e.step, e.time);
-      fields = std::make_unique<gas::GasFieldWriter>(run.path().string(), earlier);
+      fields = std::make_unique<gas::GasFieldWriter>(out_dir.string(), earlier);
     }
   }
   // A restart keeps each observer on the uninterrupted run's sample times:
@@ -559,8 +598,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   // `sqdem analyze` on them reproduces the in-run observers.
   const double snapshot_interval = out_p.real("snapshot_interval");
   std::unique_ptr<io::SnapshotWriter> snapshots;
-  if (snapshot_interval > 0.0 && rank == 0)  // replicas: rank 0 writes the particles
-    snapshots = std::make_unique<io::SnapshotWriter>(run.path(), particles.shapes().shapes);
+  if (snapshot_interval > 0.0)  // one file, every rank its own particles
+    snapshots = std::make_unique<io::SnapshotWriter>(out_dir, particles.shapes().shapes, MPI_COMM_WORLD);
   double next_snapshot = main_restart ? restored("main_schedule", 3) : 0.0;
   const double checkpoint_interval = out_p.real("checkpoint_interval");
   double next_checkpoint = checkpoint_interval;
@@ -568,7 +607,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   // The gas state in it includes how the pressure solver reuses its
   // multigrid hierarchy, so writing one changes nothing in the run.
   auto write_checkpoint = [&](long main_step) {
-    return checkpoint_to(io::checkpoint_path(run.path(), particles.steps()),
+    return checkpoint_to(io::checkpoint_path(out_dir, particles.steps()),
                          io::ExtraArray::doubles("main_schedule", {5},
                                                  {t0, static_cast<double>(main_step), next_monitor,
                                                   next_snapshot, next_checkpoint}));
@@ -579,13 +618,13 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     for (std::size_t k = 0; k < observers.size(); ++k)
       any = any || particles.time() - t0 >= next_sample[k] - 1e-12 * dt;
     if (!snapshot_due && !any) return;
-    const dem::ParticleState all = particles.all_particles();  // collective once distributed
-    if (snapshot_due) {
-      if (snapshots) snapshots->write(all, particles.time() - t0, particles.steps());
-      if (fields) fields->write(*scene.gas, particles.steps());  // collective: rank 0 writes
+    if (snapshot_due) {  // collective: every rank writes its own particles and gas slab
+      if (snapshots) snapshots->write(particles.owned_particles(), particles.time() - t0, particles.steps());
+      if (fields) fields->write(*scene.gas, particles.steps());
       next_snapshot += snapshot_interval;
     }
     if (!any) return;
+    const dem::ParticleState all = particles.all_particles();  // collective once distributed
     ParticleFrameData data = dem::particle_frame(all, particles.shapes(), particles.local().options().box,
                                                  particles.time(), particles.steps());
     data.time = particles.time() - t0;
@@ -606,6 +645,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   if (!main_restart && checkpoint_interval > 0.0)
     log.line("checkpoint at the start of the main phase " + write_checkpoint(0).string());
   if (!main_restart) sample_due();
+  // For the test of the warning relay: SQDEM_TEST_WARNING_ON_RANK=r makes
+  // rank r alone warn once, at the start of the main phase.
+  if (const char* w = std::getenv("SQDEM_TEST_WARNING_ON_RANK"); w && std::atoi(w) == rank)
+    log.line("WARNING: a test warning of rank " + std::to_string(rank) + " only (SQDEM_TEST_WARNING_ON_RANK)");
   const auto main_start = Clock::now();
   auto coupled_step = [&]() {
     coupling::CouplingStepStats st;
@@ -656,10 +699,12 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     sample_due();
     if (checkpoint_interval > 0.0 && particles.time() - t0 >= next_checkpoint - 1e-12 * dt) {
       next_checkpoint += checkpoint_interval;
-      log.line("checkpoint " + write_checkpoint(s + 1).string());
+      const std::string path = write_checkpoint(s + 1).string();
+      log.line("checkpoint " + path + " (" + fixed(checkpoint_seconds, 3) + " s, the file " +
+               fixed(checkpoint_write_seconds, 3) + " s)");
     }
     const LoopSignals signals =
-        poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval);
+        poll_ranks(std::chrono::duration<double>(Clock::now() - last_progress).count() > progress_interval, warnings);
     if (signals.stop) interrupted(log, run, write_checkpoint(s + 1));
     if (signals.progress) {
       last_progress = Clock::now();
@@ -675,7 +720,11 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
   }
   write_monitor("main");
-  if (checkpoint_interval > 0.0) log.line("final checkpoint " + write_checkpoint(main_steps).string());
+  if (checkpoint_interval > 0.0) {
+    const std::string path = write_checkpoint(main_steps).string();
+    log.line("final checkpoint " + path + " (" + fixed(checkpoint_seconds, 3) + " s, the file " +
+             fixed(checkpoint_write_seconds, 3) + " s)");
+  }
   const double main_wall = std::chrono::duration<double>(Clock::now() - main_start).count();
   const double main_particle_steps =
       static_cast<double>(main_steps - first_step) *
@@ -750,7 +799,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     n["migration_s"] = d->timers().migration;
     n["bytes_sent"] = d->timers().bytes_sent;
     summary["distributed"] = n;
-    log.line("distributed: " + std::to_string(d->migrations()) + " migrations (" +
+    warnings.log_every_rank("distributed: " + std::to_string(d->migrations()) + " migrations (" +
              fixed(d->timers().migration, 2) + " s), ghost refresh " + fixed(d->timers().ghosts, 2) +
              " s, local DEM steps " + fixed(d->timers().dem, 2) + " s, " +
              fixed(d->timers().bytes_sent / 1e6, 1) + " MB sent");
@@ -760,6 +809,7 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     log.line(CouplingTotals::gas_step_line(*scene.gas));
   }
   for (auto& o : observers) summary["observers"][o->name()] = o->finish();
+  warnings.forward();  // those since the last poll
   log.line("DEM done: " + std::to_string(particles.steps()) + " steps, " +
            fixed(summary["particle_steps_per_s"].as<double>(), 0) + " particle-steps/s, " +
            std::to_string(c.fallbacks) + " narrow-phase fallbacks, " + std::to_string(c.failures) +
