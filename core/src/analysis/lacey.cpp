@@ -1,4 +1,5 @@
-// Lacey mixing index: binning by atomics, then reductions over cells
+// Lacey mixing index: binning by atomics, then reductions over cells (two
+// functions, so a run on N ranks adds the ranks' cells in between)
 // (definitions in sqdem/analysis/lacey.hpp).
 #include "sqdem/analysis/lacey.hpp"
 
@@ -44,15 +45,22 @@ CellTiling CellTiling::fit(const Vec3& region_lower, const Vec3& region_upper, c
 
 LaceyResult lacey_index(const HostPositions& position, const HostLabels& component, const HostWeights& weight,
                         const CellTiling& tiling, const LaceyOptions& options) {
+  return lacey_from_cells(lacey_cells(position, component, weight, tiling), options);
+}
+
+LaceyCells lacey_cells(const HostPositions& position, const HostLabels& component, const HostWeights& weight,
+                       const CellTiling& tiling) {
   using Exec = Kokkos::DefaultHostExecutionSpace;
   const std::size_t n_particles = position.extent(0);
   if (component.extent(0) != n_particles || weight.extent(0) != n_particles)
     throw std::invalid_argument("lacey_index: positions, labels and weights differ in length");
   const std::size_t n_cells = tiling.cells();
 
-  Kokkos::View<long*, Kokkos::HostSpace> count("lacey_count", n_cells);
-  Kokkos::View<double*, Kokkos::HostSpace> w_all("lacey_w_all", n_cells),
-      w_tracked("lacey_w_tracked", n_cells);
+  LaceyCells out{Kokkos::View<long*, Kokkos::HostSpace>("lacey_count", n_cells),
+                 Kokkos::View<double*, Kokkos::HostSpace>("lacey_w_all", n_cells),
+                 Kokkos::View<double*, Kokkos::HostSpace>("lacey_w_tracked", n_cells)};
+  const auto count = out.count;
+  const auto w_all = out.w_all, w_tracked = out.w_tracked;
   Kokkos::parallel_for(
       "lacey_bin", Kokkos::RangePolicy<Exec>(0, n_particles), KOKKOS_LAMBDA(const std::size_t p) {
         const int label = component(p);
@@ -63,7 +71,14 @@ LaceyResult lacey_index(const HostPositions& position, const HostLabels& compone
         Kokkos::atomic_add(&w_all(cell), weight(p));
         if (label > 0) Kokkos::atomic_add(&w_tracked(cell), weight(p));
       });
+  return out;
+}
 
+LaceyResult lacey_from_cells(const LaceyCells& binned, const LaceyOptions& options) {
+  using Exec = Kokkos::DefaultHostExecutionSpace;
+  const std::size_t n_cells = binned.count.extent(0);
+  const auto count = binned.count;
+  const auto w_all = binned.w_all, w_tracked = binned.w_tracked;
   // Cells with fewer particles than the threshold, or no weight, are left out.
   const long min_particles = options.min_particles < 1 ? 1 : options.min_particles;
   long cells_used = 0, particles_used = 0;

@@ -86,4 +86,15 @@ using HostWeights = Kokkos::View<const double*, Kokkos::HostSpace>;
 LaceyResult lacey_index(const HostPositions& position, const HostLabels& component, const HostWeights& weight,
                         const CellTiling& tiling, const LaceyOptions& options);
 
+// The same in two parts, so that the per-cell sums of several sets of
+// particles (the ranks of a run) can be added before MI is formed:
+// per cell, the labelled particles, their weight and the tracked weight.
+struct LaceyCells {
+  Kokkos::View<long*, Kokkos::HostSpace> count;
+  Kokkos::View<double*, Kokkos::HostSpace> w_all, w_tracked;
+};
+LaceyCells lacey_cells(const HostPositions& position, const HostLabels& component, const HostWeights& weight,
+                       const CellTiling& tiling);
+LaceyResult lacey_from_cells(const LaceyCells& cells, const LaceyOptions& options);
+
 }  // namespace sqdem::analysis
