@@ -1,5 +1,5 @@
 // Dispersion coefficients: ids matched by a merge of two id-sorted
-// snapshots, then reductions over the matched pairs.
+// snapshots, then reductions over the matched pairs (and over the ranks).
 #include "sqdem/analysis/dispersion.hpp"
 
 #include <algorithm>
@@ -37,6 +37,11 @@ PositionSnapshot unwrapped_snapshot(const ParticleFrame& frame) {
 
 DispersionResult dispersion_coefficients(const PositionSnapshot& start, const PositionSnapshot& end,
                                          bool subtract_mean_drift) {
+  return dispersion_coefficients(start, end, subtract_mean_drift, one_rank_comm());
+}
+
+DispersionResult dispersion_coefficients(const PositionSnapshot& start, const PositionSnapshot& end,
+                                         bool subtract_mean_drift, const ObserverComm& comm) {
   using Exec = Kokkos::DefaultHostExecutionSpace;
   DispersionResult r;
   r.dt = end.time - start.time;
@@ -60,13 +65,15 @@ DispersionResult dispersion_coefficients(const PositionSnapshot& start, const Po
     }
   }
   const std::size_t n = from.size();
-  r.particles = n;
-  if (n == 0) {
+  const long n_all = comm.sum(static_cast<long>(n));
+  r.particles = static_cast<std::size_t>(n_all);
+  if (n_all == 0) {  // the same on every rank
     const double nan = std::numeric_limits<double>::quiet_NaN();
     r.coefficient = {nan, nan, nan};
     r.mean_displacement = {nan, nan, nan};
     return r;
   }
+  // The sums below run on every rank (collective), also with no pair here.
   Kokkos::View<const std::size_t*, Kokkos::HostSpace, Kokkos::MemoryTraits<Kokkos::Unmanaged>> i0(from.data(),
                                                                                                   n),
       i1(to.data(), n);
@@ -82,7 +89,10 @@ DispersionResult dispersion_coefficients(const PositionSnapshot& start, const Po
         az += r1(i1(p), 2) - r0(i0(p), 2);
       },
       sx, sy, sz);
-  const double inv_n = 1.0 / static_cast<double>(n);
+  double sums[3] = {sx, sy, sz};
+  comm.sum(sums, 3);
+  sx = sums[0], sy = sums[1], sz = sums[2];
+  const double inv_n = 1.0 / static_cast<double>(n_all);
   r.mean_displacement = {sx * inv_n, sy * inv_n, sz * inv_n};
   const Vec3 shift = subtract_mean_drift ? r.mean_displacement : Vec3{0, 0, 0};
 
@@ -98,6 +108,9 @@ DispersionResult dispersion_coefficients(const PositionSnapshot& start, const Po
         az += dz * dz;
       },
       qx, qy, qz);
+  double squares[3] = {qx, qy, qz};
+  comm.sum(squares, 3);
+  qx = squares[0], qy = squares[1], qz = squares[2];
   const double scale = inv_n / (2.0 * r.dt);
   r.coefficient = {qx * scale, qy * scale, qz * scale};
   return r;

@@ -131,7 +131,8 @@ int analyze(const AnalyzeOptions& options, Registry& registry) {
                  " snapshots of " + options.from);
   for (const auto& s : skipped) out.log().line("skipped " + s + " (particle snapshots hold no gas fields)");
   for (const auto& w : resampled) out.log().line(w);
-  for (auto& o : observers) o->start(out);
+  // One process: the snapshots hold every particle.
+  for (auto& o : observers) o->start(out, one_rank_comm());
   // The same schedule as in a run: an observer samples the first snapshot
   // at or after each of its due times (main-phase time starts at 0).
   std::vector<double> next(observers.size(), 0.0);

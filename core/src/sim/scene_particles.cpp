@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sqdem/parallel/particle_exchange.hpp"
+
 namespace sqdem::sim {
 
 void SceneParticles::distribute(const parallel::DistributedDemOptions& options) {
@@ -44,6 +46,15 @@ parallel::DistributedTotals SceneParticles::totals() const {
 
 dem::ParticleState SceneParticles::all_particles() const {
   return distributed_ ? distributed_->gather_all(false).particles : replicated_->state();
+}
+
+dem::ParticleState SceneParticles::own_particles() const {
+  if (!distributed_) return replicated_->state();
+  const auto owned = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), distributed_->owned_flags());
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < owned.extent(0); ++i)
+    if (owned(i)) rows.push_back(i);
+  return parallel::unpack_particles(parallel::pack_particles(distributed_->local().state(), rows), rows.size());
 }
 
 void SceneParticles::fill_checkpoint(io::CheckpointData& c) {

@@ -47,6 +47,9 @@ class SceneParticles {
   parallel::DistributedTotals totals() const;
   // Every particle, in id order once distributed (collective then).
   dem::ParticleState all_particles() const;
+  // The particles this rank owns (no ghosts; all of them on one rank), what
+  // observers sample: they reduce over the ranks themselves.
+  dem::ParticleState own_particles() const;
   // Particles and contact history for a checkpoint (collective once
   // distributed: then by id, after a migration, with the sub-domains; the
   // file restarts on any rank count, on the same one bit for bit).

@@ -26,6 +26,7 @@
 #include "sqdem/io/checkpoint.hpp"
 #include "sqdem/io/particle_snapshots.hpp"
 #include "sqdem/sim/blow_up_guard.hpp"
+#include "sqdem/sim/mpi_observer_comm.hpp"
 
 namespace sqdem::sim {
 
@@ -497,7 +498,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
   }
   for (const auto& [wall, open_at] : scene.orifices) particles.set_orifice_open_time(wall, t0 + open_at);
-  for (auto& o : observers) o->start(run);
+  const MpiObserverComm observer_comm(MPI_COMM_WORLD);
+  for (auto& o : observers) o->start(run, observer_comm);
   if (main_restart) {
     std::string resumed, restarted;
     for (auto& o : observers)
@@ -579,14 +581,15 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     for (std::size_t k = 0; k < observers.size(); ++k)
       any = any || particles.time() - t0 >= next_sample[k] - 1e-12 * dt;
     if (!snapshot_due && !any) return;
-    const dem::ParticleState all = particles.all_particles();  // collective once distributed
     if (snapshot_due) {
+      const dem::ParticleState all = particles.all_particles();  // collective once distributed
       if (snapshots) snapshots->write(all, particles.time() - t0, particles.steps());
       if (fields) fields->write(*scene.gas, particles.steps());  // collective: rank 0 writes
       next_snapshot += snapshot_interval;
     }
     if (!any) return;
-    ParticleFrameData data = dem::particle_frame(all, particles.shapes(), particles.local().options().box,
+    // Each rank's own particles: the observers reduce over the ranks (observer_comm).
+    ParticleFrameData data = dem::particle_frame(particles.own_particles(), particles.shapes(), particles.local().options().box,
                                                  particles.time(), particles.steps());
     data.time = particles.time() - t0;
     ParticleFrame frame = data.frame();

@@ -1,7 +1,8 @@
 // Bed height against time, measured from `bottom` (usually the distributor).
 //  - method: percentile: the height below which the fraction `fraction` of
 //    the particle centres lie (linear interpolation between order
-//    statistics, position (n - 1) fraction in the sorted heights). It is a
+//    statistics, position (n - 1) fraction in the sorted heights; over the
+//    particles of every rank, exactly: analysis::kth_smallest). It is a
 //    centre height: the surface layer's particles reach about one
 //    semi-axis higher, which is deliberately not added (shape-dependent).
 //  - method: voidage: the top face of the highest horizontal cell plane
@@ -19,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "sqdem/analysis/order_statistic.hpp"
 #include "sqdem/observer.hpp"
 #include "sqdem/registry.hpp"
 
@@ -61,7 +63,9 @@ class BedHeight : public sqdem::Observer {
   double interval() const override { return every_; }
   bool needs_gas() const override { return use_voidage_; }
 
-  void start(const sqdem::io::RunDirectory& run) override {
+  void start(const sqdem::io::RunDirectory& run, const sqdem::ObserverComm& comm) override {
+    comm_ = &comm;
+    if (!comm.is_root()) return;
     csv_ = std::make_unique<sqdem::io::CsvWriter>(run.monitor_path(name_),
                                                   std::vector<std::string>{"time", "bed_height"},
                                                   std::vector<std::string>{"s", "m"});
@@ -97,19 +101,18 @@ class BedHeight : public sqdem::Observer {
   }
 
  private:
-  // NaN for a frame without particles (no bed to measure).
+  // NaN for a frame without particles (no bed to measure). Collective.
   double percentile_height(const sqdem::ParticleFrame& frame) const {
-    const std::size_t n = frame.size();
+    std::vector<double> z(frame.size());
+    for (std::size_t i = 0; i < z.size(); ++i) z[i] = frame.unwrapped(i).z;
+    const long n = comm_->sum(static_cast<long>(z.size()));
     if (n == 0) return std::numeric_limits<double>::quiet_NaN();
-    std::vector<double> z(n);
-    for (std::size_t i = 0; i < n; ++i) z[i] = frame.unwrapped(i).z;
     const double rank = fraction_ * static_cast<double>(n - 1);
-    const std::size_t below = static_cast<std::size_t>(std::floor(rank));
-    std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(below), z.end());
-    const double lower = z[below];
+    const long below = static_cast<long>(std::floor(rank));
+    const double lower = sqdem::analysis::kth_smallest(*comm_, z, below);
     double value = lower;
     if (below + 1 < n) {
-      const double upper = *std::min_element(z.begin() + static_cast<std::ptrdiff_t>(below) + 1, z.end());
+      const double upper = sqdem::analysis::kth_smallest(*comm_, z, below + 1);
       value = lower + (rank - static_cast<double>(below)) * (upper - lower);
     }
     return value - bottom_;
@@ -139,6 +142,7 @@ class BedHeight : public sqdem::Observer {
   double first_ = 0.0, sum_ = 0.0;
   double min_ = std::numeric_limits<double>::infinity(), max_ = -std::numeric_limits<double>::infinity();
   std::unique_ptr<sqdem::io::CsvWriter> csv_;
+  const sqdem::ObserverComm* comm_ = &sqdem::one_rank_comm();
 };
 
 }  // namespace

@@ -3,8 +3,12 @@
 // every sample closes the window that opened `window` earlier, so a run of
 // J samples gives J - m estimates (m = window / every) instead of J / m
 // disjoint ones. The past m snapshots (unwrapped positions keyed by id) are
-// kept in a ring.
+// kept in a ring. On N ranks each particle's positions are routed to its
+// home rank (ObserverComm::home_of: id % ranks, which does not move with
+// the particle), whose ring holds them; the sums over the matched ids are
+// added over the ranks.
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <memory>
 #include <string>
@@ -77,17 +81,20 @@ class DispersionObserver : public sqdem::Observer {
                        "step)");
   }
 
-  void start(const sqdem::io::RunDirectory& run) override {
+  void start(const sqdem::io::RunDirectory& run, const sqdem::ObserverComm& comm) override {
+    comm_ = &comm;
+    if (!comm.is_root()) return;
     csv_ = std::make_unique<sqdem::io::CsvWriter>(
         run.monitor_path(name_), std::vector<std::string>{"time", "D_x", "D_y", "D_z", "window", "particles"},
         std::vector<std::string>{"s", "m^2/s", "m^2/s", "m^2/s", "s", "-"});
   }
 
   void sample(const sqdem::ParticleFrame& frame) override {
-    ring_.push_back(sqdem::analysis::unwrapped_snapshot(frame));
+    ring_.push_back(homed_snapshot(frame));
     if (ring_.size() > intervals_ + 1) ring_.pop_front();
-    if (ring_.size() < intervals_ + 1) return;  // first window not closed yet
-    const auto r = sqdem::analysis::dispersion_coefficients(ring_.front(), ring_.back(), subtract_drift_);
+    if (ring_.size() < intervals_ + 1) return;  // first window not closed yet (alike on every rank)
+    const auto r =
+        sqdem::analysis::dispersion_coefficients(ring_.front(), ring_.back(), subtract_drift_, *comm_);
     if (csv_) {
       using W = sqdem::io::CsvWriter;
       csv_->row({W::number(frame.time), W::number(r.coefficient.x), W::number(r.coefficient.y),
@@ -118,6 +125,30 @@ class DispersionObserver : public sqdem::Observer {
   }
 
  private:
+  // The unwrapped positions of the ids this rank is home to (collective).
+  sqdem::analysis::PositionSnapshot homed_snapshot(const sqdem::ParticleFrame& frame) const {
+    if (comm_->ranks() == 1) return sqdem::analysis::unwrapped_snapshot(frame);
+    struct Record {
+      std::int64_t id;
+      double x[3];
+    };
+    std::vector<std::vector<Record>> to(static_cast<std::size_t>(comm_->ranks()));
+    for (std::size_t i = 0; i < frame.size(); ++i) {
+      const sqdem::Vec3 x = frame.unwrapped(i);
+      to[static_cast<std::size_t>(comm_->home_of(frame.id(i)))].push_back({frame.id(i), {x.x, x.y, x.z}});
+    }
+    const std::vector<Record> mine = comm_->route(to);
+    sqdem::ParticleFrameData data(mine.size());
+    data.time = frame.time;
+    data.step = frame.step;
+    data.box = frame.box;
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+      data.id(i) = mine[i].id;
+      for (int k = 0; k < 3; ++k) data.position(i, k) = mine[i].x[k];  // unwrapped already: image 0
+    }
+    return sqdem::analysis::unwrapped_snapshot(data.frame());
+  }
+
   std::string name_;
   double every_, window_;
   bool subtract_drift_;
@@ -128,6 +159,7 @@ class DispersionObserver : public sqdem::Observer {
   sqdem::Vec3 sum_{0, 0, 0};
   long averaged_ = 0;
   std::unique_ptr<sqdem::io::CsvWriter> csv_;
+  const sqdem::ObserverComm* comm_ = &sqdem::one_rank_comm();
 };
 
 }  // namespace

@@ -3,7 +3,8 @@
 // steady mass discharge rate, a least-squares slope of discharged mass
 // against time over the window where the discharged mass fraction lies in
 // [fit_from, fit_to] (the steady Beverloo regime, away from the start-up
-// transient and the final emptying).
+// transient and the final emptying). On N ranks the mass and count above
+// the outlet are summed over the ranks' own particles.
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -39,7 +40,9 @@ class HopperDischarge : public sqdem::Observer {
   std::string name() const override { return name_; }
   double interval() const override { return every_; }
 
-  void start(const sqdem::io::RunDirectory& run) override {
+  void start(const sqdem::io::RunDirectory& run, const sqdem::ObserverComm& comm) override {
+    comm_ = &comm;
+    if (!comm.is_root()) return;
     csv_ = std::make_unique<sqdem::io::CsvWriter>(
         run.monitor_path(name_),
         std::vector<std::string>{"time", "remaining_number_fraction", "remaining_mass_fraction",
@@ -49,12 +52,14 @@ class HopperDischarge : public sqdem::Observer {
 
   void sample(const sqdem::ParticleFrame& f) override {
     double mass = 0.0;
-    std::size_t count = 0;
+    long above = 0;
     for (std::size_t i = 0; i < f.size(); ++i)
       if (f.position(i, 2) >= outlet_z_) {
         mass += f.mass(i);
-        ++count;
+        ++above;
       }
+    mass = comm_->sum(mass);
+    const std::size_t count = static_cast<std::size_t>(comm_->sum(above));
     if (times_.empty()) {
       initial_mass_ = mass;
       initial_count_ = count;
@@ -65,8 +70,9 @@ class HopperDischarge : public sqdem::Observer {
     const double number_fraction =
         initial_count_ ? static_cast<double>(count) / static_cast<double>(initial_count_) : 0.0;
     const double mass_fraction = initial_mass_ > 0.0 ? mass / initial_mass_ : 0.0;
-    csv_->row({sqdem::io::CsvWriter::number(f.time), sqdem::io::CsvWriter::number(number_fraction),
-               sqdem::io::CsvWriter::number(mass_fraction), sqdem::io::CsvWriter::number(discharged)});
+    if (csv_)
+      csv_->row({sqdem::io::CsvWriter::number(f.time), sqdem::io::CsvWriter::number(number_fraction),
+                 sqdem::io::CsvWriter::number(mass_fraction), sqdem::io::CsvWriter::number(discharged)});
   }
 
   YAML::Node finish() override {
@@ -106,6 +112,7 @@ class HopperDischarge : public sqdem::Observer {
   std::vector<double> times_, discharged_;
   double initial_mass_ = 0.0;
   std::size_t initial_count_ = 0;
+  const sqdem::ObserverComm* comm_ = &sqdem::one_rank_comm();
 };
 
 }  // namespace

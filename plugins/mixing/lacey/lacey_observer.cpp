@@ -4,6 +4,10 @@
 // particles into sampling cells of each requested size and writes
 // MI, S^2, sigma0^2, sigma_r^2 and the number of cells used. The
 // definitions of c_i, c_mean and n_mean are in sqdem/analysis/lacey.hpp.
+// On N ranks a particle's label is kept on its home rank
+// (ObserverComm::home_of, which does not move with the particle): each
+// sample routes the particles' positions and weights there, the home ranks
+// bin them, and the per-cell sums are added over the ranks before MI.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +20,7 @@
 #include <vector>
 
 #include "sqdem/analysis/lacey.hpp"
+#include "sqdem/analysis/order_statistic.hpp"
 #include "sqdem/observer.hpp"
 #include "sqdem/registry.hpp"
 
@@ -174,7 +179,9 @@ class LaceyObserver : public sqdem::Observer {
     }
   }
 
-  void start(const sqdem::io::RunDirectory& run) override {
+  void start(const sqdem::io::RunDirectory& run, const sqdem::ObserverComm& comm) override {
+    comm_ = &comm;
+    if (!comm.is_root()) return;
     std::vector<std::string> columns{"time"}, units{"s"};
     for (const auto& s : sizes_)
       for (const char* quantity : {"MI", "S2", "sigma0_2", "sigmar_2", "cells"}) {
@@ -187,22 +194,29 @@ class LaceyObserver : public sqdem::Observer {
   }
 
   void sample(const sqdem::ParticleFrame& frame) override {
-    const std::size_t n = frame.size();
     if (!labelled_) label_particles(frame);
-
+    const std::vector<Visit> visits = route_to_home(frame);  // the ids this rank keeps
+    const std::size_t n = visits.size();
+    Kokkos::View<double* [3], Kokkos::HostSpace> position("lacey_position", n);
     Kokkos::View<int*, Kokkos::HostSpace> component("lacey_component", n);
     Kokkos::View<double*, Kokkos::HostSpace> weight("lacey_weight", n);
     long unlabelled = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const auto it = labels_.find(frame.id(i));
+      const auto it = labels_.find(visits[i].id);
       component(i) = it == labels_.end() ? -1 : it->second;
       if (it == labels_.end()) ++unlabelled;
-      weight(i) = volume_fraction_ ? particle_volume(frame, i) : 1.0;
+      weight(i) = visits[i].weight;
+      for (int k = 0; k < 3; ++k) position(i, k) = visits[i].x[k];
     }
+    unlabelled = comm_->sum(unlabelled);
 
     std::vector<std::string> row{sqdem::io::CsvWriter::number(frame.time)};
     for (auto& s : sizes_) {
-      const auto r = sqdem::analysis::lacey_index(frame.position, component, weight, s.tiling, options_);
+      const auto cells = sqdem::analysis::lacey_cells(position, component, weight, s.tiling);
+      comm_->sum(cells.count.data(), cells.count.extent(0));
+      comm_->sum(cells.w_all.data(), cells.w_all.extent(0));
+      comm_->sum(cells.w_tracked.data(), cells.w_tracked.extent(0));
+      const auto r = sqdem::analysis::lacey_from_cells(cells, options_);
       for (double v : {r.mixing_index, r.s2, r.sigma0_2, r.sigmar_2, static_cast<double>(r.cells_used)})
         row.push_back(sqdem::io::CsvWriter::number(v));
       if (frame.time >= average_from_ && std::isfinite(r.mixing_index)) {
@@ -235,11 +249,30 @@ class LaceyObserver : public sqdem::Observer {
     out["average_from_s"] = average_from_;
     if (split_used_) out["label_split_m"] = *split_used_;
     out["tracked_particles"] = tracked_;
-    out["labelled_particles"] = labels_.size();
+    out["labelled_particles"] = labelled_;
     return out;
   }
 
  private:
+  // A particle at a sample, as sent to its home rank.
+  struct Visit {
+    std::int64_t id;
+    double x[3];
+    double weight;
+  };
+
+  // Collective: the particles of the frames of every rank whose home is
+  // this rank (in the order of the source ranks).
+  std::vector<Visit> route_to_home(const sqdem::ParticleFrame& frame) const {
+    std::vector<std::vector<Visit>> to(static_cast<std::size_t>(comm_->ranks()));
+    for (std::size_t i = 0; i < frame.size(); ++i)
+      to[static_cast<std::size_t>(comm_->home_of(frame.id(i)))].push_back(
+          {frame.id(i),
+           {frame.position(i, 0), frame.position(i, 1), frame.position(i, 2)},
+           volume_fraction_ ? particle_volume(frame, i) : 1.0});
+    return comm_->route(to);
+  }
+
   struct CellSize {
     std::string label;
     Vec3 requested;
@@ -260,23 +293,33 @@ class LaceyObserver : public sqdem::Observer {
     return frame.shape_volume[static_cast<std::size_t>(shape)];
   }
 
-  // Median of one coordinate: half of the particles lie strictly above it
-  // (for an even count of distinct values).
-  static double median(const sqdem::ParticleFrame& frame, int axis) {
+  // Median of one coordinate over every rank's particles: half of them lie
+  // strictly above it (for an even count of distinct values). Collective.
+  double median(const sqdem::ParticleFrame& frame, int axis, long n_all) const {
     std::vector<double> v(frame.size());
     for (std::size_t i = 0; i < v.size(); ++i) v[i] = frame.position(i, axis);
-    std::sort(v.begin(), v.end());
-    const std::size_t m = v.size() / 2;
-    return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+    const long m = n_all / 2;
+    const double upper = sqdem::analysis::kth_smallest(*comm_, v, m);
+    return n_all % 2 ? upper : 0.5 * (sqdem::analysis::kth_smallest(*comm_, v, m - 1) + upper);
   }
 
+  // Collective: each rank labels its own particles and sends the labels to
+  // their home ranks.
   void label_particles(const sqdem::ParticleFrame& frame) {
     const std::size_t n = frame.size();
-    if (n == 0)
+    const long n_all = comm_->sum(static_cast<long>(n));
+    if (n_all == 0)
       throw std::runtime_error("lacey observer '" + name_ + "': the first sample (t = " +
                                std::to_string(frame.time) + " s) has no particles to label");
     const int axis = rule_ == Rule::Height ? 2 : 0;
-    if (rule_ == Rule::Height || rule_ == Rule::Side) split_used_ = split_ ? *split_ : median(frame, axis);
+    if (rule_ == Rule::Height || rule_ == Rule::Side)
+      split_used_ = split_ ? *split_ : median(frame, axis, n_all);
+    struct Label {
+      std::int64_t id;
+      int label;
+    };
+    std::vector<std::vector<Label>> to(static_cast<std::size_t>(comm_->ranks()));
+    long tracked_here = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 x{frame.position(i, 0), frame.position(i, 1), frame.position(i, 2)};
       bool tracked = false;
@@ -297,12 +340,14 @@ class LaceyObserver : public sqdem::Observer {
           tracked = frame.colour(i) == tracked_colour_;
           break;
       }
-      if (!labels_.emplace(frame.id(i), tracked ? 1 : 0).second)
-        throw std::runtime_error("lacey observer '" + name_ + "': particle id " +
-                                 std::to_string(frame.id(i)) +
-                                 " appears twice in the frame at t = " + std::to_string(frame.time) + " s");
-      if (tracked) ++tracked_;
+      to[static_cast<std::size_t>(comm_->home_of(frame.id(i)))].push_back({frame.id(i), tracked ? 1 : 0});
+      if (tracked) ++tracked_here;
     }
+    for (const Label& l : comm_->route(to))
+      if (!labels_.emplace(l.id, l.label).second)
+        throw std::runtime_error("lacey observer '" + name_ + "': particle id " + std::to_string(l.id) +
+                                 " appears twice in the frame at t = " + std::to_string(frame.time) + " s");
+    tracked_ = comm_->sum(tracked_here);
     const auto region = region_ ? *region_ : std::make_pair(frame.box.lower, frame.box.upper);
     for (auto& s : sizes_) {
       try {
@@ -311,7 +356,7 @@ class LaceyObserver : public sqdem::Observer {
         throw std::runtime_error("lacey observer '" + name_ + "', cell size " + s.label + ": " + e.what());
       }
     }
-    labelled_ = true;
+    labelled_ = n_all;
   }
 
   std::string name_;
@@ -325,10 +370,11 @@ class LaceyObserver : public sqdem::Observer {
   sqdem::analysis::LaceyOptions options_;
   bool volume_fraction_ = false;
 
-  bool labelled_ = false;
+  long labelled_ = 0;  // particles labelled, over every rank (0: not yet)
   std::unordered_map<std::int64_t, int> labels_;
   long tracked_ = 0, samples_ = 0;
   std::unique_ptr<sqdem::io::CsvWriter> csv_;
+  const sqdem::ObserverComm* comm_ = &sqdem::one_rank_comm();
 };
 
 }  // namespace

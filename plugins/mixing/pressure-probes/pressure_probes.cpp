@@ -88,7 +88,9 @@ class PressureProbes : public sqdem::Observer {
   double interval() const override { return every_; }
   bool needs_gas() const override { return true; }
 
-  void start(const sqdem::io::RunDirectory& run) override {
+  // The gas frame is over all cells on every rank: nothing to reduce; rank 0 writes.
+  void start(const sqdem::io::RunDirectory& run, const sqdem::ObserverComm& comm) override {
+    if (!comm.is_root()) return;
     std::vector<std::string> columns{"time"}, units{"s"};
     for (const auto& probe : probes_) {
       columns.push_back(probe.name);

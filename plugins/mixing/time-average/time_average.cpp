@@ -20,6 +20,9 @@
 // (y-averaged on the cell plane holding each profile height) and
 // monitors/<name>_midplane.csv (the y mid-plane). Without any sample in the
 // window nothing is written and the summary's means are null.
+// On N ranks each rank sums its own particles per cell; the cells a
+// particle visited are combined over the ranks at every sample, the sums at
+// finish(), and rank 0 writes the files.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -91,7 +94,10 @@ class TimeAverage : public sqdem::Observer {
   double interval() const override { return every_; }
   bool needs_gas() const override { return true; }
 
-  void start(const sqdem::io::RunDirectory& run) override { run_ = &run; }
+  void start(const sqdem::io::RunDirectory& run, const sqdem::ObserverComm& comm) override {
+    comm_ = &comm;
+    if (comm.is_root()) run_ = &run;
+  }
 
   void sample(const sqdem::ParticleFrame& frame) override {
     if (frame.time < start_ || frame.time > end_) return;
@@ -107,7 +113,7 @@ class TimeAverage : public sqdem::Observer {
       voidage_[c] += gas.voidage[c];
       gas_velocity_[c] += gas.velocity[c];
     }
-    std::vector<char> occupied(cells, 0);
+    std::vector<long> occupied(cells, 0);
     for (std::size_t i = 0; i < frame.size(); ++i) {
       const Vec3 x{frame.position(i, 0), frame.position(i, 1), frame.position(i, 2)};
       const auto c = cell_of(x);
@@ -120,6 +126,7 @@ class TimeAverage : public sqdem::Observer {
       solid_momentum_[*c] += v * Vec3{frame.velocity(i, 0), frame.velocity(i, 1), frame.velocity(i, 2)};
       occupied[*c] = 1;
     }
+    comm_->max(occupied.data(), cells);  // a cell any rank's particle visited
     for (std::size_t c = 0; c < cells; ++c) solid_samples_[c] += occupied[c];
     if (samples_ == 0) first_time_ = frame.time;
     last_time_ = frame.time;
@@ -127,6 +134,7 @@ class TimeAverage : public sqdem::Observer {
   }
 
   YAML::Node finish() override {
+    add_over_ranks();
     const YAML::Node null(YAML::NodeType::Null);
     YAML::Node out(YAML::NodeType::Map);
     out["samples"] = samples_;
@@ -164,6 +172,23 @@ class TimeAverage : public sqdem::Observer {
   }
 
  private:
+  // The solid sums of every rank's particles on every rank (collective).
+  void add_over_ranks() {
+    if (comm_->ranks() == 1) return;
+    const std::size_t cells = solid_volume_.size();
+    std::vector<double> sums(4 * cells);
+    for (std::size_t c = 0; c < cells; ++c) {
+      sums[4 * c] = solid_volume_[c];
+      for (int a = 0; a < 3; ++a) sums[4 * c + 1 + static_cast<std::size_t>(a)] = solid_momentum_[c][a];
+    }
+    comm_->sum(sums);
+    for (std::size_t c = 0; c < cells; ++c) {
+      solid_volume_[c] = sums[4 * c];
+      solid_momentum_[c] = {sums[4 * c + 1], sums[4 * c + 2], sums[4 * c + 3]};
+    }
+    particles_outside_ = comm_->sum(particles_outside_);
+  }
+
   struct Plane {
     double voidage, solid_velocity_z;
   };
@@ -340,7 +365,8 @@ class TimeAverage : public sqdem::Observer {
   double every_, start_, end_;
   std::vector<double> heights_;
   std::string heights_where_;
-  const sqdem::io::RunDirectory* run_ = nullptr;
+  const sqdem::io::RunDirectory* run_ = nullptr;  // rank 0 only: it writes the files
+  const sqdem::ObserverComm* comm_ = &sqdem::one_rank_comm();
 
   sqdem::GasFrame grid_;  // geometry of the first sample (fields unused)
   std::vector<double> voidage_, solid_volume_;

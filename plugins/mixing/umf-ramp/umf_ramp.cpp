@@ -73,8 +73,10 @@ class UmfRamp : public sqdem::Observer {
   double interval() const override { return every_; }
   bool needs_gas() const override { return true; }
 
-  void start(const sqdem::io::RunDirectory& run) override {
-    run_ = &run;
+  // The gas frame is over all cells on every rank: nothing to reduce; rank 0 writes.
+  void start(const sqdem::io::RunDirectory& run, const sqdem::ObserverComm& comm) override {
+    if (!comm.is_root()) return;
+    run_ = &run;  // also the steps CSV of finish()
     csv_ = std::make_unique<sqdem::io::CsvWriter>(run.monitor_path(name_),
                                                   std::vector<std::string>{"time", "U", "dp"},
                                                   std::vector<std::string>{"s", "m/s", "Pa"});

@@ -24,7 +24,7 @@ class DirectionProbe : public sqdem::Observer {
   }
   std::string name() const override { return name_; }
   double interval() const override { return every_; }
-  void start(const sqdem::io::RunDirectory&) override {}
+  void start(const sqdem::io::RunDirectory&, const sqdem::ObserverComm&) override {}
   void sample(const sqdem::ParticleFrame&) override {}
   YAML::Node finish() override { return YAML::Node(YAML::NodeType::Map); }
 

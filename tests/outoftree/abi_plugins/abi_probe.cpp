@@ -16,7 +16,7 @@ class Probe : public sqdem::Observer {
   explicit Probe(const sqdem::Params& p) : name_(p.string("name")), every_(p.real("every")) {}
   std::string name() const override { return name_; }
   double interval() const override { return every_; }
-  void start(const sqdem::io::RunDirectory&) override {}
+  void start(const sqdem::io::RunDirectory&, const sqdem::ObserverComm&) override {}
   void sample(const sqdem::ParticleFrame&) override {}
   YAML::Node finish() override { return YAML::Node(YAML::NodeType::Map); }
 

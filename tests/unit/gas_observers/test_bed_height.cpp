@@ -42,7 +42,7 @@ TEST(BedHeight, InterpolationRuleAndWindowedSummary) {
   auto bed =
       gas_test::make_observer("  model: bed-height\n  fraction: 0.9\n  average_from: 0.3\n  every: 0.1\n");
   auto run = gas_test::temporary_run("bed_window");
-  bed->start(*run);
+  bed->start(*run, sqdem::one_rank_comm());
   std::vector<double> times;
   for (int s = 0; s <= 10; ++s) {
     const double t = 0.1 * s, h = h0 * (1.0 + 0.1 * t);

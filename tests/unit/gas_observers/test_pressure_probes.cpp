@@ -36,7 +36,7 @@ TEST(PressureProbes, LinearFieldIsInterpolatedExactly) {
   EXPECT_TRUE(probes->needs_gas());
   EXPECT_DOUBLE_EQ(probes->interval(), 0.002);
   auto run = gas_test::temporary_run("pressure_linear");
-  probes->start(*run);
+  probes->start(*run, sqdem::one_rank_comm());
   gas_test::OwnedFrame particles(0);
   probes->sample(gas_test::with_gas(particles, gas, 0.0));
   const YAML::Node summary = probes->finish();
@@ -74,7 +74,7 @@ TEST(PressureProbes, HydrostaticDropAndWindowedStatistics) {
       "  average_from: 1.0\n");
   EXPECT_EQ(probes->name(), "pressure");
   auto run = gas_test::temporary_run("pressure_hydrostatic");
-  probes->start(*run);
+  probes->start(*run, sqdem::one_rank_comm());
   gas_test::OwnedFrame particles(0);
   const double amplitude = 250.0, period = 0.1;
   const int per_period = 20, periods = 3;
@@ -147,7 +147,7 @@ TEST(PressureProbes, BadInputIsLocated) {
 TEST(PressureProbes, NoSampleGivesNulls) {
   auto probes = gas_test::make_observer(kProbes);
   auto run = gas_test::temporary_run("pressure_empty");
-  probes->start(*run);
+  probes->start(*run, sqdem::one_rank_comm());
   const YAML::Node summary = probes->finish();
   EXPECT_EQ(summary["samples"].as<long>(), 0);
   EXPECT_TRUE(summary["probes"]["a"]["mean_pa"].IsNull());

@@ -66,7 +66,7 @@ TEST(TimeAverage, PeriodicSignalAveragesToItsMean) {
   auto average = gas_test::make_observer("  model: time-average\n  name: tavg\n  start: 0.2\n  end: 0.318\n");
   EXPECT_TRUE(average->needs_gas());
   auto run = gas_test::temporary_run("tavg_periodic");
-  average->start(*run);
+  average->start(*run, sqdem::one_rank_comm());
   gas_test::OwnedFrame particles(0);
   for (int s = 0; s < 5; ++s) {
     std::fill(gas.voidage.begin(), gas.voidage.end(), 0.0);
@@ -109,7 +109,7 @@ TEST(TimeAverage, SolidVelocityIsTheVolumeWeightedTimeAverage) {
   const double V1 = 1e-9, V2 = 3e-9;
   auto average = gas_test::make_observer("  model: time-average\n  profile_heights: [0.005]\n");
   auto run = gas_test::temporary_run("tavg_weights");
-  average->start(*run);
+  average->start(*run, sqdem::one_rank_comm());
   gas_test::OwnedFrame particles(2);
   particles.shape_volume = {V1, V2};
   particles.shape(0) = 0;
@@ -161,7 +161,7 @@ TEST(TimeAverage, ProfilesAndMidplaneAreDepthAverages) {
   auto average =
       gas_test::make_observer("  model: time-average\n  name: bed\n  profile_heights: [0.0164, 0.04]\n");
   auto run = gas_test::temporary_run("tavg_profiles");
-  average->start(*run);
+  average->start(*run, sqdem::one_rank_comm());
   gas_test::OwnedFrame particles(0);
   for (int s = 0; s < 3; ++s) average->sample(gas_test::with_gas(particles, gas, 0.1 * s));
   const YAML::Node summary = average->finish();
@@ -214,7 +214,7 @@ TEST(TimeAverage, BadWindowAndHeightsAreLocated) {
 TEST(TimeAverage, NoSampleGivesNullsAndNoFiles) {
   auto average = gas_test::make_observer("  model: time-average\n  profile_heights: [0.01]\n  start: 5\n");
   auto run = gas_test::temporary_run("tavg_empty");
-  average->start(*run);
+  average->start(*run, sqdem::one_rank_comm());
   const YAML::Node summary = average->finish();
   EXPECT_EQ(summary["samples"].as<long>(), 0);
   EXPECT_TRUE(summary["first_sample_s"].IsNull());

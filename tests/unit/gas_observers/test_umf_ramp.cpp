@@ -37,7 +37,7 @@ TEST(UmfRamp, RecoversTheIntersectionOnANoisyRamp) {
   auto observer = gas_test::make_observer(kUmf);
   EXPECT_TRUE(observer->needs_gas());
   auto run = gas_test::temporary_run("umf_ramp");
-  observer->start(*run);
+  observer->start(*run, sqdem::one_rank_comm());
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, sigma);
   gas_test::OwnedFrame particles(0);

@@ -68,8 +68,8 @@ TEST(Dispersion, GaussianRandomWalkGivesItsDiffusivityBack) {
   auto one = mixing_test::make_observer("  model: dispersion\n  name: d1\n  every: 0.01\n");
   auto four = mixing_test::make_observer("  model: dispersion\n  name: d4\n  every: 0.01\n  window: 0.04\n");
   auto run = mixing_test::temporary_run("walk");
-  one->start(*run);
-  four->start(*run);
+  one->start(*run, sqdem::one_rank_comm());
+  four->start(*run, sqdem::one_rank_comm());
   long crossings = 0;
   for (int j = 0; j < samples; ++j) {
     if (j > 0)
@@ -168,7 +168,7 @@ TEST(Dispersion, PeriodicCrossingMakesNoJump) {
   f.set(1, {0.0001, 0.05, 0.05});
   auto d = mixing_test::make_observer("  model: dispersion\n  name: wrap\n  every: 0.01\n");
   auto run = mixing_test::temporary_run("wrap");
-  d->start(*run);
+  d->start(*run, sqdem::one_rank_comm());
   d->sample(f.frame(0.0));
   // Particle 0 leaves through x = L (+2e-4), particle 1 through x = 0 (-3e-4).
   f.set(0, {0.0001, 0.05, 0.05});

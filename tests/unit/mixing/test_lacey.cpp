@@ -177,7 +177,7 @@ TEST(LaceyObserver, SweepOfCellSizesStaysFlatOnARandomBed) {
       "  cell_sizes: [{size: [0.002, 0.002, 0.002]}, {size: [0.003, 0.003, 0.003]},\n"
       "               {size: [0.004, 0.004, 0.004]}, {size: [0.006, 0.006, 0.006], label: coarse}]\n");
   auto run = mixing_test::temporary_run("sweep");
-  lacey->start(*run);
+  lacey->start(*run, sqdem::one_rank_comm());
   lacey->sample(f.frame(0.0));
   const YAML::Node summary = lacey->finish();
   const auto csv = mixing_test::read_csv(run->monitor_path("sweep"));
@@ -220,7 +220,7 @@ TEST(LaceyObserver, IndependentOfParticleOrder) {
     auto lacey = mixing_test::make_observer(
         "  model: lacey\n  name: order\n  cell_sizes: [{size: [0.004, 0.004, 0.004]}]\n");
     auto run = mixing_test::temporary_run(tag);
-    lacey->start(*run);
+    lacey->start(*run, sqdem::one_rank_comm());
     lacey->sample(first.frame(0.0));
     lacey->sample(second.frame(1.0));
     lacey->finish();
@@ -261,7 +261,7 @@ TEST(LaceyObserver, VolumeFractionWeighsByShapeVolume) {
         std::string("  model: lacey\n  name: vf\n  by: colour\n  min_particles: 1\n") +
         "  concentration: " + concentration + "\n  cell_sizes: [{size: [1, 1, 1]}]\n");
     auto run = mixing_test::temporary_run(std::string("vf_") + concentration);
-    lacey->start(*run);
+    lacey->start(*run, sqdem::one_rank_comm());
     lacey->sample(f.frame(0.0));
     lacey->finish();
     EXPECT_NEAR(mixing_test::read_csv(run->monitor_path("vf")).at("MI_1000x1000x1000mm")[0], expected, 1e-9)

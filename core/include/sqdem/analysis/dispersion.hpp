@@ -43,5 +43,11 @@ struct DispersionResult {
 // common particle the coefficients are NaN.
 DispersionResult dispersion_coefficients(const PositionSnapshot& start, const PositionSnapshot& end,
                                          bool subtract_mean_drift);
+// The same over the ranks of `comm` (collective): each rank holds both ends
+// of the ids it keeps (e.g. routed to ObserverComm::home_of), the sums over
+// the matched pairs are added over the ranks. On one rank the same numbers
+// as above.
+DispersionResult dispersion_coefficients(const PositionSnapshot& start, const PositionSnapshot& end,
+                                         bool subtract_mean_drift, const ObserverComm& comm);
 
 }  // namespace sqdem::analysis

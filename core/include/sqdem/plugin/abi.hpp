@@ -30,8 +30,10 @@ class Registrar;
 // 8: Observer::resume (new virtual: vtable layout) and io::read_monitor_rows;
 // 9: the orifice rim in sphere_wall_frame (an inline function's meaning),
 //    Wall::in_open_orifice and Wall::nearest_rim;
-// 10: FusedContactBatch::counted (the wall impulse of a rank's own particles).
-inline constexpr std::uint32_t kPluginAbiVersion = 10;
+// 10: FusedContactBatch::counted (the wall impulse of a rank's own particles);
+// 11: ObserverComm (observer_comm.hpp) and Observer::start(run, comm): on N
+//     ranks a ParticleFrame holds the rank's own particles.
+inline constexpr std::uint32_t kPluginAbiVersion = 11;
 
 using Scalar = double;
 using Ordinal = std::int64_t;

@@ -4,7 +4,9 @@
 // monitors/<name>.csv, and returns its headline results for summary.json
 // (`observers.<name>`). The same observer runs after the fact on stored
 // snapshots (`sqdem analyze`), which is why it only sees host copies of
-// the particle state.
+// the particle state. On N MPI ranks every rank runs every observer on the
+// particles it owns and reduces over the ranks through the ObserverComm it
+// is started with; rank 0 writes the CSV, and its finish() is the summary's.
 #include <yaml-cpp/yaml.h>
 
 #include <Kokkos_Core.hpp>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "sqdem/plugin/model.hpp"
+#include "sqdem/plugin/observer_comm.hpp"
 #include "sqdem/plugin/run_directory.hpp"
 #include "sqdem/plugin/vec3.hpp"
 
@@ -51,7 +54,8 @@ struct GasFrame {
   }
 };
 
-// Host copy of the particle state at one sample time.
+// Host copy of the particle state at one sample time: on N ranks, of the
+// particles this rank owns (no ghosts; any subset of the ids, in any order).
 struct ParticleFrame {
   using Host = Kokkos::HostSpace;
   double time = 0.0;  // [s]
@@ -134,8 +138,10 @@ class Observer : public Model {
   virtual std::string name() const = 0;
   // Simulated time between samples [s].
   virtual double interval() const = 0;
-  // Opens outputs; called once before the first sample.
-  virtual void start(const io::RunDirectory& run) = 0;
+  // Opens outputs (on comm.is_root() only); called once before the first
+  // sample. `comm` outlives the observer's last call: sample() and finish()
+  // reduce through it (collectively, on every rank alike).
+  virtual void start(const io::RunDirectory& run, const ObserverComm& comm) = 0;
   virtual void sample(const ParticleFrame& frame) = 0;
   // True when sample() needs frame.gas; such an observer in a scene
   // without a gas section is a deck error.
@@ -150,7 +156,8 @@ class Observer : public Model {
   // its summary covers the whole phase; the default (false) starts again at
   // the restart.
   virtual bool resume(const std::vector<std::filesystem::path>& /*earlier*/) { return false; }
-  // Flushes outputs and returns the headline results.
+  // Flushes outputs and returns the headline results (collective; rank 0's
+  // go into summary.json, the others may return the same or nothing).
   virtual YAML::Node finish() = 0;
 };
 
