@@ -5,3 +5,8 @@ string(REPLACE ";" " " sqdem_launch_flags "${SQDEM_MPIEXEC_FLAGS}")
 add_test(NAME distributed_run COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/distributed_run_test.sh" $<TARGET_FILE:sqdem>
   "${SQDEM_MPIEXEC}" "${sqdem_launch_flags}" "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_BINARY_DIR}/work")
 set_tests_properties(distributed_run PROPERTIES LABELS "regression;mpi" TIMEOUT 900 PROCESSORS 2)
+# The observers reduce over the ranks: their summaries on 1, 2 and 3 ranks agree.
+add_test(NAME distributed_observers COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/distributed_observers_test.sh"
+  $<TARGET_FILE:sqdem> "${SQDEM_MPIEXEC}" "${sqdem_launch_flags}" "${CMAKE_CURRENT_SOURCE_DIR}"
+  "${CMAKE_CURRENT_BINARY_DIR}/work_observers")
+set_tests_properties(distributed_observers PROPERTIES LABELS "regression;mpi" TIMEOUT 900 PROCESSORS 2)
