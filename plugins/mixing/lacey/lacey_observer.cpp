@@ -17,6 +17,7 @@
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "sqdem/analysis/lacey.hpp"
@@ -195,7 +196,7 @@ class LaceyObserver : public sqdem::Observer {
 
   void sample(const sqdem::ParticleFrame& frame) override {
     if (!labelled_) label_particles(frame);
-    const std::vector<Visit> visits = route_to_home(frame);  // the ids this rank keeps
+    std::vector<Visit> visits = route_to_home(frame);  // the ids this rank keeps
     const std::size_t n = visits.size();
     Kokkos::View<double* [3], Kokkos::HostSpace> position("lacey_position", n);
     Kokkos::View<int*, Kokkos::HostSpace> component("lacey_component", n);
@@ -208,6 +209,7 @@ class LaceyObserver : public sqdem::Observer {
       weight(i) = visits[i].weight;
       for (int k = 0; k < 3; ++k) position(i, k) = visits[i].x[k];
     }
+    std::vector<Visit>().swap(visits);  // in the views now: not held while binning
     unlabelled = comm_->sum(unlabelled);
 
     std::vector<std::string> row{sqdem::io::CsvWriter::number(frame.time)};
@@ -270,6 +272,7 @@ class LaceyObserver : public sqdem::Observer {
           {frame.id(i),
            {frame.position(i, 0), frame.position(i, 1), frame.position(i, 2)},
            volume_fraction_ ? particle_volume(frame, i) : 1.0});
+    if (comm_->ranks() == 1) return std::move(to[0]);  // no copy through the exchange
     return comm_->route(to);
   }
 
