@@ -32,10 +32,11 @@ double kth_smallest(const ObserverComm& comm, const std::vector<double>& values,
   }
   long counts[2] = {static_cast<long>(values.size()), bad};
   comm.sum(counts, 2);
-  if (counts[1] > 0) throw std::invalid_argument("kth_smallest: " + std::to_string(counts[1]) + " NaN value(s)");
+  if (counts[1] > 0)
+    throw std::invalid_argument("kth_smallest: " + std::to_string(counts[1]) + " NaN value(s)");
   if (k < 0 || k >= counts[0])
-    throw std::invalid_argument("kth_smallest: k = " + std::to_string(k) + " of " + std::to_string(counts[0]) +
-                                " values");
+    throw std::invalid_argument("kth_smallest: k = " + std::to_string(k) + " of " +
+                                std::to_string(counts[0]) + " values");
   // The smallest key with more than k keys at or below it, bit by bit from the top.
   std::uint64_t key = 0;
   for (int bit = 63; bit >= 0; --bit) {

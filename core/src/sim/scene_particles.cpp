@@ -54,7 +54,8 @@ dem::ParticleState SceneParticles::own_particles() const {
   std::vector<std::size_t> rows;
   for (std::size_t i = 0; i < owned.extent(0); ++i)
     if (owned(i)) rows.push_back(i);
-  return parallel::unpack_particles(parallel::pack_particles(distributed_->local().state(), rows), rows.size());
+  return parallel::unpack_particles(parallel::pack_particles(distributed_->local().state(), rows),
+                                    rows.size());
 }
 
 void SceneParticles::fill_checkpoint(io::CheckpointData& c) {

@@ -589,8 +589,9 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
     }
     if (!any) return;
     // Each rank's own particles: the observers reduce over the ranks (observer_comm).
-    ParticleFrameData data = dem::particle_frame(particles.own_particles(), particles.shapes(), particles.local().options().box,
-                                                 particles.time(), particles.steps());
+    ParticleFrameData data = dem::particle_frame(particles.own_particles(), particles.shapes(),
+                                                 particles.local().options().box, particles.time(),
+                                                 particles.steps());
     data.time = particles.time() - t0;
     ParticleFrame frame = data.frame();
     GasFrame gas_frame;

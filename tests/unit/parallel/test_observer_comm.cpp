@@ -74,7 +74,8 @@ TEST(ObserverComm, KthSmallestOverRanksIsTheWholeSetsOrderStatistic) {
   const std::vector<double> all = whole_set();
   std::vector<double> mine;  // every p-th value, rank 0 none of the first few
   for (std::size_t i = 0; i < all.size(); ++i)
-    if (static_cast<int>((i * 7) % static_cast<std::size_t>(comm.ranks())) == comm.rank()) mine.push_back(all[i]);
+    if (static_cast<int>((i * 7) % static_cast<std::size_t>(comm.ranks())) == comm.rank())
+      mine.push_back(all[i]);
   std::vector<double> sorted = all;
   std::sort(sorted.begin(), sorted.end());
   for (long k = 0; k < static_cast<long>(all.size()); ++k) {
@@ -96,7 +97,8 @@ analysis::PositionSnapshot snapshot(double time, double shift, int every, int ra
   for (std::size_t j = 0; j < ids.size(); ++j) {
     s.id(j) = ids[j];
     const double a = static_cast<double>(ids[j]);
-    for (int k = 0; k < 3; ++k) s.position(j, k) = std::cos(a * (k + 1)) * 1e-3 + shift * std::sin(a + k) + shift;
+    for (int k = 0; k < 3; ++k)
+      s.position(j, k) = std::cos(a * (k + 1)) * 1e-3 + shift * std::sin(a + k) + shift;
   }
   return s;
 }
@@ -104,9 +106,11 @@ analysis::PositionSnapshot snapshot(double time, double shift, int every, int ra
 TEST(ObserverComm, DispersionOverRanksEqualsOneRank) {
   const sim::MpiObserverComm comm(MPI_COMM_WORLD);
   for (bool drift : {false, true}) {
-    const auto whole = analysis::dispersion_coefficients(snapshot(0.0, 0.0, 1, 0), snapshot(0.1, 2e-3, 1, 0), drift);
-    const auto split = analysis::dispersion_coefficients(snapshot(0.0, 0.0, comm.ranks(), comm.rank()),
-                                                         snapshot(0.1, 2e-3, comm.ranks(), comm.rank()), drift, comm);
+    const auto whole =
+        analysis::dispersion_coefficients(snapshot(0.0, 0.0, 1, 0), snapshot(0.1, 2e-3, 1, 0), drift);
+    const auto split =
+        analysis::dispersion_coefficients(snapshot(0.0, 0.0, comm.ranks(), comm.rank()),
+                                          snapshot(0.1, 2e-3, comm.ranks(), comm.rank()), drift, comm);
     EXPECT_EQ(split.particles, 200u);
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(split.coefficient[k], whole.coefficient[k], 1e-14 * std::abs(whole.coefficient[k]));
