@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "sqdem/parallel/particle_exchange.hpp"
+
 namespace sqdem::sim {
 
 void SceneParticles::distribute(const parallel::DistributedDemOptions& options) {

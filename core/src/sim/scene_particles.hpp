@@ -47,8 +47,9 @@ class SceneParticles {
   parallel::DistributedTotals totals() const;
   // Every particle, in id order once distributed (collective then).
   dem::ParticleState all_particles() const;
-  // This rank's own particles (all of them on one rank): what it writes of a
-  // collective snapshot.
+  // This rank's own particles (no ghosts; all of them on one rank): what it
+  // writes of a collective snapshot, and what observers sample (they reduce
+  // over the ranks themselves).
   dem::ParticleState owned_particles() const;
   // Particles and contact history for a checkpoint (collective once
   // distributed: then this rank's owned rows and the history by id they

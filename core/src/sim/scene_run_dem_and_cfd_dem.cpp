@@ -27,6 +27,7 @@
 #include "sqdem/io/checkpoint.hpp"
 #include "sqdem/io/particle_snapshots.hpp"
 #include "sqdem/sim/blow_up_guard.hpp"
+#include "sqdem/sim/mpi_observer_comm.hpp"
 
 namespace sqdem::sim {
 
@@ -524,7 +525,8 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
   // once rank 0 has set them aside.
   if (main_restart && ranks > 1) MPI_Barrier(MPI_COMM_WORLD);
   for (const auto& [wall, open_at] : scene.orifices) particles.set_orifice_open_time(wall, t0 + open_at);
-  for (auto& o : observers) o->start(run);
+  const MpiObserverComm observer_comm(MPI_COMM_WORLD);
+  for (auto& o : observers) o->start(run, observer_comm);
   if (main_restart) {
     std::string resumed, restarted;
     for (auto& o : observers)
@@ -624,9 +626,10 @@ YAML::Node run_dem_scene(PreparedDemScene& prepared, const Params& root, io::Run
       next_snapshot += snapshot_interval;
     }
     if (!any) return;
-    const dem::ParticleState all = particles.all_particles();  // collective once distributed
-    ParticleFrameData data = dem::particle_frame(all, particles.shapes(), particles.local().options().box,
-                                                 particles.time(), particles.steps());
+    // Each rank's own particles: the observers reduce over the ranks (observer_comm).
+    ParticleFrameData data = dem::particle_frame(particles.owned_particles(), particles.shapes(),
+                                                 particles.local().options().box, particles.time(),
+                                                 particles.steps());
     data.time = particles.time() - t0;
     ParticleFrame frame = data.frame();
     GasFrame gas_frame;

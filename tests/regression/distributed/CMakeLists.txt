@@ -11,3 +11,8 @@ add_test(NAME distributed_cfd_dem_restart COMMAND bash "${CMAKE_CURRENT_SOURCE_D
   $<TARGET_FILE:sqdem> "${SQDEM_MPIEXEC}" "${sqdem_launch_flags}"
   "${CMAKE_CURRENT_SOURCE_DIR}/../restart/coupled_bed.yaml" "${CMAKE_CURRENT_BINARY_DIR}/work_cfd_dem_restart")
 set_tests_properties(distributed_cfd_dem_restart PROPERTIES LABELS "regression;mpi" TIMEOUT 600 PROCESSORS 2)
+# The observers reduce over the ranks: their summaries on 1, 2 and 3 ranks agree.
+add_test(NAME distributed_observers COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/distributed_observers_test.sh"
+  $<TARGET_FILE:sqdem> "${SQDEM_MPIEXEC}" "${sqdem_launch_flags}" "${CMAKE_CURRENT_SOURCE_DIR}"
+  "${CMAKE_CURRENT_BINARY_DIR}/work_observers")
+set_tests_properties(distributed_observers PROPERTIES LABELS "regression;mpi" TIMEOUT 900 PROCESSORS 2)
