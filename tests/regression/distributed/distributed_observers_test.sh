@@ -75,11 +75,10 @@ assert one["dispersion"]["dispersion_m2_s"]["z"] > 0, one["dispersion"]
 assert 0 < one["bed"]["mean_m"] < 0.04 and one["average"]["samples"] == 11, one
 for n in (2, 3):
     same(one, summary(f"o{n}"), f"{n} ranks: observers")
-    # Only rank 0 writes the observers' monitors.
-    for r in range(1, n):
-        extra = [f for f in os.listdir(f"{work}/o{n}/.rank-{r}/monitors") if f.split(".")[0].split("_profile")[0]
-                 .split("_midplane")[0].split("_steps")[0] in expected]
-        assert not extra, f"rank {r} of {n} wrote {extra}"
+    # Only rank 0 writes into the run directory (the other ranks' files go to
+    # a private folder removed at the end): no .rank-r folders.
+    ranks_dirs = [f for f in os.listdir(f"{work}/o{n}") if f.startswith(".rank-")]
+    assert not ranks_dirs, f"{n} ranks left {ranks_dirs} in the run directory"
     for name in ("lacey", "dispersion", "above", "bed"):
         rows = [open(f"{work}/o{k}/monitors/{name}.csv").read().splitlines() for k in (1, n)]
         assert len(rows[0]) == len(rows[1]) > 2, f"{name}.csv: {len(rows[0])} and {len(rows[1])} rows"
