@@ -150,6 +150,10 @@ void CfdDemCoupler::set_window() {
     const int plane = g.nx() * g.ny();
     halo_->set_window(first / plane, end > first ? (end - 1) / plane + 1 : first / plane);
   }
+  // The gas velocity fetched for the last window is not this one's (the
+  // windows move with the particles). Every rank fetches again, since the
+  // fetch is collective and another rank's window may have moved.
+  if (distributed_) ug_current_ = false;
   map_->set_cell_window(static_cast<int>(halo_->window_first_cell()));
   const auto n = static_cast<std::size_t>(halo_->window_cells());
   if (eps_.extent(0) == n) return;
