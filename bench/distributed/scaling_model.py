@@ -13,11 +13,14 @@ Model of one coupled step (n = N / P particles per rank, cube sub-domains):
   migrate  m n / k                         a migration of the local set every k DEM steps
   coupling c n / n_sub                     per gas step (DPVM, drag: the rank's own particles)
   gas      h (cells / P) / n_sub           per gas step, cells = N / 10 as in the paper bed
-  sums     2 (8 x 8 bytes) cells / beta / n_sub   the per-cell particle sums and the gas fields, summed
-                                           or gathered over ALL cells on every rank (today's design)
+  seam     2 (8 x 8 bytes) cells / P^(1/3) / beta / n_sub   the per-cell particle sums to the gas's
+                                           owners and the gas fields back (coupling/cell_halo.*): a rank's
+                                           window is whole z-planes, so with cube sub-domains it holds
+                                           cells / P^(1/3), not cells / P
 t_p, m, k, c, h are fitted to the runs; w from the measured ghost range and particle spacing; alpha and
-beta are assumptions (below). Observers and snapshots gather every particle to every rank / rank 0 at
-their sample times: O(N) memory on one rank, left out of the time but shown as memory.
+beta are assumptions (below). Observers reduce over ranks and snapshots and checkpoints are written
+collectively, so at run time no rank holds every particle; every rank still reads the whole bed it
+starts from (the checkpoint or the seed's insertion), shown as memory.
 """
 import json
 import math
@@ -83,7 +86,7 @@ def step_time(n_total_, ranks, g=None):
     mig = m * n * (1 + g) / k if ranks > 1 else 0.0
     coupling = c * n / sub
     gas = h * cells_ / ranks / sub
-    sums = (2 * 64 * cells_ / BETA) / sub if ranks > 1 else 0.0
+    sums = (2 * 64 * cells_ / ranks ** (1 / 3) / BETA) / sub if ranks > 1 else 0.0
     return {"dem": dem, "comm": comm, "migrate": mig, "coupling": coupling, "gas": gas, "sums": sums, "g": g}
 
 
@@ -121,15 +124,14 @@ with open(out, "w") as f:
             f"(1 rank: model {model1_total:.1f} s, measured {t1:.1f} s). The model's refresh is latency and "
             "bandwidth only; the measured one also holds the waits for the slower rank.\n\n")
     f.write("| particles | ranks | per rank | ghosts per owned | s per DEM step | parallel efficiency | "
-            "DEM / refresh / migrate / coupling / gas / cell sums [%] | gathered particles on one rank |\n")
+            "DEM / refresh / migrate / coupling / gas / cell seam [%] | the whole bed read by every rank at the start |\n")
     f.write("|---|---|---|---|---|---|---|---|\n")
     for n_, p, per, g, total, eff, split in rows:
         f.write(f"| {n_:.0e} | {p} | {per:.3g} | {g:.2f} | {total:.3g} | {eff:.2f} | "
                 + " / ".join(f"{split[key]:.0f}" for key in ("dem", "comm", "migrate", "coupling", "gas", "sums"))
-                + f" | {n_ * BYTES_PER_PARTICLE / 1e9:.2g} GB at each observer sample |\n")
+                + f" | {n_ * BYTES_PER_PARTICLE / 1e9:.2g} GB |\n")
     f.write("\nNotes (from the figures above): the ghost shell grows with the surface of a sub-domain, so the "
-            "DEM efficiency falls as the particles per rank fall; the sums and gathers over all cells do not "
-            "shrink with the rank count (the Tpetra halo of issue 16 removes them); observers and snapshots "
-            "gather every particle to one rank, which 10^8 particles do not fit (collective HDF5 and "
-            "observers reduced over ranks remove that).\n")
+            "DEM efficiency falls as the particles per rank fall; the cell seam shrinks as P^(1/3) only, "
+            "because a rank's cell window is whole z-planes; every rank reads the whole bed at the start, "
+            "which 10^8 particles do not fit on one node's rank (a checkpoint read by sub-domain removes that).\n")
 print(f"scaling_model: wrote {out}")
