@@ -331,7 +331,8 @@ void CfdDemCoupler::set_gas_sources() {
 }
 
 void CfdDemCoupler::fetch_cell_velocity() {
-  owned_to_window(*halo_, gas_.cell_velocity(), ug_);
+  ug_owned_ = gas_.cell_velocity();
+  owned_to_window(*halo_, ug_owned_, ug_);
   ug_current_ = true;
 }
 
@@ -375,10 +376,11 @@ void CfdDemCoupler::set_particle_forces(CouplingStepStats& st) {
     MPI_Allreduce(MPI_IN_PLACE, sum, 3, MPI_DOUBLE, MPI_SUM, particles_.comm);
     particles = {sum[0], sum[1], sum[2]};
   }
-  // The gas side over the owned cells of every gas rank.
-  const std::vector<Vec3> u = gas_.cell_velocity();
+  // The gas side over the owned cells of every gas rank (ug_owned_: the
+  // velocities the particle forces above were interpolated from).
   const double vc = geometry_.cell_volume();
-  for (std::size_t j = 0; j < u.size(); ++j) cells += vc * (beta_owned_[j] * u[j] + source_owned_[j]);
+  for (std::size_t j = 0; j < ug_owned_.size(); ++j)
+    cells += vc * (beta_owned_[j] * ug_owned_[j] + source_owned_[j]);
   if (g.num_ranks() > 1) {
     double sum[3] = {cells.x, cells.y, cells.z};
     MPI_Allreduce(MPI_IN_PLACE, sum, 3, MPI_DOUBLE, MPI_SUM, g.comm());

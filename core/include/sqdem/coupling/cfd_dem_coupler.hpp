@@ -149,7 +149,7 @@ class CfdDemCoupler {
   Kokkos::View<double*> eps_, solid_, beta_;
   Kokkos::View<Vec3*> ug_, gradp_, source_;
   std::vector<double> eps_owned_, beta_owned_;
-  std::vector<Vec3> source_owned_;
+  std::vector<Vec3> source_owned_, ug_owned_;
   // Particle fields.
   Kokkos::View<double*> eps_p_, K_;
   Kokkos::View<Vec3*> ug_p_, gradp_p_, fd_, kv_;
